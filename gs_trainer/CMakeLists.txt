@@ -1,0 +1,24 @@
+# Gaussian-splatting trainer (host side; device code lives in cuda/).
+#   data/     image loading (the product's one loader), resizing, PNG output
+#   scene/    training scene from a COLMAP model, Gaussian initialisation
+#   render/   the Backend interface, its CPU reference (render/cpu/*.h math) and the CUDA backend
+#   strategy/ 3DGS-MCMC population management behind a GaussianSampler
+#   optim/    learning-rate schedules
+#   io/       PLY and checkpoint files
+#   train/    options, training loop, evaluation
+set(GS_TRAINER_SRCS
+  render/backend.cc
+)
+if(SALIENTGS_CUDA_ENABLED AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/cuda_backend.cc)
+  list(APPEND GS_TRAINER_SRCS render/cuda_backend.cc)
+endif()
+salientgs_add_library(gs_trainer
+  SRCS ${GS_TRAINER_SRCS}
+  PUBLIC_LINK colmap_ext_io colmap_ext_controllers gs_cuda_common OpenMP::OpenMP_CXX
+  PRIVATE_LINK salientgs_stb PNG::PNG)
+if(SALIENTGS_CUDA_ENABLED)
+  target_compile_definitions(gs_trainer PUBLIC SALIENTGS_CUDA_ENABLED)
+  if(TARGET gs_cuda)
+    target_link_libraries(gs_trainer PUBLIC gs_cuda)
+  endif()
+endif()

@@ -1,0 +1,46 @@
+#include "gs_trainer/render/backend.h"
+
+#include "colmap_ext/util/logging.h"
+#include "cuda/include/gs_cuda/device.h"
+
+namespace salientgs {
+
+void GaussianParams::Resize(size_t n) {
+  const size_t k = static_cast<size_t>(K());
+  means.resize(n * 3, 0.f);
+  log_scales.resize(n * 3, 0.f);
+  quats.resize(n * 4, 0.f);
+  opacity_logits.resize(n, 0.f);
+  sh.resize(n * k * 3, 0.f);
+}
+
+void GaussianParams::CheckShapes() const {
+  const size_t n = Size();
+  THROW_CHECK_MSG(sh_degree >= 0 && sh_degree <= 3, "SH degree must be in [0, 3], got " << sh_degree);
+  THROW_CHECK_MSG(means.size() == n * 3 && log_scales.size() == n * 3 && quats.size() == n * 4 &&
+                      sh.size() == n * static_cast<size_t>(K()) * 3,
+                  "Gaussian parameter blocks disagree in size (N = " << n << ")");
+}
+
+std::unique_ptr<Backend> CreateBackend(const std::string& device) {
+  if (device == "cpu") return CreateCpuBackend(false);
+  if (device == "cuda" || device == "auto") {
+#ifdef SALIENTGS_CUDA_ENABLED
+    if (cuda::DeviceAvailable()) return CreateCudaBackend();
+    if (device == "cuda") {
+      THROW_ERROR("--GsTrain.device cuda: no usable CUDA device (" << cuda::DeviceDescription()
+                                                                   << "); use --GsTrain.device cpu");
+    }
+#else
+    if (device == "cuda") {
+      THROW_ERROR("--GsTrain.device cuda: this build has no CUDA backend (configure with "
+                  "-DSALIENTGS_CUDA=ON); use --GsTrain.device cpu");
+    }
+#endif
+    LOG(INFO) << "No CUDA device available; training on the CPU backend";
+    return CreateCpuBackend(false);
+  }
+  THROW_ERROR("--GsTrain.device must be auto, cpu or cuda, got '" << device << "'");
+}
+
+}  // namespace salientgs
