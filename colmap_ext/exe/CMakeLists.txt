@@ -1,0 +1,20 @@
+# The `colmap` front-end: our commands in-process, every other one forwarded to COLMAP.
+salientgs_add_library(colmap_ext_exe
+  SRCS command_registry.cc fv_mst_matcher.cc first_order_mapper.cc gs_train.cc salientgs.cc
+       synthesize_scene.cc
+  PUBLIC_LINK colmap_ext_controllers)
+# Module libraries join as they are built (each folder defines one umbrella target).
+foreach(lib colmap_ext_io colmap_ext_synthetic colmap_ext_retrieval colmap_ext_global_sfm gs_trainer)
+  if(TARGET ${lib})
+    target_link_libraries(colmap_ext_exe PUBLIC ${lib})
+  endif()
+endforeach()
+
+add_executable(colmap_frontend colmap.cc)
+target_link_libraries(colmap_frontend PRIVATE colmap_ext_exe)
+set_target_properties(colmap_frontend PROPERTIES OUTPUT_NAME colmap)
+# A marker beside the binary so another copy of the front-end never mistakes it for the real COLMAP.
+add_custom_command(TARGET colmap_frontend POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E touch $<TARGET_FILE:colmap_frontend>.salientgs)
+install(TARGETS colmap_frontend RUNTIME DESTINATION bin)
+install(FILES $<TARGET_FILE:colmap_frontend>.salientgs DESTINATION bin)

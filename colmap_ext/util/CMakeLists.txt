@@ -1,0 +1,3 @@
+salientgs_add_library(colmap_ext_util
+  SRCS file.cc logging.cc progress.cc string.cc subprocess.cc
+  PUBLIC_LINK glog::glog Threads::Threads)

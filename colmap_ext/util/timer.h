@@ -1,0 +1,21 @@
+// Wall-clock stopwatch for stage timings.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace salientgs {
+
+class Timer {
+ public:
+  Timer() { Restart(); }
+  void Restart() { start_ = std::chrono::steady_clock::now(); }
+  double ElapsedSeconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace salientgs

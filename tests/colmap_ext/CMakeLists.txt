@@ -1,0 +1,7 @@
+add_subdirectory(util)
+add_subdirectory(io)
+add_subdirectory(controllers)
+add_subdirectory(synthetic)
+add_subdirectory(retrieval)
+add_subdirectory(global_sfm)
+add_subdirectory(exe)

@@ -1,0 +1,115 @@
+#include "colmap_ext/controllers/option_manager.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "colmap_ext/util/file.h"
+#include "tests/testing/testing.h"
+
+namespace salientgs {
+namespace {
+
+struct ToyOptions {
+  std::string database_path;
+  int num_neighbors = 20;
+  double ratio = 0.8;
+  bool pairs_only = false;
+  std::string index = "flat";
+};
+
+void Register(OptionManager* m, ToyOptions* o) {
+  m->AddRequiredOption("database_path", &o->database_path, "COLMAP database");
+  m->AddDefaultOption("Toy.num_neighbors", &o->num_neighbors, "neighbours per image");
+  m->AddDefaultOption("Toy.ratio", &o->ratio, "a ratio");
+  m->AddDefaultOption("Toy.pairs_only", &o->pairs_only, "only write pairs");
+  m->AddChoiceOption("Toy.index", &o->index, {"flat", "hnsw"}, "index type");
+  m->AddPassThroughSection("SiftMatching", "forwarded to COLMAP");
+}
+
+TEST(OptionManager, ParsesColmapStyleFlags) {
+  ToyOptions o;
+  OptionManager m("toy");
+  Register(&m, &o);
+  ASSERT_TRUE(m.Parse({"--database_path", "db.db", "--Toy.num_neighbors", "5", "--Toy.ratio=0.5",
+                       "--Toy.pairs_only", "1", "--Toy.index", "hnsw", "--SiftMatching.max_ratio", "0.7"}));
+  EXPECT_EQ(o.database_path, "db.db");
+  EXPECT_EQ(o.num_neighbors, 5);
+  EXPECT_DOUBLE_EQ(o.ratio, 0.5);
+  EXPECT_TRUE(o.pairs_only);
+  EXPECT_EQ(o.index, "hnsw");
+  EXPECT_TRUE(m.IsSet("Toy.num_neighbors"));
+  EXPECT_EQ(m.PassThroughArgs("SiftMatching"),
+            (std::vector<std::string>{"--SiftMatching.max_ratio", "0.7"}));
+}
+
+TEST(OptionManager, RejectsBadInput) {
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"--Toy.num_neighbors", "5"},                              // required missing
+           {"--database_path", "d", "--Toy.num_neighbors", "five"},  // not an int
+           {"--database_path", "d", "--Toy.unknown", "1"},           // unknown
+           {"--database_path", "d", "--Toy.index", "ivf"},           // bad choice
+           {"--database_path", "d", "--Toy.pairs_only", "maybe"},    // bad bool
+           {"--database_path"},                                      // missing value
+           {"stray"}}) {
+    ToyOptions o;
+    OptionManager m("toy");
+    Register(&m, &o);
+    EXPECT_FALSE(m.Parse(args)) << args.back();
+    EXPECT_FALSE(m.HelpRequested());
+  }
+}
+
+TEST(OptionManager, HelpListsEveryOptionWithDefault) {
+  ToyOptions o;
+  OptionManager m("toy");
+  Register(&m, &o);
+  const std::string help = m.HelpText();
+  EXPECT_NE(help.find("--Toy.num_neighbors arg [20]"), std::string::npos) << help;
+  EXPECT_NE(help.find("--Toy.ratio arg [0.80000000000000004]"), std::string::npos) << help;
+  EXPECT_NE(help.find("--database_path arg (required)"), std::string::npos);
+  EXPECT_NE(help.find("--SiftMatching.*"), std::string::npos);
+  EXPECT_FALSE(m.Parse({"-h"}));
+  EXPECT_TRUE(m.HelpRequested());
+}
+
+TEST(OptionManager, IniRoundTripAndCommandLineOverrides) {
+  testing::TempDir dir;
+  const std::string ini = dir.File("project.ini");
+  {
+    ToyOptions o;
+    OptionManager m("toy");
+    Register(&m, &o);
+    ASSERT_TRUE(m.Parse({"--database_path", "a.db", "--Toy.num_neighbors", "7",
+                         "--SiftMatching.max_error", "2"}));
+    m.WriteIni(ini);
+  }
+  const std::string text = ReadTextFile(ini);
+  EXPECT_NE(text.find("[Toy]\nnum_neighbors=7\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("[SiftMatching]\nmax_error=2\n"), std::string::npos) << text;
+  ToyOptions o;
+  OptionManager m("toy");
+  Register(&m, &o);
+  ASSERT_TRUE(m.Parse({"--project_path", ini, "--Toy.ratio", "0.25"}));
+  EXPECT_EQ(o.database_path, "a.db");
+  EXPECT_EQ(o.num_neighbors, 7);
+  EXPECT_DOUBLE_EQ(o.ratio, 0.25);
+  EXPECT_EQ(m.PassThroughValues("SiftMatching").at("max_error"), "2");
+}
+
+TEST(OptionManager, BadIniNamesFileAndLine) {
+  testing::TempDir dir;
+  const std::string ini = dir.File("bad.ini");
+  std::ofstream(ini) << "database_path=x\n[Toy]\nnum_neighbors=abc\n";
+  ToyOptions o;
+  OptionManager m("toy");
+  Register(&m, &o);
+  ::testing::internal::CaptureStderr();
+  EXPECT_FALSE(m.Parse({"--project_path", ini}));
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find(ini + ":3"), std::string::npos) << err;
+  EXPECT_FALSE(m.Parse({"--project_path", dir.File("missing.ini")}));
+}
+
+}  // namespace
+}  // namespace salientgs

@@ -1,0 +1,95 @@
+// Drives the built `colmap` front-end as a user would.
+#include <fstream>
+#include <sys/stat.h>
+
+#include <gtest/gtest.h>
+
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/subprocess.h"
+#include "tests/testing/testing.h"
+
+namespace salientgs {
+namespace {
+
+struct FrontEndRun {
+  int exit_code;
+  std::string output;
+};
+
+FrontEndRun RunFrontEnd(const std::vector<std::string>& args, const testing::TempDir& dir,
+                std::map<std::string, std::string> env = {}) {
+  std::vector<std::string> argv = {testing::FrontEndExecutable()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  SubprocessOptions options;
+  options.log_path = dir.File("frontend.log");
+  options.env = std::move(env);
+  const auto result = RunSubprocess(argv, options);
+  return {result.exit_code, ReadTextFile(options.log_path)};
+}
+
+TEST(FrontEnd, HelpListsOurCommandsThenColmaps) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  const FrontEndRun run = RunFrontEnd({"help"}, dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  for (const char* ours : {"fv_mst_matcher", "first_order_mapper", "gs_train", "salientgs"}) {
+    EXPECT_NE(run.output.find(ours), std::string::npos) << ours;
+  }
+  const size_t ours = run.output.find("first_order_mapper");
+  const size_t colmaps = run.output.find("automatic_reconstructor");
+  ASSERT_NE(colmaps, std::string::npos) << run.output;
+  EXPECT_LT(ours, colmaps);
+  EXPECT_NE(run.output.find("point_triangulator"), std::string::npos);
+}
+
+TEST(FrontEnd, ForwardsArgvUntouchedAndExitCode) {
+  testing::TempDir dir;
+  const std::string fake = dir.File("fake_colmap");
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\nfor a in \"$@\"; do echo \"ARG[$a]\"; done\nexit 7\n";
+  }
+  chmod(fake.c_str(), 0755);
+  const FrontEndRun run = RunFrontEnd({"mapper", "--database_path", "a b.db", "--Mapper.num_threads", "2", ""}, dir,
+                              {{"SALIENTGS_COLMAP_EXE", fake}});
+  EXPECT_EQ(run.exit_code, 7);
+  EXPECT_EQ(run.output, "ARG[mapper]\nARG[--database_path]\nARG[a b.db]\nARG[--Mapper.num_threads]\nARG[2]\nARG[]\n");
+}
+
+TEST(FrontEnd, ForwardedFailureMatchesRealColmap) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  const std::vector<std::string> args = {"model_analyzer", "--path", dir.File("no_model")};
+  const FrontEndRun ours = RunFrontEnd(args, dir);
+  std::vector<std::string> real_argv = {testing::RealColmapExecutable()};
+  real_argv.insert(real_argv.end(), args.begin(), args.end());
+  const auto real = RunSubprocess(real_argv, {dir.File("real.log")});
+  EXPECT_EQ(ours.exit_code, real.exit_code);
+  EXPECT_NE(ours.output.find("do not exist"), std::string::npos) << ours.output;
+}
+
+TEST(FrontEnd, ForwardedCommandWorks) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  const FrontEndRun run = RunFrontEnd({"database_creator", "--database_path", dir.File("db.db")}, dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(ExistsFile(dir.File("db.db")));
+}
+
+TEST(FrontEnd, MissingRealColmapIsAClearError) {
+  testing::TempDir dir;
+  const FrontEndRun run = RunFrontEnd({"mapper"}, dir, {{"SALIENTGS_COLMAP_EXE", dir.File("nothing")}});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("SALIENTGS_COLMAP_EXE"), std::string::npos) << run.output;
+}
+
+TEST(FrontEnd, OurCommandsAnswerHelp) {
+  testing::TempDir dir;
+  for (const char* command : {"fv_mst_matcher", "first_order_mapper", "gs_train", "salientgs"}) {
+    const FrontEndRun run = RunFrontEnd({command, "-h"}, dir);
+    EXPECT_NE(run.output.find(command), std::string::npos) << command << ": " << run.output;
+  }
+}
+
+}  // namespace
+}  // namespace salientgs
