@@ -1,0 +1,3 @@
+# tests for colmap_ext/synthetic
+salientgs_add_test(NAME synthetic/synthetic_database_test SRCS synthetic_database_test.cc
+  LINK colmap_ext_synthetic TIMEOUT 300)
