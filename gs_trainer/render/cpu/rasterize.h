@@ -1,0 +1,233 @@
+// Full-image forward (projection, 16x16 tile binning, front-to-back
+// compositing; gaussian_splatting.md §2-§4) and backward (§5) of the CPU
+// reference. OpenMP over Gaussians and tiles; the backward reduces per-thread
+// buffers in a fixed order so results are deterministic for a thread count.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <omp.h>
+
+#include "gs_trainer/render/cpu/projection.h"
+
+namespace salientgs {
+namespace cpu {
+
+template <typename T>
+struct RenderState {
+  int width = 0, height = 0, grid_x = 0, grid_y = 0;
+  int sh_degree = 0;
+  std::array<T, 3> background = {T(0), T(0), T(0)};
+  RasterSettings settings;
+  std::vector<ProjectedGaussian<T>> projected;  // [N]
+  std::vector<std::vector<int32_t>> tile_lists;  // [grid_y*grid_x], front to back
+  std::vector<T> final_T;                        // [H*W]
+  std::vector<int32_t> n_contrib;                // [H*W]: last composited list entry + 1
+  std::vector<T> rgb;                            // [H*W*3]
+  std::vector<T> alpha;                          // [H*W]
+  int num_visible = 0;
+};
+
+// Tile rectangle [x0, x1) x [y0, y1) of a projected Gaussian.
+template <typename T>
+void TileRect(const ProjectedGaussian<T>& g, int grid_x, int grid_y, int* x0, int* x1, int* y0,
+              int* y1) {
+  auto clampi = [](double v, int hi) { return static_cast<int>(std::min<double>(hi, std::max(0.0, v))); };
+  const double u = static_cast<double>(g.u), v = static_cast<double>(g.v);
+  *x0 = clampi(std::floor((u - g.radius_x) / kTileSize), grid_x);
+  *x1 = clampi(std::floor((u + g.radius_x + kTileSize - 1) / kTileSize), grid_x);
+  *y0 = clampi(std::floor((v - g.radius_y) / kTileSize), grid_y);
+  *y1 = clampi(std::floor((v + g.radius_y + kTileSize - 1) / kTileSize), grid_y);
+}
+
+template <typename T>
+void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree,
+                   const std::array<T, 3>& background, const RasterSettings& settings,
+                   RenderState<T>* st) {
+  const int64_t n = p.Size();
+  const int W = cam.width, H = cam.height;
+  st->width = W;
+  st->height = H;
+  st->grid_x = (W + kTileSize - 1) / kTileSize;
+  st->grid_y = (H + kTileSize - 1) / kTileSize;
+  st->sh_degree = sh_degree;
+  st->background = background;
+  st->settings = settings;
+  st->projected.assign(n, ProjectedGaussian<T>());
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < n; ++i) st->projected[i] = ProjectGaussian(p, i, cam, sh_degree, settings);
+
+  // Binning in Gaussian order, then a stable sort by depth (ties keep index order).
+  const int num_tiles = st->grid_x * st->grid_y;
+  st->tile_lists.assign(num_tiles, {});
+  st->num_visible = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const ProjectedGaussian<T>& g = st->projected[i];
+    if (!g.valid) continue;
+    ++st->num_visible;
+    int x0, x1, y0, y1;
+    TileRect(g, st->grid_x, st->grid_y, &x0, &x1, &y0, &y1);
+    for (int ty = y0; ty < y1; ++ty) {
+      for (int tx = x0; tx < x1; ++tx) st->tile_lists[ty * st->grid_x + tx].push_back(static_cast<int32_t>(i));
+    }
+  }
+  st->final_T.assign(static_cast<size_t>(W) * H, T(1));
+  st->n_contrib.assign(static_cast<size_t>(W) * H, 0);
+  st->rgb.assign(static_cast<size_t>(W) * H * 3, T(0));
+  st->alpha.assign(static_cast<size_t>(W) * H, T(0));
+
+#pragma omp parallel for schedule(static)
+  for (int tile = 0; tile < num_tiles; ++tile) {
+    std::vector<int32_t>& list = st->tile_lists[tile];
+    std::stable_sort(list.begin(), list.end(), [&](int32_t a, int32_t b) {
+      return st->projected[a].depth < st->projected[b].depth;
+    });
+    const int tx = tile % st->grid_x, ty = tile / st->grid_x;
+    for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
+      for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
+        const T px = T(col) + T(0.5), py = T(row) + T(0.5);
+        T Tr = T(1);
+        T C[3] = {T(0), T(0), T(0)};
+        int32_t contrib = 0;
+        for (size_t j = 0; j < list.size(); ++j) {
+          const ProjectedGaussian<T>& g = st->projected[list[j]];
+          const T dx = g.u - px, dy = g.v - py;
+          const T sigma = T(0.5) * (g.conic[0] * dx * dx + g.conic[2] * dy * dy) + g.conic[1] * dx * dy;
+          if (sigma < T(0)) continue;
+          T alpha = g.opacity * std::exp(-sigma);
+          if (!settings.smooth) {
+            alpha = std::min(T(kAlphaMax), alpha);
+            if (alpha < T(kAlphaMin)) continue;
+          }
+          const T T_next = Tr * (T(1) - alpha);
+          if (!settings.smooth && T_next < T(kTransmittanceMin)) break;
+          for (int ch = 0; ch < 3; ++ch) C[ch] += g.color[ch] * alpha * Tr;
+          Tr = T_next;
+          contrib = static_cast<int32_t>(j + 1);
+        }
+        const size_t pix = static_cast<size_t>(row) * W + col;
+        st->final_T[pix] = Tr;
+        st->n_contrib[pix] = contrib;
+        st->alpha[pix] = T(1) - Tr;
+        for (int ch = 0; ch < 3; ++ch) st->rgb[pix * 3 + ch] = C[ch] + Tr * background[ch];
+      }
+    }
+  }
+}
+
+// Back-propagates v_rgb [H*W*3] and v_alpha [H*W] (may be null) through the
+// forward `st`. Overwrites `grads` (resized to p) and sets the 4x4 row-major
+// view-matrix gradient (row 3 zero).
+template <typename T>
+void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const RenderState<T>& st,
+                    const T* v_rgb, const T* v_alpha, ParamArrays<T>* grads,
+                    std::array<T, 16>* v_viewmat) {
+  const int64_t n = p.Size();
+  const int W = st.width, H = st.height;
+  grads->sh_degree = p.sh_degree;
+  grads->Resize(n);
+  grads->SetZero();
+  const int num_threads = omp_get_max_threads();
+  std::vector<std::vector<ProjectedGrad<T>>> thread_grads(num_threads);
+  const int num_tiles = st.grid_x * st.grid_y;
+  const bool smooth = st.settings.smooth;
+
+#pragma omp parallel num_threads(num_threads)
+  {
+    std::vector<ProjectedGrad<T>>& acc = thread_grads[omp_get_thread_num()];
+    acc.assign(n, ProjectedGrad<T>());
+#pragma omp for schedule(static)
+    for (int tile = 0; tile < num_tiles; ++tile) {
+      const std::vector<int32_t>& list = st.tile_lists[tile];
+      const int tx = tile % st.grid_x, ty = tile / st.grid_x;
+      for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
+        for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
+          const size_t pix = static_cast<size_t>(row) * W + col;
+          const T px = T(col) + T(0.5), py = T(row) + T(0.5);
+          const T T_final = st.final_T[pix];
+          const T vA = v_alpha ? v_alpha[pix] : T(0);
+          const T vC[3] = {v_rgb[pix * 3], v_rgb[pix * 3 + 1], v_rgb[pix * 3 + 2]};
+          const T bg_dot = st.background[0] * vC[0] + st.background[1] * vC[1] + st.background[2] * vC[2];
+          T Tr = T_final;
+          T buf[3] = {T(0), T(0), T(0)};
+          for (int32_t j = st.n_contrib[pix] - 1; j >= 0; --j) {
+            const int32_t gi = list[j];
+            const ProjectedGaussian<T>& g = st.projected[gi];
+            const T dx = g.u - px, dy = g.v - py;
+            const T sigma = T(0.5) * (g.conic[0] * dx * dx + g.conic[2] * dy * dy) + g.conic[1] * dx * dy;
+            if (sigma < T(0)) continue;
+            const T G = std::exp(-sigma);
+            const T raw_alpha = g.opacity * G;
+            T alpha = raw_alpha;
+            if (!smooth) {
+              alpha = std::min(T(kAlphaMax), raw_alpha);
+              if (alpha < T(kAlphaMin)) continue;
+            }
+            const T one_minus = T(1) - alpha;
+            Tr = Tr / one_minus;
+            ProjectedGrad<T>& a = acc[gi];
+            T v_alpha_g = T(0);
+            for (int ch = 0; ch < 3; ++ch) {
+              a.color[ch] += alpha * Tr * vC[ch];
+              v_alpha_g += (g.color[ch] * Tr - buf[ch] / one_minus) * vC[ch];
+              buf[ch] += g.color[ch] * alpha * Tr;
+            }
+            v_alpha_g += T_final / one_minus * vA - T_final / one_minus * bg_dot;
+            if (smooth || raw_alpha <= T(kAlphaMax)) {
+              const T v_sigma = -raw_alpha * v_alpha_g;
+              a.conic[0] += T(0.5) * v_sigma * dx * dx;
+              a.conic[1] += v_sigma * dx * dy;
+              a.conic[2] += T(0.5) * v_sigma * dy * dy;
+              a.u += v_sigma * (g.conic[0] * dx + g.conic[1] * dy);
+              a.v += v_sigma * (g.conic[1] * dx + g.conic[2] * dy);
+              a.opacity += G * v_alpha_g;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // Reduce the per-thread buffers in thread order, then the per-Gaussian backward.
+  std::vector<Mat3<T>> thread_vR(num_threads, Mat3<T>::Zero());
+  std::vector<Vec3<T>> thread_vt(num_threads, Vec3<T>::Zero());
+#pragma omp parallel num_threads(num_threads)
+  {
+    const int tid = omp_get_thread_num();
+#pragma omp for schedule(static)
+    for (int64_t i = 0; i < n; ++i) {
+      if (!st.projected[i].valid) continue;
+      ProjectedGrad<T> g;
+      for (int t = 0; t < num_threads; ++t) {
+        const ProjectedGrad<T>& a = thread_grads[t][i];
+        g.u += a.u;
+        g.v += a.v;
+        g.opacity += a.opacity;
+        for (int k = 0; k < 3; ++k) {
+          g.conic[k] += a.conic[k];
+          g.color[k] += a.color[k];
+        }
+      }
+      ProjectGaussianBackward(p, i, cam, st.sh_degree, st.settings, st.projected[i], g, grads,
+                              &thread_vR[tid], &thread_vt[tid]);
+    }
+  }
+  Mat3<T> vR = Mat3<T>::Zero();
+  Vec3<T> vt = Vec3<T>::Zero();
+  for (int t = 0; t < num_threads; ++t) {
+    vR += thread_vR[t];
+    vt += thread_vt[t];
+  }
+  v_viewmat->fill(T(0));
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) (*v_viewmat)[r * 4 + c] = vR(r, c);
+    (*v_viewmat)[r * 4 + 3] = vt(r);
+  }
+}
+
+}  // namespace cpu
+}  // namespace salientgs
