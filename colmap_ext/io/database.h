@@ -37,6 +37,12 @@ class Database {
   void Open(const std::string& path, bool create = true);
   void Close();
   const std::string& Path() const { return path_; }
+  bool IsOpen() const { return db_ != nullptr; }
+  // True when the file could only be opened read-only (e.g. a read-only share).
+  bool IsReadOnly() const { return read_only_; }
+
+  // PRAGMA user_version that COLMAP 3.8 stamps on every database it opens.
+  static constexpr int kSchemaVersion = 3800;
 
   static image_pair_t ImagePairToPairId(image_t image_id1, image_t image_id2);
   static std::pair<image_t, image_t> PairIdToImagePair(image_pair_t pair_id);
@@ -86,19 +92,32 @@ class Database {
   void WriteMatches(image_t image_id1, image_t image_id2, const FeatureMatches& matches);
   void WriteTwoViewGeometry(image_t image_id1, image_t image_id2, const TwoViewGeometry& geometry);
 
+  void DeleteKeypoints(image_t image_id);
+  void DeleteDescriptors(image_t image_id);
   void DeleteMatches(image_t image_id1, image_t image_id2);
   void DeleteTwoViewGeometry(image_t image_id1, image_t image_id2);
   void ClearMatches();
   void ClearTwoViewGeometries();
 
-  // Explicit transactions for bulk writes (see DatabaseTransaction).
+  // Explicit transactions for bulk writes (see DatabaseTransaction). Write*
+  // calls insert new rows (like COLMAP, an existing row is an error: Delete*
+  // it first); Update* change existing ones.
   void BeginTransaction();
   void CommitTransaction();
   void RollbackTransaction();
 
+ public:
+  // Implementation detail (database_internal.h): prepared statements cached
+  // per SQL text, and the connection mutex that every public method locks, so
+  // one Database may be shared between threads.
+  struct Impl;
+
  private:
+  void CreateOrCheckSchema(bool writable);
   sqlite3* db_ = nullptr;
   std::string path_;
+  bool read_only_ = false;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Begins a transaction; Commit() ends it; destroyed without Commit() it rolls back.
