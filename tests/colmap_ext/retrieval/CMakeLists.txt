@@ -1,0 +1,1 @@
+# tests for colmap_ext/retrieval
