@@ -17,7 +17,7 @@ if(SALIENTGS_CUDA_ENABLED)
     SRCS loss/l1_loss.cu loss/ssim_fwd.cu loss/ssim_bwd.cu
     PUBLIC_LINK gs_cuda_common)
   salientgs_add_library(gs_cuda_optim
-    SRCS optim/adam.cu
+    SRCS optim/adam.cu optim/numeric_guard.cu
     PUBLIC_LINK gs_cuda_common)
   salientgs_add_library(gs_cuda_mcmc
     SRCS mcmc/position_noise.cu mcmc/population_update.cu

@@ -9,18 +9,17 @@ namespace salientgs {
 namespace cuda {
 namespace {
 
-__global__ void ProjectionForwardKernel(int n, RasterCamera cam,
-                                        const float* __restrict__ means,           // [N, 3]
-                                        const float* __restrict__ quats,           // [N, 4]
-                                        const float* __restrict__ log_scales,      // [N, 3]
-                                        const float* __restrict__ opacity_logits,  // [N]
-                                        int* __restrict__ radii,                   // [N, 2]
-                                        float* __restrict__ means2d,               // [N, 2]
-                                        float* __restrict__ depths,                // [N]
-                                        float* __restrict__ conics,                // [N, 3]
-                                        float* __restrict__ opacities) {           // [N]
-  const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  if (i >= n) return;
+// Projects Gaussian i; returns whether it is visible (radii > 0).
+__device__ __forceinline__ bool ProjectOne(int i, const RasterCamera& cam,
+                                           const float* __restrict__ means,           // [N, 3]
+                                           const float* __restrict__ quats,           // [N, 4]
+                                           const float* __restrict__ log_scales,      // [N, 3]
+                                           const float* __restrict__ opacity_logits,  // [N]
+                                           int* __restrict__ radii,                   // [N, 2]
+                                           float* __restrict__ means2d,               // [N, 2]
+                                           float* __restrict__ depths,                // [N]
+                                           float* __restrict__ conics,                // [N, 3]
+                                           float* __restrict__ opacities) {           // [N]
   radii[2 * i] = 0;
   radii[2 * i + 1] = 0;
   const Mat3 rv = ViewRotation(cam.viewmat);
@@ -33,9 +32,9 @@ __global__ void ProjectionForwardKernel(int n, RasterCamera cam,
   depths[i] = p.z;
   const float opacity = Sigmoid(opacity_logits[i]);
   opacities[i] = opacity;
-  if (!(p.z >= cam.near_plane && p.z <= cam.far_plane)) return;
+  if (!(p.z >= cam.near_plane && p.z <= cam.far_plane)) return false;
   // Below 1/255 nothing of this Gaussian would be composited; also keeps the extent real.
-  if (opacity < kAlphaMin) return;
+  if (opacity < kAlphaMin) return false;
 
   const float4 q = make_float4(quats[4 * i], quats[4 * i + 1], quats[4 * i + 2], quats[4 * i + 3]);
   const float3 ls = make_float3(log_scales[3 * i], log_scales[3 * i + 1], log_scales[3 * i + 2]);
@@ -46,7 +45,7 @@ __global__ void ProjectionForwardKernel(int n, RasterCamera cam,
   cov2d.x += kEps2d;
   cov2d.z += kEps2d;
   const float det = cov2d.x * cov2d.z - cov2d.y * cov2d.y;
-  if (!(det > 0.f)) return;
+  if (!(det > 0.f)) return false;
   const float inv_det = 1.f / det;
 
   // Opacity-aware extent: alpha = o exp(-e^2 / 2) reaches 1/255 at e = sqrt(2 ln(255 o)).
@@ -55,8 +54,8 @@ __global__ void ProjectionForwardKernel(int n, RasterCamera cam,
   const float ry = ceilf(extent * sqrtf(cov2d.z));
   const float u = cam.fx * p.x / p.z + cam.cx;
   const float v = cam.fy * p.y / p.z + cam.cy;
-  if (!(rx > 0.f && ry > 0.f)) return;
-  if (u + rx <= 0.f || u - rx >= cam.width || v + ry <= 0.f || v - ry >= cam.height) return;
+  if (!(rx > 0.f && ry > 0.f)) return false;
+  if (u + rx <= 0.f || u - rx >= cam.width || v + ry <= 0.f || v - ry >= cam.height) return false;
 
   radii[2 * i] = static_cast<int>(rx);
   radii[2 * i + 1] = static_cast<int>(ry);
@@ -65,6 +64,27 @@ __global__ void ProjectionForwardKernel(int n, RasterCamera cam,
   conics[3 * i] = cov2d.z * inv_det;
   conics[3 * i + 1] = -cov2d.y * inv_det;
   conics[3 * i + 2] = cov2d.x * inv_det;
+  return true;
+}
+
+__global__ void ProjectionForwardKernel(int n, RasterCamera cam,
+                                        const float* __restrict__ means,           // [N, 3]
+                                        const float* __restrict__ quats,           // [N, 4]
+                                        const float* __restrict__ log_scales,      // [N, 3]
+                                        const float* __restrict__ opacity_logits,  // [N]
+                                        int* __restrict__ radii,                   // [N, 2]
+                                        float* __restrict__ means2d,               // [N, 2]
+                                        float* __restrict__ depths,                // [N]
+                                        float* __restrict__ conics,                // [N, 3]
+                                        float* __restrict__ opacities,             // [N]
+                                        int* __restrict__ num_visible) {           // [1] or null
+  const int i = blockIdx.x * blockDim.x + threadIdx.x;
+  const bool visible = i < n && ProjectOne(i, cam, means, quats, log_scales, opacity_logits, radii, means2d,
+                                           depths, conics, opacities);
+  if (num_visible != nullptr) {
+    const int block_count = __syncthreads_count(visible);
+    if (threadIdx.x == 0 && block_count > 0) atomicAdd(num_visible, block_count);
+  }
 }
 
 }  // namespace
@@ -76,7 +96,8 @@ void ProjectionForward(const DeviceGaussians& g, const RasterCamera& camera, con
   constexpr int kBlock = 256;
   ProjectionForwardKernel<<<CeilDiv(n, kBlock), kBlock, 0, stream>>>(n, camera, g.means, g.quats, g.log_scales,
                                                                       g.opacity_logits, out.radii, out.means2d,
-                                                                      out.depths, out.conics, out.opacities);
+                                                                      out.depths, out.conics, out.opacities,
+                                                                      out.num_visible);
   CUDA_CHECK_LAUNCH();
 }
 

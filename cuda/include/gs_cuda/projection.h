@@ -17,6 +17,7 @@ struct ProjectedGaussians {
   float* depths = nullptr;     // [N]    camera z
   float* conics = nullptr;     // [N, 3] inverse dilated 2D covariance (a, b, c): [[a, b], [b, c]]
   float* opacities = nullptr;  // [N]    sigmoid(opacity_logit)
+  int* num_visible = nullptr;  // [1]    optional: += number of Gaussians with radii > 0
 };
 
 // Fused projection: world->camera, covariance from (quat, log_scale), clamped-FoV Jacobian,
