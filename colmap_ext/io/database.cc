@@ -276,8 +276,10 @@ void Database::CreateOrCheckSchema(bool writable) {
     sqlite3_stmt* stmt = nullptr;
     const char* sql = "SELECT name FROM sqlite_master WHERE type='table';";
     int rc = sqlite3_prepare_v2(db_, sql, -1, &stmt, nullptr);
-    while (rc == SQLITE_OK && (rc = sqlite3_step(stmt)) == SQLITE_ROW) {
-      tables.insert(reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0)));
+    if (rc == SQLITE_OK) {
+      while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+        tables.insert(reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0)));
+      }
     }
     const int final_rc = sqlite3_finalize(stmt);
     if (rc != SQLITE_DONE || final_rc != SQLITE_OK) {
