@@ -11,7 +11,7 @@ salientgs_add_library(colmap_ext_retrieval_core
   PRIVATE_LINK salientgs_vlfeat faiss Boost::graph OpenMP::OpenMP_CXX)
 
 salientgs_add_library(colmap_ext_retrieval_matching
-  SRCS fv_mst_matching.cc
+  SRCS collection_reader.cc fv_mst_matching.cc
   PUBLIC_LINK colmap_ext_retrieval_core colmap_ext_io colmap_ext_controllers)
 
 add_library(colmap_ext_retrieval INTERFACE)

@@ -1,0 +1,163 @@
+#include "colmap_ext/retrieval/fv_mst_matching.h"
+
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "colmap_ext/controllers/colmap_runner.h"
+#include "colmap_ext/controllers/option_manager.h"
+#include "colmap_ext/io/database.h"
+#include "colmap_ext/retrieval/collection_reader.h"
+#include "colmap_ext/retrieval/knn_index.h"
+#include "colmap_ext/retrieval/pair_list.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
+#include "colmap_ext/util/timer.h"
+
+namespace salientgs {
+
+void AddFvMstMatchingOptions(OptionManager* om, FvMstMatchingOptions* o) {
+  const std::string s = "FvMstMatching.";
+  om->AddDefaultOption(s + "num_components", &o->num_components, "GMM components M of the Fisher vectors");
+  om->AddDefaultOption(s + "num_neighbors", &o->num_neighbors, "k: most similar images paired with each image");
+  om->AddDefaultOption(s + "descriptors_per_image", &o->descriptors_per_image,
+                       "SIFT descriptors encoded per image (seeded random subset)");
+  om->AddDefaultOption(s + "max_training_descriptors", &o->max_training_descriptors,
+                       "descriptors training PCA and the GMM, drawn evenly from all images");
+  om->AddDefaultOption(s + "gmm_max_iterations", &o->gmm_max_iterations, "EM iterations of the GMM");
+  om->AddDefaultOption(s + "pca_dims", &o->pca_dims, "PCA dimensions of RootSIFT before the GMM (0 = none)");
+  om->AddDefaultOption(s + "exact_search_max_images", &o->exact_search_max_images,
+                       "exact FAISS search up to this many images, HNSW above");
+  om->AddDefaultOption(s + "hnsw_ef_search", &o->hnsw_ef_search, "HNSW search breadth (approximate index)");
+  om->AddDefaultOption(s + "sequential_overlap", &o->sequential_overlap,
+                       "extra pairs with the next N images in name order (video; 0 = off)");
+  om->AddDefaultOption(s + "seed", &o->seed, "random seed (sampling, GMM initialisation)");
+  om->AddDefaultOption(s + "pairs_only", &o->pairs_only, "only write the pair list, do not match");
+  om->AddDefaultOption(s + "pair_list_path", &o->pair_list_path,
+                       "pair list output (default: <database folder>/fv_mst_pairs.txt)");
+  om->AddDefaultOption(s + "num_threads", &o->num_threads, "CPU threads (-1 = all)");
+}
+
+std::string FvMstPairListPath(const std::string& database_path, const FvMstMatchingOptions& options) {
+  if (!options.pair_list_path.empty()) return options.pair_list_path;
+  return JoinPaths(ParentPath(database_path), "fv_mst_pairs.txt");
+}
+
+namespace {
+
+int MinNumInliers(const std::vector<std::string>& sift_args) {
+  for (size_t i = 0; i + 1 < sift_args.size(); ++i) {
+    if (sift_args[i] == "--SiftMatching.min_num_inliers") {
+      try {
+        return std::stoi(sift_args[i + 1]);
+      } catch (...) {
+        THROW_ERROR("--SiftMatching.min_num_inliers must be an integer, got \"" << sift_args[i + 1] << "\"");
+      }
+    }
+  }
+  return 15;  // COLMAP 3.8's default
+}
+
+}  // namespace
+
+FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const FvMstMatchingOptions& options,
+                                      const std::vector<std::string>& sift_matching_args) {
+  if (!options.Check()) THROW_ERROR("Invalid --FvMstMatching options (see the messages above)");
+  RequireFile(database_path, "--database_path");
+  FvMstMatchingSummary summary;
+  summary.min_num_inliers = MinNumInliers(sift_matching_args);
+  summary.pair_list_path = FvMstPairListPath(database_path, options);
+  if (!ExistsDir(ParentPath(summary.pair_list_path))) {
+    THROW_ERROR("Cannot write the pair list " << summary.pair_list_path << ": its folder does not exist");
+  }
+
+  // 1. Descriptors (the database is closed again before COLMAP opens it).
+  Timer timer;
+  ImageCollection collection;
+  {
+    Database database(database_path, /*create=*/false);
+    collection = ReadImageCollection(database, options);
+  }
+  summary.read_s = timer.ElapsedSeconds();
+  summary.num_images = static_cast<int>(collection.NumImages());
+  summary.num_all_pairs = int64_t(summary.num_images) * (summary.num_images - 1) / 2;
+  LOG(INFO) << "Read descriptors of " << summary.num_images << " images in " << FormatDuration(summary.read_s);
+
+  // 2-5. Retrieval and pair selection.
+  const RetrievalResult retrieval = RetrieveImagePairs(collection.descriptors, collection.names, options);
+  summary.num_images_without_features = static_cast<int>(retrieval.skipped_images.size());
+  summary.selection = retrieval.stats;
+  summary.retrieval = retrieval.timings;
+  summary.num_pairs = static_cast<int64_t>(retrieval.pairs.size());
+  KnnSearchOptions knn;
+  knn.exact_search_max_images = options.exact_search_max_images;
+  summary.index_name = KnnIndexName(retrieval.stats.num_images, knn);
+
+  // 6. Pair list, then COLMAP.
+  timer.Restart();
+  std::vector<ImageNamePair> names;
+  names.reserve(retrieval.pairs.size());
+  for (const auto& p : retrieval.pairs) names.emplace_back(collection.names[p.image1], collection.names[p.image2]);
+  WritePairList(summary.pair_list_path, names);
+  summary.write_s = timer.ElapsedSeconds();
+  LOG(INFO) << "Wrote " << names.size() << " pairs to " << summary.pair_list_path;
+  if (options.pairs_only) return summary;
+
+  timer.Restart();
+  std::vector<std::string> args = {"--database_path", database_path, "--match_list_path",
+                                   summary.pair_list_path, "--match_type", "pairs"};
+  args.insert(args.end(), sift_matching_args.begin(), sift_matching_args.end());
+  RunColmapCommand("matches_importer", args);
+  summary.matching_s = timer.ElapsedSeconds();
+  summary.matched = true;
+
+  // 7. Verified pairs among the selected ones.
+  std::unordered_map<image_pair_t, int> inliers;
+  {
+    Database database(database_path, /*create=*/false);
+    for (const auto& [pair_id, count] : database.ReadTwoViewGeometryNumInliers()) inliers[pair_id] = count;
+  }
+  for (const auto& p : retrieval.pairs) {
+    const image_pair_t id =
+        Database::ImagePairToPairId(collection.image_ids[p.image1], collection.image_ids[p.image2]);
+    const auto it = inliers.find(id);
+    if (it != inliers.end() && it->second >= summary.min_num_inliers) ++summary.num_verified_pairs;
+  }
+  return summary;
+}
+
+std::string FormatFvMstSummary(const FvMstMatchingSummary& s) {
+  std::ostringstream out;
+  const double share = s.num_all_pairs > 0 ? 100.0 * s.num_pairs / s.num_all_pairs : 0.0;
+  out << "fv_mst_matcher summary\n"
+      << "  images:               " << s.num_images << " (" << s.num_images_without_features
+      << " without features, skipped)\n"
+      << "  pairs selected:       " << s.num_pairs << " of " << s.num_all_pairs << " (" << share << " %)\n"
+      << "    k-NN pairs:         " << s.selection.num_knn_pairs << " (" << s.index_name << ")\n"
+      << "    spanning-tree only: " << s.selection.num_tree_only_pairs << " (tree edges "
+      << s.selection.num_tree_edges << ")\n"
+      << "    sequential only:    " << s.selection.num_sequential_only_pairs << "\n"
+      << "  components:           " << s.selection.components_before << " in the k-NN graph, "
+      << s.selection.components_after << " after the spanning tree\n"
+      << "  time read:            " << FormatDuration(s.read_s) << "\n"
+      << "  time sampling:        " << FormatDuration(s.retrieval.sampling_s) << "\n"
+      << "  time PCA:             " << FormatDuration(s.retrieval.pca_s) << "\n"
+      << "  time GMM:             " << FormatDuration(s.retrieval.gmm_s) << "\n"
+      << "  time Fisher vectors:  " << FormatDuration(s.retrieval.encoding_s) << "\n"
+      << "  time k-NN:            " << FormatDuration(s.retrieval.knn_s) << "\n"
+      << "  time graph + MST:     " << FormatDuration(s.retrieval.graph_s) << "\n"
+      << "  time retrieval total: " << FormatDuration(s.retrieval.Total()) << " ("
+      << s.retrieval.Total() << " s)\n"
+      << "  time pair list:       " << FormatDuration(s.write_s) << "\n";
+  if (s.matched) {
+    out << "  time COLMAP matching: " << FormatDuration(s.matching_s) << "\n"
+        << "  verified pairs:       " << s.num_verified_pairs << " of " << s.num_pairs << " with >= "
+        << s.min_num_inliers << " inliers\n";
+  } else {
+    out << "  matching:             skipped (pairs_only); pair list at " << s.pair_list_path << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace salientgs
