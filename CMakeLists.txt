@@ -59,4 +59,7 @@ add_subdirectory(colmap_ext/exe)  # links everything above
 add_subdirectory(python_bindings_off)
 if(SALIENTGS_TESTS)
   add_subdirectory(tests)
+elseif(SALIENTGS_FUZZ)
+  # The libFuzzer targets need no GoogleTest (docs/formats.md, "Fuzzing").
+  add_subdirectory(tests/colmap_ext/io/fuzz)
 endif()

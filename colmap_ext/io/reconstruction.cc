@@ -122,7 +122,9 @@ void Reconstruction::Verify() const {
     }
     camera.Verify();
   }
-  for (const auto& [id, image] : images_) {
+  for (const auto& id_and_image : images_) {
+    const image_t id = id_and_image.first;  // (a plain variable: lambdas capture it)
+    const Image& image = id_and_image.second;
     if (image.image_id != id) {
       THROW_ERROR("Image stored under id " << id << " carries id " << image.image_id);
     }
