@@ -1,0 +1,281 @@
+// CPU (double precision, the specification) vs CUDA backend parity for every kernel family as
+// the trainer drives it: projection + SH + binning + compositing forward, their backward with the
+// view-matrix gradient, L1 + SSIM + regularisers (TrainStep), fused Adam, SGLD noise, population
+// updates and the NaN guard. Skipped without a GPU.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "colmap_ext/util/logging.h"
+#include "cuda/include/gs_cuda/device.h"
+#include "gs_trainer/render/backend.h"
+#include "gs_trainer/render/cpu/adam.h"
+#include "tests/cuda/parity_scene.h"
+
+namespace salientgs {
+namespace {
+
+using testing::MakeParityCamera;
+using testing::MakeParityScene;
+using testing::MaxAbsDiff;
+using testing::RandomVector;
+using testing::RelL2;
+
+#define SKIP_WITHOUT_GPU() \
+  if (!cuda::DeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << cuda::DeviceDescription()
+
+struct BackendPair {
+  std::unique_ptr<Backend> cpu = CreateCpuBackend(/*double_precision=*/true);
+  std::unique_ptr<Backend> gpu = CreateCudaBackend();
+  void Initialize(const GaussianParams& p, int64_t capacity) {
+    cpu->Initialize(p, capacity);
+    gpu->Initialize(p, capacity);
+  }
+};
+
+class RenderParity : public ::testing::TestWithParam<int> {};
+
+TEST_P(RenderParity, ForwardAndBackwardMatchCpu) {
+  SKIP_WITHOUT_GPU();
+  const int degree = GetParam();
+  BackendPair b;
+  const GaussianParams scene = MakeParityScene(400, 3, 11 + degree);
+  b.Initialize(scene, 400);
+  const RenderCamera cam = MakeParityCamera();
+  const std::array<float, 3> bg = {0.1f, 0.3f, 0.6f};
+
+  RenderOutput ref, out;
+  b.cpu->Render(cam, degree, bg, &ref);
+  b.gpu->Render(cam, degree, bg, &out);
+  ASSERT_GT(ref.num_visible, 300);
+  EXPECT_NEAR(out.num_visible, ref.num_visible, 1);
+  EXPECT_LE(MaxAbsDiff(out.rgb, ref.rgb), 1e-4);
+  EXPECT_LE(MaxAbsDiff(out.alpha, ref.alpha), 1e-4);
+  EXPECT_LE(RelL2(out.rgb, ref.rgb), 1e-5);
+
+  const size_t np = static_cast<size_t>(cam.width) * cam.height;
+  const std::vector<float> v_rgb = RandomVector(np * 3, 1.f, 5), v_alpha = RandomVector(np, 0.5f, 6);
+  b.cpu->RenderBackward(cam, degree, bg, v_rgb.data(), v_alpha.data());
+  b.gpu->RenderBackward(cam, degree, bg, v_rgb.data(), v_alpha.data());
+  GaussianParams g_ref, g_out;
+  b.cpu->ReadGradients(&g_ref);
+  b.gpu->ReadGradients(&g_out);
+  if (degree == 0) {
+    // No SH rest gradient at degree 0; compare the DC part through the whole block.
+    ASSERT_EQ(g_out.sh.size(), g_ref.sh.size());
+  }
+  testing::ExpectGradientsClose(g_out, g_ref, 2e-3, "RenderBackward degree " + std::to_string(degree));
+  const std::array<float, 16> vw_ref = b.cpu->ReadViewMatrixGradient(), vw_out = b.gpu->ReadViewMatrixGradient();
+  const std::vector<float> a(vw_out.begin(), vw_out.end()), r(vw_ref.begin(), vw_ref.end());
+  EXPECT_LE(RelL2(a, r), 2e-3) << "view-matrix gradient";
+  for (int k = 12; k < 16; ++k) EXPECT_EQ(vw_out[k], 0.f);
+  RecordProperty("device", cuda::DeviceDescription());
+}
+
+INSTANTIATE_TEST_SUITE_P(ShDegrees, RenderParity, ::testing::Values(0, 1, 2, 3));
+
+TEST(CudaBackendParity, TrainStepLossAndGradientsMatchCpu) {
+  SKIP_WITHOUT_GPU();
+  BackendPair b;
+  const GaussianParams scene = MakeParityScene(500, 3, 21);
+  b.Initialize(scene, 600);
+  const RenderCamera cam = MakeParityCamera();
+  // The target: the same scene rendered with perturbed colours, so the loss is neither 0 nor 1.
+  GaussianParams other = MakeParityScene(500, 3, 22);
+  auto tgt_backend = CreateCpuBackend(false);
+  tgt_backend->Initialize(other, 500);
+  RenderOutput target;
+  tgt_backend->Render(cam, 3, {1.f, 1.f, 1.f}, &target);
+  for (Backend* be : {b.cpu.get(), b.gpu.get()}) be->SetTrainingImages({cam}, {target.rgb.data()});
+
+  TrainStepConfig cfg;
+  cfg.image_index = 0;
+  cfg.sh_degree = 2;
+  cfg.background = {1.f, 1.f, 1.f};
+  b.cpu->TrainStep(cfg);
+  b.gpu->TrainStep(cfg);
+  const StepStats s_ref = b.cpu->LastStepStats(), s_out = b.gpu->LastStepStats();
+  EXPECT_NEAR(s_out.l1, s_ref.l1, 1e-5 * std::abs(s_ref.l1) + 1e-7);
+  EXPECT_NEAR(s_out.ssim, s_ref.ssim, 1e-5);
+  EXPECT_NEAR(s_out.loss, s_ref.loss, 1e-5);
+  GaussianParams g_ref, g_out;
+  b.cpu->ReadGradients(&g_ref);
+  b.gpu->ReadGradients(&g_out);
+  testing::ExpectGradientsClose(g_out, g_ref, 2e-3, "TrainStep");
+  // Bands above the active degree get exactly zero gradient.
+  for (size_t i = 0; i < g_out.Size(); ++i)
+    for (int k = 9; k < 16; ++k)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(g_out.sh[(i * 16 + k) * 3 + c], 0.f);
+}
+
+TEST(CudaBackendParity, AdamStepFollowsTheCpuFormula) {
+  SKIP_WITHOUT_GPU();
+  // Adam normalises the gradient, so tiny fp32-vs-fp64 gradient differences near zero would flip
+  // signs: apply the CPU formula (cpu/adam.h, the spec) to the GPU's own gradients instead.
+  auto gpu = CreateCudaBackend();
+  const GaussianParams scene = MakeParityScene(300, 3, 31);
+  gpu->Initialize(scene, 300);
+  const RenderCamera cam = MakeParityCamera();
+  const std::vector<float> target = RandomVector(static_cast<size_t>(cam.width) * cam.height * 3, 0.2f, 3);
+  gpu->SetTrainingImages({cam}, {target.data()});
+  TrainStepConfig cfg;
+  cfg.sh_degree = 3;
+  AdamConfig adam;
+  adam.lr = {1e-3f, 2e-3f, 3e-4f, 5e-2f, 5e-3f, 1e-3f};
+  GaussianParams p = scene;
+  OptimizerState st;
+  st.m = scene;
+  st.v = scene;
+  for (auto* b : {&st.m, &st.v})
+    for (auto* v : {&b->means, &b->log_scales, &b->quats, &b->opacity_logits, &b->sh}) v->assign(v->size(), 0.f);
+  for (int it = 1; it <= 3; ++it) {
+    gpu->TrainStep(cfg);
+    GaussianParams g;
+    gpu->ReadGradients(&g);
+    gpu->AdamStep(adam);
+    auto s = [&](ParamGroup grp) {
+      return cpu::AdamScalars::Make(adam.lr[static_cast<int>(grp)], adam.beta1, adam.beta2, adam.eps, it);
+    };
+    auto upd = [&](std::vector<float>& x, std::vector<float>& gr, std::vector<float>& m, std::vector<float>& v,
+                   ParamGroup grp) {
+      const cpu::AdamScalars a = s(grp);
+      cpu::AdamUpdate(x.data(), gr.data(), m.data(), v.data(), static_cast<int64_t>(x.size()),
+                      [&](int64_t) -> const cpu::AdamScalars& { return a; });
+    };
+    upd(p.means, g.means, st.m.means, st.v.means, ParamGroup::kMeans);
+    upd(p.log_scales, g.log_scales, st.m.log_scales, st.v.log_scales, ParamGroup::kLogScales);
+    upd(p.quats, g.quats, st.m.quats, st.v.quats, ParamGroup::kQuats);
+    upd(p.opacity_logits, g.opacity_logits, st.m.opacity_logits, st.v.opacity_logits, ParamGroup::kOpacity);
+    const cpu::AdamScalars dc = s(ParamGroup::kShDc), rest = s(ParamGroup::kShRest);
+    cpu::AdamUpdate(p.sh.data(), g.sh.data(), st.m.sh.data(), st.v.sh.data(), static_cast<int64_t>(p.sh.size()),
+                    [&](int64_t j) -> const cpu::AdamScalars& { return (j / 3) % 16 == 0 ? dc : rest; });
+    GaussianParams q;
+    gpu->ReadParameters(&q);
+    EXPECT_LE(MaxAbsDiff(q.means, p.means), 2e-6) << it;  // |means| ~ 5: 1-2 ulp
+    EXPECT_LE(MaxAbsDiff(q.log_scales, p.log_scales), 1e-6) << it;
+    EXPECT_LE(MaxAbsDiff(q.quats, p.quats), 1e-6) << it;
+    EXPECT_LE(MaxAbsDiff(q.opacity_logits, p.opacity_logits), 1e-6) << it;
+    EXPECT_LE(MaxAbsDiff(q.sh, p.sh), 1e-6) << it;
+    p = q;  // continue from the GPU state so rounding does not accumulate
+  }
+  OptimizerState gst;
+  gpu->ReadOptimizerState(&gst);
+  EXPECT_EQ(gst.steps[0], 3);
+  EXPECT_LE(RelL2(gst.v.sh, st.v.sh), 1e-5);
+}
+
+TEST(CudaBackendParity, PositionNoiseIsTheSameGenerator) {
+  SKIP_WITHOUT_GPU();
+  BackendPair b;
+  GaussianParams scene = MakeParityScene(2000, 1, 41);
+  for (size_t i = 0; i < scene.Size(); ++i) scene.opacity_logits[i] = -6.f + 0.004f * i;  // gate from ~0.5 down
+  b.Initialize(scene, 2000);
+  NoiseConfig nc;
+  nc.scale = 50.f;
+  nc.seed = 1234;
+  nc.counter = 77;
+  b.cpu->AddPositionNoise(nc);
+  b.gpu->AddPositionNoise(nc);
+  GaussianParams p_ref, p_out;
+  b.cpu->ReadParameters(&p_ref);
+  b.gpu->ReadParameters(&p_out);
+  std::vector<float> d_ref(p_ref.means.size()), d_out(p_out.means.size());
+  for (size_t i = 0; i < d_ref.size(); ++i) {
+    d_ref[i] = p_ref.means[i] - scene.means[i];
+    d_out[i] = p_out.means[i] - scene.means[i];
+  }
+  ASSERT_GT(testing::NormL2(d_ref), 1e-3);
+  EXPECT_LE(RelL2(d_out, d_ref), 1e-4);
+}
+
+TEST(CudaBackendParity, PopulationUpdateMatchesCpu) {
+  SKIP_WITHOUT_GPU();
+  BackendPair b;
+  const GaussianParams scene = MakeParityScene(200, 3, 51);
+  b.Initialize(scene, 260);
+  const RenderCamera cam = MakeParityCamera();
+  const std::vector<float> target = RandomVector(static_cast<size_t>(cam.width) * cam.height * 3, 0.2f, 4);
+  TrainStepConfig cfg;
+  cfg.sh_degree = 3;
+  for (Backend* be : {b.cpu.get(), b.gpu.get()}) {
+    be->SetTrainingImages({cam}, {target.data()});
+    be->TrainStep(cfg);
+    be->AdamStep(AdamConfig());  // non-zero moments, so the resets are visible
+  }
+  // Copy the GPU's post-Adam state into the CPU so the update itself is compared exactly.
+  GaussianParams p;
+  OptimizerState st;
+  b.gpu->ReadParameters(&p);
+  b.gpu->ReadOptimizerState(&st);
+  b.cpu->Initialize(p, 260);
+  b.cpu->WriteOptimizerState(st);
+
+  PopulationUpdate u;
+  u.new_count = 250;
+  u.updated = {3, 17, 42, 99};
+  u.new_opacity_logits = {-1.f, 0.5f, 2.f, -3.f};
+  u.log_scale_deltas = {-0.2f, -0.1f, -0.05f, -0.3f};
+  u.copy_src = {3, 17, 42, 99, 3, 17};
+  u.copy_dst = {10, 11, 200, 201, 249, 230};
+  for (int64_t i = 200; i < 250; ++i) {
+    if (i != 200 && i != 201 && i != 249 && i != 230) {
+      u.copy_src.push_back(20 + (i % 7));  // never a destination
+      u.copy_dst.push_back(i);
+    }
+  }
+  u.reset_moments = {3, 17, 42, 99, 10, 11, 200, 201, 249, 230};
+  b.cpu->ApplyPopulationUpdate(u);
+  b.gpu->ApplyPopulationUpdate(u);
+  ASSERT_EQ(b.gpu->Count(), 250);
+  GaussianParams p_ref, p_out;
+  b.cpu->ReadParameters(&p_ref);
+  b.gpu->ReadParameters(&p_out);
+  EXPECT_EQ(p_out.means, p_ref.means);
+  EXPECT_EQ(p_out.quats, p_ref.quats);
+  EXPECT_EQ(p_out.sh, p_ref.sh);
+  EXPECT_EQ(p_out.opacity_logits, p_ref.opacity_logits);
+  EXPECT_LE(MaxAbsDiff(p_out.log_scales, p_ref.log_scales), 1e-6);
+  OptimizerState s_ref, s_out;
+  b.cpu->ReadOptimizerState(&s_ref);
+  b.gpu->ReadOptimizerState(&s_out);
+  EXPECT_EQ(s_out.m.means, s_ref.m.means);
+  EXPECT_EQ(s_out.v.sh, s_ref.v.sh);
+  EXPECT_EQ(s_out.m.opacity_logits, s_ref.m.opacity_logits);
+  EXPECT_EQ(s_out.steps, s_ref.steps);
+  // Out-of-range indices are rejected, not written.
+  PopulationUpdate bad;
+  bad.new_count = 250;
+  bad.reset_moments = {250};
+  EXPECT_THROW(b.gpu->ApplyPopulationUpdate(bad), Error);
+  bad.new_count = 261;
+  bad.reset_moments.clear();
+  EXPECT_THROW(b.gpu->ApplyPopulationUpdate(bad), Error);
+}
+
+TEST(CudaBackendParity, NonFiniteParametersAreCounted) {
+  SKIP_WITHOUT_GPU();
+  GaussianParams scene = MakeParityScene(50, 2, 61);
+  scene.means[7] = std::nanf("");
+  scene.sh[100] = INFINITY;
+  auto gpu = CreateCudaBackend();
+  gpu->Initialize(scene, 64);
+  EXPECT_EQ(gpu->CountNonFinite(), 2);
+  EXPECT_GT(gpu->PeakDeviceMemoryBytes(), 0);
+  EXPECT_NE(gpu->Name().find("cuda"), std::string::npos);
+}
+
+TEST(CudaBackendParity, EmptyModelRendersBackground) {
+  SKIP_WITHOUT_GPU();
+  GaussianParams empty;
+  empty.sh_degree = 0;
+  auto gpu = CreateCudaBackend();
+  gpu->Initialize(empty, 10);
+  RenderOutput out;
+  gpu->Render(MakeParityCamera(40, 30), 0, {0.2f, 0.4f, 0.6f}, &out);
+  ASSERT_EQ(out.rgb.size(), 40u * 30u * 3u);
+  for (size_t i = 0; i < out.rgb.size(); ++i) ASSERT_FLOAT_EQ(out.rgb[i], 0.2f * (1 + i % 3));
+  EXPECT_EQ(out.num_visible, 0);
+}
+
+}  // namespace
+}  // namespace salientgs
