@@ -1,5 +1,8 @@
-# Synthetic scenes with known ground truth (tests, benchmarks, the demo).
+# Synthetic scenes with known ground truth (tests, benchmarks, the demo):
+# database-level (synthetic_database.h) and rendered images (synthetic_scene.h).
 salientgs_add_library(colmap_ext_synthetic
-  SRCS camera_placement.cc synthetic_database.cc synthetic_database_writer.cc synthetic_descriptors.cc
-  PUBLIC_LINK colmap_ext_io colmap_ext_util Eigen3::Eigen salientgs_stb
-  PRIVATE_LINK OpenMP::OpenMP_CXX)
+  SRCS camera_placement.cc
+       synthetic_database.cc synthetic_database_writer.cc synthetic_descriptors.cc
+       procedural_texture.cc scene_geometry.cc ray_renderer.cc
+       synthetic_scene.cc synthetic_scene_writer.cc
+  PUBLIC_LINK colmap_ext_io colmap_ext_util Eigen3::Eigen salientgs_stb OpenMP::OpenMP_CXX)

@@ -11,8 +11,15 @@ namespace {
 constexpr int kDim = 128;
 constexpr uint64_t kTagBase = 11, kTagObservation = 12;
 
+// As SIFT: L2-normalise, clip at 0.2, re-normalise; then as COLMAP's l1_root:
 // L1-normalise, square root (RootSIFT), scale by 512, round, clamp.
-void Quantize(const float* v, uint8_t* out) {
+void Quantize(float* v, uint8_t* out) {
+  for (int pass = 0; pass < 2; ++pass) {
+    double l2 = 0;
+    for (int d = 0; d < kDim; ++d) l2 += double(v[d]) * v[d];
+    const float inv = static_cast<float>(1.0 / std::max(std::sqrt(l2), 1e-12));
+    for (int d = 0; d < kDim; ++d) v[d] = pass == 0 ? std::min(v[d] * inv, 0.2f) : v[d] * inv;
+  }
   double l1 = 0;
   for (int d = 0; d < kDim; ++d) l1 += v[d];
   for (int d = 0; d < kDim; ++d) {
@@ -30,7 +37,7 @@ std::vector<FeatureDescriptors> SynthesizeDescriptors(
   std::vector<float> base(num_points * kDim);
   std::mt19937_64 rng = RandomSubStream(seed, kTagBase, 0);
   std::normal_distribution<float> normal(0.f, 1.f);
-  for (auto& b : base) b = std::exp(1.5f * normal(rng));
+  for (auto& b : base) b = std::exp(1.0f * normal(rng));
 
   const int n_img = static_cast<int>(point_of_keypoint.size());
   std::vector<FeatureDescriptors> descriptors(n_img);

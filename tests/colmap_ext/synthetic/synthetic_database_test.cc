@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <set>
 
@@ -115,6 +116,7 @@ TEST(SyntheticDatabase, GroundTruthExplainsKeypointsAndMatches) {
   // Every pair: valid indices, same 3D point on both sides, F holds after undistortion.
   ASSERT_FALSE(scene.pairs.empty());
   const Camera& camera = gt.GetCamera(1);
+  std::vector<double> distances;
   for (const auto& pair : scene.pairs) {
     ASSERT_LT(pair.image_id1, pair.image_id2);
     EXPECT_EQ(pair.geometry.config, TwoViewGeometryConfig::kUncalibrated);
@@ -126,11 +128,16 @@ TEST(SyntheticDatabase, GroundTruthExplainsKeypointsAndMatches) {
       ASSERT_LT(m.point2D_idx1, scene.keypoints[pair.image_id1 - 1].size());
       ASSERT_LT(m.point2D_idx2, scene.keypoints[pair.image_id2 - 1].size());
       EXPECT_EQ(im1.points2D[m.point2D_idx1].point3D_id, im2.points2D[m.point2D_idx2].point3D_id);
-      EXPECT_LT(EpipolarDistance(pair.geometry.F, Undistort(camera, im1.points2D[m.point2D_idx1].xy),
-                                 Undistort(camera, im2.points2D[m.point2D_idx2].xy)),
-                8 * options.pixel_noise);
+      // The noise of x1 moves the epipolar line too (more near the epipole): a loose bound per
+      // match, a tight one on the median.
+      const double d = EpipolarDistance(pair.geometry.F, Undistort(camera, im1.points2D[m.point2D_idx1].xy),
+                                        Undistort(camera, im2.points2D[m.point2D_idx2].xy));
+      EXPECT_LT(d, 20 * options.pixel_noise);
+      distances.push_back(d);
     }
   }
+  std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
+  EXPECT_LT(distances[distances.size() / 2], options.pixel_noise);
   EXPECT_EQ(scene.NumOutliers(), 0u);
 }
 

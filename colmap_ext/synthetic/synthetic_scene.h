@@ -1,0 +1,88 @@
+// An image-level synthetic scene: textured geometry (a ground plane, boxes,
+// a cylinder) rendered by ray casting from PINHOLE cameras on a ring, with the
+// ground truth as a COLMAP model: the camera, every pose (cam_from_world) and a
+// sample of surface points with their colours and visibility tracks.
+//
+// Used by the integration test (COLMAP must register every view), by the
+// Gaussian trainer's tests (tiny in-memory scenes, e.g. 64x48) and by the demo
+// (`colmap synthesize_scene --output_path DIR`).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "colmap_ext/io/reconstruction.h"
+#include "colmap_ext/synthetic/ray_renderer.h"
+#include "colmap_ext/synthetic/scene_geometry.h"
+
+namespace salientgs {
+
+struct SyntheticSceneOptions {
+  int num_views = 12;
+  int width = 640;
+  int height = 480;
+  // fx = fy = (width / 2) / tan(fov / 2); principal point at the image centre.
+  double horizontal_fov_degrees = 60.0;
+
+  // Cameras on an arc of `arc_degrees` (360 = full ring) around the scene
+  // centre, at `ring_radius` and `camera_height` (+- height_variation, a
+  // smooth wave along the ring), all looking at (0, 0, look_at_height) plus a
+  // random offset of up to `look_at_jitter`.
+  double arc_degrees = 360.0;
+  double ring_radius = 5.0;
+  double camera_height = 2.5;
+  double height_variation = 0.4;
+  double look_at_height = 0.3;
+  double look_at_jitter = 0.15;
+
+  // Geometry: a square ground plane, boxes and cylinders on it, placed
+  // randomly (without overlaps) within `object_area_radius` of the centre.
+  double ground_half_extent = 4.5;
+  int num_boxes = 4;
+  int num_cylinders = 1;
+  double object_area_radius = 2.2;
+
+  // Surface points drawn for the ground truth; those seen by >= 2 views are kept.
+  int num_points = 5000;
+
+  RenderOptions render;
+  // Image files: "png" or "jpg".
+  std::string image_format = "png";
+  int jpeg_quality = 95;
+
+  int seed = 0;
+
+  bool Check() const;
+};
+
+struct SyntheticView {
+  std::string name;  // e.g. "view_000.png"
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgb;  // row-major, width * height * 3
+};
+
+struct SyntheticScene {
+  SceneGeometry geometry;
+  std::vector<SyntheticView> views;  // view i is image_id i + 1 in ground_truth
+  // One PINHOLE camera (id 1), every view registered, points with tracks;
+  // the images' points2D are the exact projections of the visible points.
+  Reconstruction ground_truth;
+};
+
+// The geometry and camera poses only (no rendering): cheap, for tests.
+SyntheticScene SynthesizeSceneLayout(const SyntheticSceneOptions& options);
+// Layout plus rendered views. Throws salientgs::Error on invalid options.
+SyntheticScene SynthesizeScene(const SyntheticSceneOptions& options);
+
+// Writes output_dir/images/<view names> and output_dir/gt/{cameras,images,points3D}.txt,
+// each folder atomically (an earlier one is replaced only after success).
+void WriteSyntheticScene(const SyntheticScene& scene, const std::string& output_dir,
+                         const SyntheticSceneOptions& options);
+
+// One image file by extension (.png / .jpg / .jpeg); throws on failure.
+void WriteRgbImage(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
+                   int jpeg_quality = 95);
+
+}  // namespace salientgs
