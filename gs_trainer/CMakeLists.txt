@@ -7,8 +7,18 @@
 #   io/       PLY and checkpoint files
 #   train/    options, training loop, evaluation
 set(GS_TRAINER_SRCS
+  io/checkpoint.cc
+  io/ply_io.cc
   render/backend.cc
   render/cpu_backend.cc
+  scene/gaussian_init.cc
+  scene/training_scene.cc
+  strategy/gaussian_sampler.cc
+  strategy/mcmc_strategy.cc
+  train/gs_train.cc
+  train/gs_train_options.cc
+  train/metrics.cc
+  train/trainer.cc
 )
 if(SALIENTGS_CUDA_ENABLED AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/cuda_backend.cc)
   list(APPEND GS_TRAINER_SRCS render/cuda_backend.cc)

@@ -1,13 +1,36 @@
-// `colmap gs_train`: not built yet (issue 5).
+// `colmap gs_train --image_path images --input_path sparse/0 --output_path gs [--GsTrain.*]`
 #include <iostream>
 
+#include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "gs_trainer/train/gs_train.h"
 
 namespace salientgs {
 
 int RunGsTrain(int argc, char** argv) {
-  std::cerr << "colmap gs_train: this command is registered but not built yet (issue 5)." << std::endl;
-  return 2;
+  std::string image_path, input_path, output_path;
+  GsTrainOptions options;
+  OptionManager om("gs_train");
+  om.AddRequiredOption("image_path", &image_path, "folder of the (undistorted) images");
+  om.AddRequiredOption("input_path", &input_path, "COLMAP sparse model folder (bin or txt)");
+  om.AddRequiredOption("output_path", &output_path, "output folder (point_cloud.ply, checkpoint, metrics.json)");
+  options.Register(&om);
+  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
+  if (!options.Check()) {
+    std::cerr << "colmap gs_train: invalid options (see above)" << std::endl;
+    return 1;
+  }
+  try {
+    CreateDirIfNotExists(output_path);
+    om.WriteIni(JoinPaths(output_path, "gs_train.ini"));
+    RunGsTrainImpl(image_path, input_path, output_path, options);
+  } catch (const std::exception& e) {
+    std::cerr << "colmap gs_train: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace salientgs

@@ -1,2 +1,5 @@
 # tests for gs_trainer (CPU; fast). GPU parity tests live with the CUDA backend.
 salientgs_add_test(NAME gs_trainer/render_gradient_test SRCS render_gradient_test.cc LINK gs_trainer TIMEOUT 300)
+add_library(gs_trainer_test_scene STATIC tiny_scene.cc)
+target_link_libraries(gs_trainer_test_scene PUBLIC gs_trainer)
+salientgs_add_test(NAME gs_trainer/training_test SRCS training_test.cc LINK gs_trainer_test_scene TIMEOUT 600)

@@ -1,0 +1,115 @@
+#include "gs_trainer/io/checkpoint.h"
+
+#include <fstream>
+
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+
+namespace salientgs {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '1'};
+
+class Writer {
+ public:
+  explicit Writer(std::ofstream* out) : out_(out) {}
+  template <typename T>
+  void Pod(const T& v) { out_->write(reinterpret_cast<const char*>(&v), sizeof(T)); }
+  template <typename T>
+  void Vector(const std::vector<T>& v) {
+    Pod<uint64_t>(v.size());
+    out_->write(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void String(const std::string& s) { Vector(std::vector<char>(s.begin(), s.end())); }
+  void Params(const GaussianParams& p) {
+    Pod<int32_t>(p.sh_degree);
+    Vector(p.means); Vector(p.log_scales); Vector(p.quats); Vector(p.opacity_logits); Vector(p.sh);
+  }
+
+ private:
+  std::ofstream* out_;
+};
+
+class Reader {
+ public:
+  Reader(std::ifstream* in, const std::string& path) : in_(in), path_(path) {}
+  template <typename T>
+  T Pod() {
+    T v;
+    in_->read(reinterpret_cast<char*>(&v), sizeof(T));
+    if (!*in_) THROW_ERROR("Checkpoint " << path_ << " is truncated");
+    return v;
+  }
+  template <typename T>
+  std::vector<T> Vector() {
+    const uint64_t n = Pod<uint64_t>();
+    if (n > (uint64_t(1) << 36)) THROW_ERROR("Checkpoint " << path_ << " is corrupt (block of " << n << ")");
+    std::vector<T> v(n);
+    in_->read(reinterpret_cast<char*>(v.data()), n * sizeof(T));
+    if (!*in_) THROW_ERROR("Checkpoint " << path_ << " is truncated");
+    return v;
+  }
+  std::string String() {
+    const std::vector<char> c = Vector<char>();
+    return std::string(c.begin(), c.end());
+  }
+  GaussianParams Params() {
+    GaussianParams p;
+    p.sh_degree = Pod<int32_t>();
+    p.means = Vector<float>(); p.log_scales = Vector<float>(); p.quats = Vector<float>();
+    p.opacity_logits = Vector<float>(); p.sh = Vector<float>();
+    p.CheckShapes();
+    return p;
+  }
+
+ private:
+  std::ifstream* in_;
+  std::string path_;
+};
+
+}  // namespace
+
+void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) THROW_ERROR("Cannot write checkpoint " << path);
+    out.write(kMagic, sizeof(kMagic));
+    Writer w(&out);
+    w.Pod<int32_t>(c.iteration);
+    w.Pod<int32_t>(c.num_train_views);
+    w.Params(c.params);
+    w.Params(c.optimizer.m);
+    w.Params(c.optimizer.v);
+    for (int64_t s : c.optimizer.steps) w.Pod<int64_t>(s);
+    w.String(c.rng_state);
+    w.Vector(c.image_order);
+    w.Pod<int32_t>(c.order_position);
+    out.flush();
+    if (!out) THROW_ERROR("Failed writing checkpoint " << path << " (disk full?)");
+  });
+}
+
+TrainingCheckpoint ReadCheckpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) THROW_ERROR("Cannot open checkpoint " << path << " (nothing to resume)");
+  char magic[8];
+  in.read(magic, sizeof(magic));
+  if (!in || std::string(magic, 8) != std::string(kMagic, 8))
+    THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
+  Reader r(&in, path);
+  TrainingCheckpoint c;
+  c.iteration = r.Pod<int32_t>();
+  c.num_train_views = r.Pod<int32_t>();
+  c.params = r.Params();
+  c.optimizer.m = r.Params();
+  c.optimizer.v = r.Params();
+  for (int64_t& s : c.optimizer.steps) s = r.Pod<int64_t>();
+  c.rng_state = r.String();
+  c.image_order = r.Vector<int>();
+  c.order_position = r.Pod<int32_t>();
+  THROW_CHECK_MSG(c.optimizer.m.Size() == c.params.Size() && c.optimizer.v.Size() == c.params.Size(),
+                  "Checkpoint " << path << " is inconsistent (moments vs parameters)");
+  return c;
+}
+
+}  // namespace salientgs

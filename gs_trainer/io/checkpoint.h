@@ -1,0 +1,28 @@
+// gs/checkpoint: everything needed to continue training bit-for-bit on the
+// same backend: parameters, Adam moments and step counters, the random
+// generator and the image order. Binary, versioned, written atomically.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gs_trainer/render/backend.h"
+
+namespace salientgs {
+
+struct TrainingCheckpoint {
+  int iteration = 0;            // completed iterations
+  int num_train_views = 0;      // guards against resuming on other data
+  GaussianParams params;
+  OptimizerState optimizer;
+  std::string rng_state;        // std::mt19937_64 as written by operator<<
+  std::vector<int> image_order; // the current epoch's permutation
+  int order_position = 0;       // next entry of image_order
+};
+
+void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& checkpoint);
+// Throws salientgs::Error naming the file when it is missing, truncated or not a checkpoint.
+TrainingCheckpoint ReadCheckpoint(const std::string& path);
+
+}  // namespace salientgs

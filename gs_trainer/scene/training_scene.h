@@ -1,0 +1,53 @@
+// The training data of gs_train: undistorted (pinhole) views with their images
+// as float RGB, the train/test split, the sparse points and the scene extent.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "colmap_ext/io/reconstruction.h"
+#include "colmap_ext/util/bitmap.h"
+#include "gs_trainer/render/backend.h"
+
+namespace salientgs {
+
+struct TrainingView {
+  image_t image_id = 0;
+  std::string name;
+  RenderCamera camera;
+  std::vector<float> rgb;  // [H*W*3] in [0,1], alpha composited on the background
+};
+
+struct TrainingScene {
+  std::vector<TrainingView> train;  // sorted by name
+  std::vector<TrainingView> test;   // every test_every-th image by name (eval only)
+  std::vector<Eigen::Vector3d> points;  // points3D
+  std::vector<Eigen::Vector3f> colors;  // their colours in [0,1]
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // mean training camera centre
+  double extent = 1.0;  // 1.1 x max distance of a training camera centre from `center`
+};
+
+struct SceneLoadOptions {
+  int downscale = 1;
+  bool eval = false;
+  int test_every = 8;
+  std::array<float, 3> background = {0, 0, 0};
+};
+
+// The render camera of a COLMAP camera + pose at a downscale factor. Throws
+// for non-pinhole models, telling the user to undistort first.
+RenderCamera MakeRenderCamera(const Camera& camera, const Rigid3d& cam_from_world, int downscale);
+// One view from an already-loaded image (checked against the camera size).
+TrainingView MakeTrainingView(const Camera& camera, const Image& image, const Bitmap& bitmap,
+                              const SceneLoadOptions& options);
+// Sorts `views` by name, splits them, copies the points, computes the extent.
+TrainingScene AssembleTrainingScene(const Reconstruction& reconstruction, std::vector<TrainingView> views,
+                                    const SceneLoadOptions& options);
+// Reads every registered image of `reconstruction` from `image_path`.
+TrainingScene LoadTrainingScene(const Reconstruction& reconstruction, const std::string& image_path,
+                                const SceneLoadOptions& options);
+
+}  // namespace salientgs

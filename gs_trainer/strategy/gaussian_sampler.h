@@ -1,0 +1,46 @@
+// Where MCMC "chooses": which Gaussians are dead, and the weights from which
+// relocation targets and birth parents are drawn. The default follows
+// 3DGS-MCMC (dead: opacity <= min_opacity; weights proportional to opacity);
+// the importance-guided sampler of issue 6 replaces it through this interface.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace salientgs {
+
+class Backend;
+
+// What a sampler may look at when asked for weights.
+struct SamplerContext {
+  int iteration = 0;
+  const std::vector<float>* opacities = nullptr;  // sigmoid opacities, [N]
+  Backend* backend = nullptr;                     // for scores kept on the device
+};
+
+class GaussianSampler {
+ public:
+  virtual ~GaussianSampler() = default;
+  // Indices to relocate, ascending.
+  virtual std::vector<int64_t> SelectDead(const SamplerContext& ctx, double min_opacity) = 0;
+  // Non-negative weights [N] for relocation targets (dead ones are zeroed by the caller).
+  virtual std::vector<double> RelocationWeights(const SamplerContext& ctx) = 0;
+  // Non-negative weights [N] for birth parents.
+  virtual std::vector<double> BirthWeights(const SamplerContext& ctx) = 0;
+};
+
+// 3DGS-MCMC's default.
+class OpacitySampler : public GaussianSampler {
+ public:
+  std::vector<int64_t> SelectDead(const SamplerContext& ctx, double min_opacity) override;
+  std::vector<double> RelocationWeights(const SamplerContext& ctx) override;
+  std::vector<double> BirthWeights(const SamplerContext& ctx) override;
+};
+
+// n draws with replacement from the distribution proportional to `weights`
+// (inclusive prefix sum in double + binary search of uniforms). Returns an
+// empty vector when every weight is zero.
+std::vector<int64_t> SampleMultinomial(const std::vector<double>& weights, int64_t n, std::mt19937_64* rng);
+
+}  // namespace salientgs

@@ -1,0 +1,122 @@
+#include "gs_trainer/train/gs_train_options.h"
+
+#include <cstdlib>
+#include <sstream>
+
+#include "colmap_ext/controllers/option_manager.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
+
+namespace salientgs {
+namespace {
+
+bool ParseBackground(const std::string& text, std::array<float, 3>* rgb) {
+  if (text == "black") {
+    *rgb = {0.f, 0.f, 0.f};
+    return true;
+  }
+  if (text == "white") {
+    *rgb = {1.f, 1.f, 1.f};
+    return true;
+  }
+  std::stringstream ss(text);
+  std::string item;
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= 3) return false;
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !(v >= 0 && v <= 1)) return false;
+    (*rgb)[n++] = static_cast<float>(v);
+  }
+  return n == 3;
+}
+
+}  // namespace
+
+std::array<float, 3> GsTrainOptions::BackgroundColor() const {
+  std::array<float, 3> rgb = {0, 0, 0};
+  THROW_CHECK_MSG(ParseBackground(background, &rgb),
+                  "--GsTrain.background must be black, white or r,g,b in [0,1], got '" << background << "'");
+  return rgb;
+}
+
+bool GsTrainOptions::Check() const {
+  CHECK_OPTION(downscale, downscale == 1 || downscale == 2 || downscale == 4 || downscale == 8);
+  CHECK_OPTION_GE(test_every, 2);
+  std::array<float, 3> rgb;
+  CHECK_OPTION(background, ParseBackground(background, &rgb));
+  CHECK_OPTION_GE(iterations, 1);
+  CHECK_OPTION_GE(sh_degree, 0);
+  CHECK_OPTION_LE(sh_degree, 3);
+  CHECK_OPTION_GE(sh_degree_interval, 1);
+  CHECK_OPTION(device, device == "auto" || device == "cpu" || device == "cuda");
+  CHECK_OPTION_GT(init_opacity, 0.0);
+  CHECK_OPTION_LT(init_opacity, 1.0);
+  CHECK_OPTION_GT(init_scale, 0.0);
+  CHECK_OPTION_GE(random_init_count, 1);
+  CHECK_OPTION_GT(random_init_extent, 0.0);
+  CHECK_OPTION_GT(means_lr, 0.0);
+  CHECK_OPTION_GT(means_lr_final, 0.0);
+  CHECK_OPTION_GE(sh_dc_lr, 0.0);
+  CHECK_OPTION_GE(sh_rest_lr, 0.0);
+  CHECK_OPTION_GE(opacity_lr, 0.0);
+  CHECK_OPTION_GE(scales_lr, 0.0);
+  CHECK_OPTION_GE(quats_lr, 0.0);
+  CHECK_OPTION_GT(adam_eps, 0.0);
+  CHECK_OPTION_GE(ssim_lambda, 0.0);
+  CHECK_OPTION_LE(ssim_lambda, 1.0);
+  CHECK_OPTION_GE(opacity_reg, 0.0);
+  CHECK_OPTION_GE(scale_reg, 0.0);
+  CHECK_OPTION_GE(cap_max, 1);
+  CHECK_OPTION_GE(refine_start, 0);
+  CHECK_OPTION_GE(refine_stop, refine_start);
+  CHECK_OPTION_GE(refine_every, 1);
+  CHECK_OPTION_GT(min_opacity, 0.0);
+  CHECK_OPTION_LT(min_opacity, 1.0);
+  CHECK_OPTION_GE(growth_rate, 0.0);
+  CHECK_OPTION_GE(noise_lr, 0.0);
+  CHECK_OPTION_GE(checkpoint_every, 0);
+  CHECK_OPTION_GE(log_every, 1);
+  return true;
+}
+
+void GsTrainOptions::Register(OptionManager* om) {
+  om->AddDefaultOption("GsTrain.downscale", &downscale, "image downscale factor (1, 2, 4, 8)");
+  om->AddDefaultOption("GsTrain.eval", &eval, "hold out every test_every-th image (sorted by name)");
+  om->AddDefaultOption("GsTrain.test_every", &test_every, "hold-out stride for --GsTrain.eval");
+  om->AddDefaultOption("GsTrain.background", &background, "background: black, white or r,g,b in [0,1]");
+  om->AddDefaultOption("GsTrain.iterations", &iterations, "training iterations");
+  om->AddDefaultOption("GsTrain.sh_degree", &sh_degree, "maximum spherical-harmonics degree (0-3)");
+  om->AddDefaultOption("GsTrain.sh_degree_interval", &sh_degree_interval, "iterations per added SH band");
+  om->AddChoiceOption("GsTrain.device", &device, {"auto", "cpu", "cuda"}, "compute backend");
+  om->AddDefaultOption("GsTrain.seed", &seed, "random seed (image order, sampling, noise)");
+  om->AddDefaultOption("GsTrain.init_opacity", &init_opacity, "initial opacity of every Gaussian");
+  om->AddDefaultOption("GsTrain.init_scale", &init_scale, "initial scale factor on the 3-NN RMS distance");
+  om->AddDefaultOption("GsTrain.random_init_count", &random_init_count, "Gaussians of the random init (no 3D points)");
+  om->AddDefaultOption("GsTrain.random_init_extent", &random_init_extent, "random init cube half-size, in scene extents");
+  om->AddDefaultOption("GsTrain.means_lr", &means_lr, "initial means learning rate (times scene extent)");
+  om->AddDefaultOption("GsTrain.means_lr_final", &means_lr_final, "final means learning rate (times scene extent)");
+  om->AddDefaultOption("GsTrain.sh_dc_lr", &sh_dc_lr, "learning rate of the SH DC band");
+  om->AddDefaultOption("GsTrain.sh_rest_lr", &sh_rest_lr, "learning rate of SH bands 1-3");
+  om->AddDefaultOption("GsTrain.opacity_lr", &opacity_lr, "learning rate of the opacity logits");
+  om->AddDefaultOption("GsTrain.scales_lr", &scales_lr, "learning rate of the log-scales");
+  om->AddDefaultOption("GsTrain.quats_lr", &quats_lr, "learning rate of the quaternions");
+  om->AddDefaultOption("GsTrain.adam_eps", &adam_eps, "Adam epsilon");
+  om->AddDefaultOption("GsTrain.ssim_lambda", &ssim_lambda, "weight of (1 - SSIM) in the loss");
+  om->AddDefaultOption("GsTrain.opacity_reg", &opacity_reg, "opacity L1 regulariser weight");
+  om->AddDefaultOption("GsTrain.scale_reg", &scale_reg, "scale L1 regulariser weight");
+  om->AddDefaultOption("GsTrain.cap_max", &cap_max, "maximum number of Gaussians");
+  om->AddDefaultOption("GsTrain.refine_start", &refine_start, "first MCMC refine iteration (exclusive)");
+  om->AddDefaultOption("GsTrain.refine_stop", &refine_stop, "last MCMC refine iteration (exclusive)");
+  om->AddDefaultOption("GsTrain.refine_every", &refine_every, "iterations between MCMC refine events");
+  om->AddDefaultOption("GsTrain.min_opacity", &min_opacity, "opacity at or below which a Gaussian is relocated");
+  om->AddDefaultOption("GsTrain.growth_rate", &growth_rate, "births per refine event (fraction of the count)");
+  om->AddDefaultOption("GsTrain.noise_lr", &noise_lr, "SGLD noise scale (times the means learning rate)");
+  om->AddDefaultOption("GsTrain.checkpoint_every", &checkpoint_every, "iterations between checkpoints (0: end only)");
+  om->AddDefaultOption("GsTrain.resume", &resume, "resume from <output_path>/checkpoint");
+  om->AddDefaultOption("GsTrain.save_renders", &save_renders, "write held-out renders beside ground truth");
+  om->AddDefaultOption("GsTrain.log_every", &log_every, "iterations between progress lines / NaN checks");
+}
+
+}  // namespace salientgs

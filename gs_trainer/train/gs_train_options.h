@@ -1,0 +1,69 @@
+// Options of `colmap gs_train` (flags --GsTrain.<field>). Defaults are the
+// 3DGS-MCMC / gsplat values of ../shared/design/gaussian_splatting.md.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace salientgs {
+
+class OptionManager;
+
+struct GsTrainOptions {
+  // --- Input -------------------------------------------------------------
+  int downscale = 1;              // image downscale factor: 1, 2, 4 or 8
+  bool eval = false;              // hold out every test_every-th image (by sorted name)
+  int test_every = 8;
+  std::string background = "black";  // "black", "white" or "r,g,b" in [0,1]; alpha is composited on it
+
+  // --- Schedule ----------------------------------------------------------
+  int iterations = 30000;
+  int sh_degree = 3;              // max SH degree
+  int sh_degree_interval = 1000;  // one more band every this many iterations
+  std::string device = "auto";    // auto, cpu, cuda
+  int seed = 0;
+
+  // --- Initialisation (MCMC) ---------------------------------------------
+  double init_opacity = 0.5;
+  double init_scale = 0.1;        // times the RMS distance to the 3 nearest points
+  int random_init_count = 100000; // points for random init when the model has no 3D points
+  double random_init_extent = 3.0;// random init cube half-size in scene extents
+
+  // --- Optimiser (learning rates per parameter group) --------------------
+  double means_lr = 1.6e-4;       // times the scene extent, decays log-linearly to means_lr_final
+  double means_lr_final = 1.6e-6;
+  double sh_dc_lr = 2.5e-3;
+  double sh_rest_lr = 1.25e-4;
+  double opacity_lr = 0.05;
+  double scales_lr = 5e-3;
+  double quats_lr = 1e-3;
+  double adam_eps = 1e-15;
+
+  // --- Loss --------------------------------------------------------------
+  double ssim_lambda = 0.2;
+  double opacity_reg = 0.01;
+  double scale_reg = 0.01;
+
+  // --- MCMC population management ----------------------------------------
+  int cap_max = 1500000;
+  int refine_start = 500;
+  int refine_stop = 25000;
+  int refine_every = 100;
+  double min_opacity = 0.005;     // "dead" threshold on sigmoid opacity
+  double growth_rate = 0.05;      // births per refine event, as a fraction of the count
+  double noise_lr = 5e5;          // SGLD noise scale (times the current means lr)
+
+  // --- Output ------------------------------------------------------------
+  int checkpoint_every = 5000;    // iterations between checkpoints (0: only at the end)
+  bool resume = false;            // continue from <output_path>/checkpoint
+  bool save_renders = true;       // held-out renders beside ground truth as PNG
+  int log_every = 100;            // progress / NaN-guard interval
+
+  bool Check() const;
+  // The background colour parsed from `background` (Check() validates it).
+  std::array<float, 3> BackgroundColor() const;
+  // Registers every field as --GsTrain.<field>.
+  void Register(OptionManager* options);
+};
+
+}  // namespace salientgs

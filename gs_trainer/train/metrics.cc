@@ -1,0 +1,79 @@
+#include "gs_trainer/train/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "gs_trainer/render/cpu/ssim.h"
+
+namespace salientgs {
+namespace {
+
+std::vector<double> Clamped(const std::vector<float>& v) {
+  std::vector<double> out(v.size());
+  for (size_t i = 0; i < v.size(); ++i) out[i] = std::min(1.0, std::max(0.0, static_cast<double>(v[i])));
+  return out;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+double ComputePsnr(const std::vector<float>& render, const std::vector<float>& target) {
+  THROW_CHECK_EQ(render.size(), target.size());
+  const std::vector<double> r = Clamped(render), t = Clamped(target);
+  double mse = 0;
+  for (size_t i = 0; i < r.size(); ++i) mse += (r[i] - t[i]) * (r[i] - t[i]);
+  mse /= std::max<size_t>(1, r.size());
+  return 10.0 * std::log10(1.0 / std::max(mse, 1e-20));
+}
+
+double ComputeSsim(const std::vector<float>& render, const std::vector<float>& target, int width, int height) {
+  const std::vector<double> r = Clamped(render), t = Clamped(target);
+  return cpu::Ssim<double>(r.data(), t.data(), width, height, nullptr);
+}
+
+double TrainingReport::MeanPsnr() const {
+  double s = 0;
+  for (const auto& v : views) s += v.psnr;
+  return views.empty() ? 0 : s / views.size();
+}
+
+double TrainingReport::MeanSsim() const {
+  double s = 0;
+  for (const auto& v : views) s += v.ssim;
+  return views.empty() ? 0 : s / views.size();
+}
+
+void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
+  std::ostringstream js;
+  js << std::setprecision(8);
+  js << "{\n  \"device\": " << JsonString(r.device) << ",\n  \"split\": " << JsonString(r.split)
+     << ",\n  \"iterations\": " << r.iterations << ",\n  \"num_gaussians\": " << r.num_gaussians
+     << ",\n  \"train_seconds\": " << r.train_seconds << ",\n  \"iterations_per_second\": "
+     << r.iterations_per_second << ",\n  \"peak_gpu_memory_bytes\": " << r.peak_gpu_memory_bytes
+     << ",\n  \"mean_psnr\": " << r.MeanPsnr() << ",\n  \"mean_ssim\": " << r.MeanSsim() << ",\n  \"views\": [";
+  for (size_t i = 0; i < r.views.size(); ++i) {
+    js << (i ? "," : "") << "\n    {\"name\": " << JsonString(r.views[i].name) << ", \"psnr\": " << r.views[i].psnr
+       << ", \"ssim\": " << r.views[i].ssim << "}";
+  }
+  js << "\n  ]\n}\n";
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << js.str();
+    if (!out) THROW_ERROR("Cannot write " << path);
+  });
+}
+
+}  // namespace salientgs

@@ -1,0 +1,36 @@
+// Image metrics of held-out views: PSNR (20 log10(1/sqrt(MSE)) on [0,1]) and
+// SSIM (11x11 Gaussian window, "valid" windows, the training-loss SSIM), both
+// on renders clamped to [0,1], as gsplat's evaluation.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace salientgs {
+
+double ComputePsnr(const std::vector<float>& render, const std::vector<float>& target);
+double ComputeSsim(const std::vector<float>& render, const std::vector<float>& target, int width, int height);
+
+struct ViewMetrics {
+  std::string name;
+  double psnr = 0;
+  double ssim = 0;
+};
+
+struct TrainingReport {
+  std::string device;
+  std::string split;  // "test" (held-out views) or "train" (no --GsTrain.eval)
+  int iterations = 0;
+  int64_t num_gaussians = 0;
+  double train_seconds = 0;
+  double iterations_per_second = 0;
+  int64_t peak_gpu_memory_bytes = 0;  // 0 on the CPU
+  std::vector<ViewMetrics> views;
+  double MeanPsnr() const;
+  double MeanSsim() const;
+};
+
+// metrics.json, written atomically.
+void WriteMetricsJson(const std::string& path, const TrainingReport& report);
+
+}  // namespace salientgs

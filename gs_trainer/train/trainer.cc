@@ -1,0 +1,265 @@
+#include "gs_trainer/train/trainer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "colmap_ext/util/bitmap.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/progress.h"
+#include "colmap_ext/util/timer.h"
+#include "gs_trainer/optim/lr_schedule.h"
+#include "gs_trainer/scene/gaussian_init.h"
+
+namespace salientgs {
+namespace {
+
+McmcOptions MakeMcmcOptions(const GsTrainOptions& o) {
+  McmcOptions m;
+  m.cap_max = o.cap_max;
+  m.refine_start = o.refine_start;
+  m.refine_stop = o.refine_stop;
+  m.refine_every = o.refine_every;
+  m.min_opacity = o.min_opacity;
+  m.growth_rate = o.growth_rate;
+  return m;
+}
+
+std::unique_ptr<GaussianSampler> DefaultSampler(std::unique_ptr<GaussianSampler> s) {
+  if (s) return s;
+  return std::make_unique<OpacitySampler>();
+}
+
+uint8_t ToByte(float v) { return static_cast<uint8_t>(std::lround(std::min(1.f, std::max(0.f, v)) * 255.f)); }
+
+// "dir/a.jpg" -> "dir_a.png"
+std::string RenderFileName(const std::string& name) {
+  std::string stem = name;
+  const size_t dot = stem.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) stem = stem.substr(0, dot);
+  std::replace(stem.begin(), stem.end(), '/', '_');
+  return stem + ".png";
+}
+
+}  // namespace
+
+GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, std::unique_ptr<Backend> backend,
+                     std::unique_ptr<GaussianSampler> sampler)
+    : options_(options),
+      scene_(scene),
+      backend_(std::move(backend)),
+      strategy_(MakeMcmcOptions(options), DefaultSampler(std::move(sampler))),
+      rng_(static_cast<uint64_t>(options.seed)) {
+  if (!options_.Check()) THROW_ERROR("invalid --GsTrain options (see the log above)");
+  THROW_CHECK(scene_ != nullptr && backend_ != nullptr);
+}
+
+void GsTrainer::Initialize() {
+  GaussianInitOptions init;
+  init.sh_degree = options_.sh_degree;
+  init.init_opacity = options_.init_opacity;
+  init.init_scale = options_.init_scale;
+  init.max_count = options_.cap_max;
+  init.random_count = options_.random_init_count;
+  init.random_extent = options_.random_init_extent;
+  init.seed = static_cast<uint64_t>(options_.seed);
+  const GaussianParams params = InitializeGaussians(*scene_, init);
+  backend_->Initialize(params, options_.cap_max);
+  std::vector<RenderCamera> cameras;
+  std::vector<const float*> images;
+  for (const TrainingView& v : scene_->train) {
+    cameras.push_back(v.camera);
+    images.push_back(v.rgb.data());
+  }
+  backend_->SetTrainingImages(cameras, images);
+  iteration_ = 0;
+  order_.clear();
+  order_position_ = 0;
+  LOG(INFO) << "Initialised " << params.Size() << " Gaussians on " << backend_->Name();
+}
+
+void GsTrainer::Restore(const TrainingCheckpoint& c) {
+  THROW_CHECK_MSG(c.num_train_views == static_cast<int>(scene_->train.size()),
+                  "the checkpoint was written for " << c.num_train_views << " training views, this scene has "
+                                                    << scene_->train.size() << " (other data or --GsTrain.eval?)");
+  THROW_CHECK_MSG(c.params.sh_degree == options_.sh_degree,
+                  "the checkpoint has SH degree " << c.params.sh_degree << ", --GsTrain.sh_degree is "
+                                                  << options_.sh_degree);
+  THROW_CHECK_MSG(c.iteration <= options_.iterations, "the checkpoint is at iteration "
+                                                          << c.iteration << ", beyond --GsTrain.iterations "
+                                                          << options_.iterations);
+  backend_->Initialize(c.params, std::max<int64_t>(options_.cap_max, c.params.Size()));
+  backend_->WriteOptimizerState(c.optimizer);
+  std::vector<RenderCamera> cameras;
+  std::vector<const float*> images;
+  for (const TrainingView& v : scene_->train) {
+    cameras.push_back(v.camera);
+    images.push_back(v.rgb.data());
+  }
+  backend_->SetTrainingImages(cameras, images);
+  std::istringstream rs(c.rng_state);
+  rs >> rng_;
+  THROW_CHECK_MSG(!rs.fail(), "the checkpoint's random state is corrupt");
+  order_ = c.image_order;
+  order_position_ = c.order_position;
+  iteration_ = c.iteration;
+  last_good_checkpoint_ = c.iteration;
+  LOG(INFO) << "Resumed at iteration " << c.iteration << " with " << c.params.Size() << " Gaussians";
+}
+
+TrainingCheckpoint GsTrainer::MakeCheckpoint() const {
+  TrainingCheckpoint c;
+  c.iteration = iteration_;
+  c.num_train_views = static_cast<int>(scene_->train.size());
+  backend_->ReadParameters(&c.params);
+  backend_->ReadOptimizerState(&c.optimizer);
+  std::ostringstream rs;
+  rs << rng_;
+  c.rng_state = rs.str();
+  c.image_order = order_;
+  c.order_position = order_position_;
+  return c;
+}
+
+double GsTrainer::MeansLr(int iteration) const {
+  return scene_->extent * ExponentialDecayLr(options_.means_lr, options_.means_lr_final, iteration,
+                                             options_.iterations);
+}
+
+int GsTrainer::NextImage() {
+  // A fresh random permutation per epoch (3DGS: without replacement).
+  if (order_position_ >= static_cast<int>(order_.size())) {
+    order_.resize(scene_->train.size());
+    std::iota(order_.begin(), order_.end(), 0);
+    std::shuffle(order_.begin(), order_.end(), rng_);
+    order_position_ = 0;
+  }
+  return order_[order_position_++];
+}
+
+void GsTrainer::GuardFinite(double loss) const {
+  const int64_t bad = backend_->CountNonFinite();
+  if (bad == 0 && std::isfinite(loss)) return;
+  std::ostringstream what;
+  if (bad > 0) {
+    what << bad << " non-finite Gaussian parameters";
+  } else {
+    what << "the loss is " << loss;
+  }
+  std::ostringstream where;
+  if (last_good_checkpoint_ >= 0 && !last_good_checkpoint_path_.empty()) {
+    where << "the last good checkpoint is " << last_good_checkpoint_path_ << " (iteration " << last_good_checkpoint_
+          << ")";
+  } else {
+    where << "no checkpoint was written before";
+  }
+  THROW_ERROR("Training diverged: " << what.str() << " at iteration " << iteration_
+                                    << "; no output was written, " << where.str()
+                                    << ". Try lower learning rates, or resume with --GsTrain.resume 1.");
+}
+
+void GsTrainer::WriteGoodCheckpoint(const std::string& path) {
+  GuardFinite(backend_->LastStepStats().loss);
+  WriteCheckpoint(path, MakeCheckpoint());
+  last_good_checkpoint_ = iteration_;
+  last_good_checkpoint_path_ = path;
+}
+
+void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
+  until = std::min(until, options_.iterations);
+  if (!checkpoint_path.empty() && last_good_checkpoint_ >= 0 && last_good_checkpoint_path_.empty())
+    last_good_checkpoint_path_ = checkpoint_path;  // the one we resumed from
+  const std::array<float, 3> bg = options_.BackgroundColor();
+  ProgressBar progress("training", until);
+  progress.Update(iteration_);
+  Timer timer;
+  const int start = iteration_;
+  while (iteration_ < until) {
+    const int it = iteration_;
+    TrainStepConfig step;
+    step.image_index = NextImage();
+    step.sh_degree = std::min(it / options_.sh_degree_interval, options_.sh_degree);
+    step.background = bg;
+    step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
+    step.opacity_reg = static_cast<float>(options_.opacity_reg);
+    step.scale_reg = static_cast<float>(options_.scale_reg);
+    backend_->TrainStep(step);
+
+    AdamConfig adam;
+    adam.lr[static_cast<int>(ParamGroup::kMeans)] = static_cast<float>(MeansLr(it));
+    adam.lr[static_cast<int>(ParamGroup::kShDc)] = static_cast<float>(options_.sh_dc_lr);
+    adam.lr[static_cast<int>(ParamGroup::kShRest)] = static_cast<float>(options_.sh_rest_lr);
+    adam.lr[static_cast<int>(ParamGroup::kOpacity)] = static_cast<float>(options_.opacity_lr);
+    adam.lr[static_cast<int>(ParamGroup::kLogScales)] = static_cast<float>(options_.scales_lr);
+    adam.lr[static_cast<int>(ParamGroup::kQuats)] = static_cast<float>(options_.quats_lr);
+    adam.eps = static_cast<float>(options_.adam_eps);
+    backend_->AdamStep(adam);
+
+    // gsplat order: the strategy runs after the optimiser step.
+    if (strategy_.IsRefineIteration(it)) strategy_.Refine(it, backend_.get(), &rng_);
+
+    NoiseConfig noise;
+    noise.scale = static_cast<float>(options_.noise_lr * MeansLr(it + 1));  // lr after the scheduler step
+    noise.seed = static_cast<uint64_t>(options_.seed);
+    noise.counter = static_cast<uint64_t>(it);
+    backend_->AddPositionNoise(noise);
+    iteration_ = it + 1;
+
+    if (iteration_ % options_.log_every == 0 || iteration_ == until) {
+      const StepStats stats = backend_->LastStepStats();
+      GuardFinite(stats.loss);
+      std::ostringstream status;
+      status.precision(4);
+      status << "loss " << stats.loss << " (L1 " << stats.l1 << ", SSIM " << stats.ssim << "), "
+             << backend_->Count() << " Gaussians";
+      progress.Update(iteration_, status.str());
+    }
+    if (!checkpoint_path.empty() && options_.checkpoint_every > 0 && iteration_ % options_.checkpoint_every == 0 &&
+        iteration_ < options_.iterations) {
+      WriteGoodCheckpoint(checkpoint_path);
+    }
+  }
+  train_seconds_ += timer.ElapsedSeconds();
+  std::ostringstream done;
+  done << backend_->Count() << " Gaussians";
+  progress.Finish(done.str());
+  if (iteration_ > start) {
+    LOG(INFO) << "Trained iterations " << start << ".." << iteration_ << " in " << timer.ElapsedSeconds() << " s ("
+              << (iteration_ - start) / std::max(1e-9, timer.ElapsedSeconds()) << " it/s)";
+  }
+  if (!checkpoint_path.empty() && iteration_ == options_.iterations) WriteGoodCheckpoint(checkpoint_path);
+}
+
+std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& views, const std::string& render_dir) {
+  const std::array<float, 3> bg = options_.BackgroundColor();
+  std::vector<ViewMetrics> out;
+  for (const TrainingView& v : views) {
+    RenderOutput r;
+    backend_->Render(v.camera, options_.sh_degree, bg, &r);
+    ViewMetrics m;
+    m.name = v.name;
+    m.psnr = ComputePsnr(r.rgb, v.rgb);
+    m.ssim = ComputeSsim(r.rgb, v.rgb, r.width, r.height);
+    out.push_back(m);
+    if (!render_dir.empty()) {
+      Bitmap side;
+      side.width = 2 * r.width;
+      side.height = r.height;
+      side.channels = 3;
+      side.data.resize(static_cast<size_t>(side.width) * side.height * 3);
+      for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x)
+          for (int c = 0; c < 3; ++c) {
+            const size_t i = (static_cast<size_t>(y) * r.width + x) * 3 + c;
+            side.At(x, y, c) = ToByte(r.rgb[i]);
+            side.At(x + r.width, y, c) = ToByte(v.rgb[i]);
+          }
+      WriteBitmap(JoinPaths(render_dir, RenderFileName(v.name)), side);
+    }
+  }
+  return out;
+}
+
+}  // namespace salientgs

@@ -1,0 +1,253 @@
+// End-to-end CPU training on a tiny synthetic scene: held-out PSNR must rise,
+// resume must reproduce the uninterrupted run exactly, and the command-level
+// entry point must write its outputs and reject bad input.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iostream>
+#include <limits>
+
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/bitmap.h"
+#include "colmap_ext/util/logging.h"
+#include "gs_trainer/io/ply_io.h"
+#include "gs_trainer/train/gs_train.h"
+#include "gs_trainer/train/trainer.h"
+#include "tests/gs_trainer/tiny_scene.h"
+#include "tests/testing/testing.h"
+
+namespace salientgs {
+namespace {
+
+GsTrainOptions TinyOptions(int iterations) {
+  GsTrainOptions o;
+  o.iterations = iterations;
+  o.device = "cpu";
+  o.cap_max = 3000;
+  o.refine_start = 50;
+  o.refine_every = 50;
+  o.refine_stop = std::max(iterations, o.refine_start);
+  o.sh_degree_interval = 100;
+  o.log_every = 50;
+  o.checkpoint_every = 0;
+  return o;
+}
+
+double MeanPsnr(const std::vector<ViewMetrics>& m) {
+  double s = 0;
+  for (const auto& v : m) s += v.psnr;
+  return s / m.size();
+}
+
+TEST(Training, RaisesHeldOutPsnr) {
+  const testing::TinyScene tiny = testing::MakeTinyScene();
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
+  ASSERT_EQ(scene.test.size(), 2u);
+  GsTrainer trainer(TinyOptions(400), &scene, CreateBackend("cpu"));
+  trainer.Initialize();
+  const double before = MeanPsnr(trainer.Evaluate(scene.test, ""));
+  trainer.TrainUntil(400);
+  const double after = MeanPsnr(trainer.Evaluate(scene.test, ""));
+  const int64_t count = trainer.backend()->Count();
+  std::cout << "held-out PSNR " << before << " -> " << after << " dB, " << count << " Gaussians" << std::endl;
+  EXPECT_GT(after, before + 6.0);
+  EXPECT_GT(count, 120);  // births happened
+  EXPECT_LE(count, 3000);
+}
+
+TEST(Training, ResumeReproducesTheUninterruptedRun) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(6, 48, 32, 12, 3);
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, false);
+  GsTrainOptions options = TinyOptions(120);
+  options.refine_start = 30;
+  options.refine_every = 30;
+  testing::TempDir dir;
+  const std::string ckpt = dir.File("checkpoint");
+
+  GsTrainer a(options, &scene, CreateBackend("cpu"));
+  a.Initialize();
+  a.TrainUntil(60, ckpt);
+  WriteCheckpoint(ckpt, a.MakeCheckpoint());
+  a.TrainUntil(120);
+  GaussianParams pa;
+  a.backend()->ReadParameters(&pa);
+
+  GsTrainer b(options, &scene, CreateBackend("cpu"));
+  b.Restore(ReadCheckpoint(ckpt));
+  EXPECT_EQ(b.iteration(), 60);
+  b.TrainUntil(120);
+  GaussianParams pb;
+  b.backend()->ReadParameters(&pb);
+  ASSERT_EQ(pa.Size(), pb.Size());
+  EXPECT_EQ(pa.means, pb.means);
+  EXPECT_EQ(pa.log_scales, pb.log_scales);
+  EXPECT_EQ(pa.quats, pb.quats);
+  EXPECT_EQ(pa.opacity_logits, pb.opacity_logits);
+  EXPECT_EQ(pa.sh, pb.sh);
+  OptimizerState sa, sb;
+  a.backend()->ReadOptimizerState(&sa);
+  b.backend()->ReadOptimizerState(&sb);
+  EXPECT_EQ(sa.steps, sb.steps);
+  EXPECT_EQ(sa.m.means, sb.m.means);
+  EXPECT_EQ(sa.v.sh, sb.v.sh);
+}
+
+// Forwards to the CPU backend and poisons one parameter after `poison_after` Adam steps.
+class PoisoningBackend : public Backend {
+ public:
+  explicit PoisoningBackend(int poison_after) : inner_(CreateCpuBackend(false)), poison_after_(poison_after) {}
+  std::string Name() const override { return inner_->Name(); }
+  void Initialize(const GaussianParams& p, int64_t c) override { inner_->Initialize(p, c); }
+  void SetTrainingImages(const std::vector<RenderCamera>& c, const std::vector<const float*>& i) override {
+    inner_->SetTrainingImages(c, i);
+  }
+  void SetTrainingCamera(int i, const RenderCamera& c) override { inner_->SetTrainingCamera(i, c); }
+  void TrainStep(const TrainStepConfig& c) override { inner_->TrainStep(c); }
+  void AdamStep(const AdamConfig& c) override {
+    inner_->AdamStep(c);
+    if (++steps_ == poison_after_) {
+      GaussianParams p;
+      inner_->ReadParameters(&p);
+      OptimizerState s;
+      inner_->ReadOptimizerState(&s);
+      p.means[0] = std::numeric_limits<float>::quiet_NaN();
+      inner_->Initialize(p, inner_->Capacity());
+      inner_->WriteOptimizerState(s);
+    }
+  }
+  void AddPositionNoise(const NoiseConfig& c) override { inner_->AddPositionNoise(c); }
+  void ApplyPopulationUpdate(const PopulationUpdate& u) override { inner_->ApplyPopulationUpdate(u); }
+  int64_t Count() const override { return inner_->Count(); }
+  int64_t Capacity() const override { return inner_->Capacity(); }
+  StepStats LastStepStats() const override { return inner_->LastStepStats(); }
+  void ReadOpacities(std::vector<float>* o) const override { inner_->ReadOpacities(o); }
+  void ReadParameters(GaussianParams* p) const override { inner_->ReadParameters(p); }
+  void ReadGradients(GaussianParams* g) const override { inner_->ReadGradients(g); }
+  std::array<float, 16> ReadViewMatrixGradient() const override { return inner_->ReadViewMatrixGradient(); }
+  void ReadOptimizerState(OptimizerState* s) const override { inner_->ReadOptimizerState(s); }
+  void WriteOptimizerState(const OptimizerState& s) override { inner_->WriteOptimizerState(s); }
+  int64_t CountNonFinite() const override { return inner_->CountNonFinite(); }
+  void Render(const RenderCamera& c, int d, const std::array<float, 3>& b, RenderOutput* o) override {
+    inner_->Render(c, d, b, o);
+  }
+  void RenderBackward(const RenderCamera& c, int d, const std::array<float, 3>& b, const float* vr,
+                      const float* va) override {
+    inner_->RenderBackward(c, d, b, vr, va);
+  }
+  int64_t PeakDeviceMemoryBytes() const override { return 0; }
+
+ private:
+  std::unique_ptr<Backend> inner_;
+  int poison_after_;
+  int steps_ = 0;
+};
+
+TEST(Training, NonFiniteParametersStopWithTheLastGoodCheckpoint) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(4, 32, 24, 6, 4);
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, false);
+  GsTrainOptions options = TinyOptions(40);
+  options.checkpoint_every = 10;
+  options.log_every = 5;
+  testing::TempDir dir;
+  const std::string ckpt = dir.File("checkpoint");
+  GsTrainer trainer(options, &scene, std::make_unique<PoisoningBackend>(13));
+  trainer.Initialize();
+  try {
+    trainer.TrainUntil(40, ckpt);
+    FAIL() << "divergence not detected";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("diverged"), std::string::npos) << what;
+    EXPECT_NE(what.find(ckpt + " (iteration 10)"), std::string::npos) << what;
+  }
+  EXPECT_LE(trainer.iteration(), 20);
+  const TrainingCheckpoint good = ReadCheckpoint(ckpt);
+  EXPECT_EQ(good.iteration, 10);
+  for (float x : good.params.means) EXPECT_TRUE(std::isfinite(x));
+}
+
+TEST(GsTrainCommand, WritesOutputsAndMetrics) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(9, 48, 32, 12, 5);
+  testing::TempDir dir;
+  testing::WriteTinyScene(tiny, dir.path());
+  GsTrainOptions options = TinyOptions(60);
+  options.eval = true;
+  options.checkpoint_every = 30;
+  const std::string out = dir.File("gs");
+  const TrainingReport report =
+      RunGsTrainImpl(dir.File("images"), dir.File("sparse"), out, options);
+  EXPECT_EQ(report.split, "test");
+  EXPECT_EQ(report.views.size(), 2u);  // view_00 and view_08
+  EXPECT_TRUE(ExistsFile(JoinPaths(out, "point_cloud.ply")));
+  EXPECT_TRUE(ExistsFile(JoinPaths(out, "checkpoint")));
+  EXPECT_TRUE(ExistsFile(JoinPaths(out, "metrics.json")));
+  const Bitmap side = ReadBitmap(JoinPaths(out, "renders/view_00.png"));
+  EXPECT_EQ(side.width, 96);
+  EXPECT_EQ(side.height, 32);
+  const GaussianParams ply = ReadGaussianPly(JoinPaths(out, "point_cloud.ply"));
+  EXPECT_EQ(static_cast<int64_t>(ply.Size()), report.num_gaussians);
+  const std::string json = ReadTextFile(JoinPaths(out, "metrics.json"));
+  EXPECT_NE(json.find("\"mean_psnr\""), std::string::npos);
+  EXPECT_NE(json.find("\"view_08.png\""), std::string::npos);
+
+  // Resume to more iterations continues from the checkpoint.
+  options.iterations = 90;
+  options.resume = true;
+  const TrainingReport resumed = RunGsTrainImpl(dir.File("images"), dir.File("sparse"), out, options);
+  EXPECT_EQ(resumed.iterations, 90);
+}
+
+TEST(GsTrainCommand, RejectsBadInput) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(4, 32, 24, 6, 6);
+  const GsTrainOptions options = TinyOptions(5);
+  auto expect_error = [&](const std::string& dir, const std::string& needle) {
+    try {
+      RunGsTrainImpl(JoinPaths(dir, "images"), JoinPaths(dir, "sparse"), JoinPaths(dir, "gs"), options);
+      ADD_FAILURE() << "no error, expected one mentioning '" << needle << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  {  // missing image
+    testing::TempDir dir;
+    testing::WriteTinyScene(tiny, dir.path());
+    std::remove(JoinPaths(dir.path(), "images/view_02.png").c_str());
+    expect_error(dir.path(), "view_02.png");
+  }
+  {  // image size does not match the camera
+    testing::TempDir dir;
+    testing::TinyScene other = tiny;
+    other.reconstruction.GetCamera(1).width = 40;
+    testing::WriteTinyScene(tiny, dir.path());
+    WriteModel(JoinPaths(dir.path(), "sparse"), other.reconstruction, ModelFormat::kText);
+    expect_error(dir.path(), "32x24");
+  }
+  {  // distorted camera
+    testing::TempDir dir;
+    testing::TinyScene other = tiny;
+    Camera& cam = other.reconstruction.GetCamera(1);
+    cam.model_id = CameraModelId::kSimpleRadial;
+    cam.params = {cam.params[0], cam.params[2], cam.params[3], 0.01};
+    testing::WriteTinyScene(other, dir.path());
+    expect_error(dir.path(), "image_undistorter");
+  }
+  {  // no model
+    testing::TempDir dir;
+    expect_error(dir.path(), "sparse");
+  }
+}
+
+TEST(GsTrainCommand, EmptyPointCloudFallsBackToRandomInit) {
+  testing::TinyScene tiny = testing::MakeTinyScene(4, 32, 24, 6, 7);
+  for (point3D_t id : std::vector<point3D_t>(tiny.reconstruction.Point3DIds())) tiny.reconstruction.DeletePoint3D(id);
+  testing::TempDir dir;
+  testing::WriteTinyScene(tiny, dir.path());
+  GsTrainOptions options = TinyOptions(10);
+  options.random_init_count = 500;
+  const TrainingReport r = RunGsTrainImpl(dir.File("images"), dir.File("sparse"), dir.File("gs"), options);
+  EXPECT_EQ(r.num_gaussians, 500);
+}
+
+}  // namespace
+}  // namespace salientgs
