@@ -18,6 +18,7 @@ namespace {
 using testing::MakeParityCamera;
 using testing::MakeParityScene;
 using testing::MaxAbsDiff;
+using testing::FractionAbove;
 using testing::RandomVector;
 using testing::RelL2;
 
@@ -49,8 +50,13 @@ TEST_P(RenderParity, ForwardAndBackwardMatchCpu) {
   b.gpu->Render(cam, degree, bg, &out);
   ASSERT_GT(ref.num_visible, 300);
   EXPECT_NEAR(out.num_visible, ref.num_visible, 1);
-  EXPECT_LE(MaxAbsDiff(out.rgb, ref.rgb), 1e-4);
-  EXPECT_LE(MaxAbsDiff(out.alpha, ref.alpha), 1e-4);
+  // fp32 (with __expf) vs fp64: nearly every pixel within 1e-4. A pixel where a Gaussian sits on
+  // the 1/255 alpha skip or the 1e-4 transmittance stop may flip that switch (design doc 5.5):
+  // such a flip moves the pixel by at most about 1/255, and must stay rare.
+  EXPECT_LE(testing::FractionAbove(out.rgb, ref.rgb, 1e-4), 1e-3);
+  EXPECT_LE(testing::FractionAbove(out.alpha, ref.alpha, 1e-4), 1e-3);
+  EXPECT_LE(MaxAbsDiff(out.rgb, ref.rgb), 5e-3);
+  EXPECT_LE(MaxAbsDiff(out.alpha, ref.alpha), 5e-3);
   EXPECT_LE(RelL2(out.rgb, ref.rgb), 1e-5);
 
   const size_t np = static_cast<size_t>(cam.width) * cam.height;

@@ -86,6 +86,14 @@ inline double MaxAbsDiff(const std::vector<float>& a, const std::vector<float>& 
   return m;
 }
 
+// Fraction of entries with |a - b| > tol.
+inline double FractionAbove(const std::vector<float>& a, const std::vector<float>& b, double tol) {
+  EXPECT_EQ(a.size(), b.size());
+  size_t above = 0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) above += std::abs(double(a[i]) - b[i]) > tol;
+  return a.empty() ? 0.0 : double(above) / a.size();
+}
+
 inline double NormL2(const std::vector<float>& a) {
   double s = 0;
   for (float x : a) s += double(x) * x;
