@@ -2,5 +2,5 @@
 salientgs_add_library(colmap_ext_io
   SRCS camera_models.cc camera.cc reconstruction.cc features.cc
        model_io.cc model_io_binary.cc model_io_text.cc
-       database.cc database_features.cc
+       database.cc database_schema.cc database_statement.cc database_features.cc
   PUBLIC_LINK colmap_ext_util Eigen3::Eigen SQLite::SQLite3)

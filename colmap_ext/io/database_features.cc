@@ -170,6 +170,10 @@ FeatureDescriptors Database::ReadDescriptors(image_t image_id) const {
   }
   const int64_t rows = stmt.ColumnInt64(0), cols = stmt.ColumnInt64(1);
   const std::string blob = stmt.ColumnBlob(2, "descriptors.data");
+  if (rows > 0 && cols <= 0) {
+    THROW_ERROR("Database " << path_ << ": descriptors of image " << image_id << " have " << cols
+                            << " columns");
+  }
   CheckBlobSize(path_, "descriptors", ImageRowName(image_id), rows, cols, 1, blob.size());
   // Descriptors are only meaningful row by row with their keypoints.
   Statement kp(db_, impl_.get(), path_, "SELECT rows FROM keypoints WHERE image_id = ?;");
