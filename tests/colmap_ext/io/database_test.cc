@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include <cmath>
+#include <thread>
 
 #include "colmap_ext/util/logging.h"
 #include "tests/colmap_ext/io/io_test_utils.h"
@@ -274,6 +275,30 @@ TEST(Database, TransactionsCommitAndRollBack) {
   EXPECT_EQ(db.NumCameras(), 1u);
   db.Close();
   EXPECT_EQ(Database(tmp.File("db.db")).NumCameras(), 1u);
+}
+
+TEST(Database, ConcurrentReadersShareOneConnection) {
+  TempDir tmp;
+  Database db(tmp.File("db.db"));
+  db.WriteCamera(Camera::Create(0, CameraModelId::kSimplePinhole, 1, 2, 2));
+  for (int i = 0; i < 8; ++i) {
+    Image img;
+    img.camera_id = 1;
+    img.name = std::to_string(i);
+    const image_t id = db.WriteImage(img);
+    db.WriteKeypoints(id, MakeKeypoints(50 + i, static_cast<float>(i)));
+  }
+  std::vector<std::thread> threads;
+  std::vector<int> ok(4, 0);
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int rep = 0; rep < 50; ++rep) {
+        for (image_t id = 1; id <= 8; ++id) ok[t] += db.ReadKeypoints(id).size() == 49 + id;
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(ok[t], 400);
 }
 
 }  // namespace
