@@ -136,6 +136,25 @@ TEST(ModelIo, ReadsPosesOnlyTextModel) {
   EXPECT_EQ(rec.NumPoints3D(), 0u);
 }
 
+TEST(ModelIo, ReadsSharedGroundTruthModels) {
+  SKIP_WITHOUT_SHARED_DATA();
+  int num_models = 0;
+  for (const std::string& scene : {"fountain-P11", "Herz-Jesus-P8", "entry-P10", "nerf-synthetic-lego",
+                                   "middlebury-templeSR"}) {
+    const std::string gt = JoinPaths(JoinPaths(testing::SharedDataDir(), scene), "gt");
+    if (!ExistsDir(gt)) continue;
+    const Reconstruction rec = ReadModel(gt);
+    EXPECT_GE(rec.NumImages(), 8u) << scene;
+    EXPECT_EQ(rec.NumCameras(), 1u) << scene;
+    EXPECT_EQ(rec.GetCamera(rec.CameraIds()[0]).model_id, CameraModelId::kPinhole) << scene;
+    TempDir tmp;
+    WriteModel(tmp.path(), rec, ModelFormat::kBinary);
+    ExpectReconstructionsEqual(rec, ReadModelBinary(tmp.path()));
+    ++num_models;
+  }
+  EXPECT_GT(num_models, 0);
+}
+
 TEST(ModelIo, ReadModelPrefersBinary) {
   TempDir tmp;
   Reconstruction a = MakeSyntheticReconstruction();
