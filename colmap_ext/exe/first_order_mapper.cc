@@ -1,13 +1,131 @@
-// `colmap first_order_mapper`: not built yet (issue 4).
+// `colmap first_order_mapper`: a drop-in for `colmap mapper` that runs the
+// first-order global mapper (colmap_ext/global_sfm) on a COLMAP database and
+// writes output_path/0/{cameras,images,points3D}.bin.
 #include <iostream>
+#include <sstream>
 
+#include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/global_sfm/first_order_mapper.h"
+#include "colmap_ext/global_sfm/point_colors.h"
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
 
 namespace salientgs {
 
+namespace {
+
+// Every FirstOrderMapper.* flag, bound to the option struct (defaults = the struct's).
+void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string* prune_thresholds) {
+  const std::string s = "FirstOrderMapper.";
+  om->AddDefaultOption(s + "num_threads", &o->num_threads, "CPU threads (-1 = all)");
+  om->AddDefaultOption(s + "min_num_inliers", &o->read.min_num_inliers, "pairs with fewer verified inliers are dropped");
+  om->AddDefaultOption(s + "use_homography_pairs", &o->read.use_homography_pairs, "use PLANAR/PANORAMIC pairs (configs 4-6)");
+  om->AddDefaultOption(s + "group_by_folder", &o->read.group_by_folder, "images in different folders get separate intrinsics");
+  om->AddDefaultOption(s + "estimate_distortion", &o->intrinsics.estimate_distortion, "division-model distortion search");
+  om->AddDefaultOption(s + "min_alpha", &o->intrinsics.min_alpha, "distortion search range (normalised division model)");
+  om->AddDefaultOption(s + "max_alpha", &o->intrinsics.max_alpha, "distortion search range");
+  om->AddDefaultOption(s + "distortion_num_levels", &o->intrinsics.distortion_num_levels, "hierarchical search levels");
+  om->AddDefaultOption(s + "distortion_num_samples", &o->intrinsics.distortion_num_samples, "candidates per level");
+  om->AddDefaultOption(s + "distortion_irls_iterations", &o->intrinsics.distortion_irls_iterations, "robust F fits per candidate (0 = reference)");
+  om->AddDefaultOption(s + "max_num_search_pairs", &o->intrinsics.max_num_search_pairs, "pairs per camera group in the distortion/focal searches");
+  om->AddDefaultOption(s + "max_num_search_matches", &o->intrinsics.max_num_search_matches, "matches per pair in the distortion search");
+  om->AddDefaultOption(s + "refit_num_iterations", &o->intrinsics.refit_num_iterations, "IRLS iterations of the F/H re-fit");
+  om->AddDefaultOption(s + "refit_max_num_matches", &o->intrinsics.refit_max_num_matches, "matches per pair in the F/H re-fit (0 = all)");
+  om->AddDefaultOption(s + "estimate_focal_length", &o->intrinsics.estimate_focal_length, "focal vote for cameras without a prior");
+  om->AddDefaultOption(s + "use_prior_focal_length", &o->intrinsics.use_prior_focal_length, "trust prior_focal_length cameras");
+  om->AddDefaultOption(s + "min_fov", &o->intrinsics.min_fov, "focal vote range, horizontal FOV in degrees");
+  om->AddDefaultOption(s + "max_fov", &o->intrinsics.max_fov, "focal vote range, degrees");
+  om->AddDefaultOption(s + "focal_num_samples", &o->intrinsics.focal_num_samples, "focal vote samples");
+  om->AddDefaultOption(s + "focal_vote_std", &o->intrinsics.focal_vote_std, "vote temperature of the singular value ratio");
+  om->AddDefaultOption(s + "refine_focal_vote", &o->intrinsics.refine_focal_vote, "golden-section refinement of the vote");
+  om->AddDefaultOption(s + "pose_max_epipolar_error", &o->relative_pose.max_epipolar_error, "unit-sphere error of a decomposition supporter");
+  om->AddDefaultOption(s + "pose_min_num_inliers", &o->relative_pose.min_num_inliers, "supporters for a usable relative rotation");
+  om->AddDefaultOption(s + "rotation_max_inlier_threshold", &o->rotation_averaging.max_inlier_threshold, "first inlier threshold of the rotation graph");
+  om->AddDefaultOption(s + "rotation_min_inlier_threshold", &o->rotation_averaging.min_inlier_threshold, "last inlier threshold");
+  om->AddDefaultOption(s + "rotation_max_angle_gate", &o->rotation_averaging.max_angle_gate, "degrees");
+  om->AddDefaultOption(s + "rotation_min_angle_gate", &o->rotation_averaging.min_angle_gate, "degrees");
+  om->AddDefaultOption(s + "rotation_angle_gate_step", &o->rotation_averaging.angle_gate_step, "degrees");
+  om->AddDefaultOption(s + "rotation_loss_smoothing", &o->rotation_averaging.loss_smoothing, "degrees (L1 smoothing)");
+  om->AddChoiceOption(s + "track_conflict_policy", &o->tracks.conflict_policy, {"split", "drop"},
+                      "split: refuse conflicting matches; drop: the reference (drop the whole track)");
+  om->AddDefaultOption(s + "min_track_size", &o->tracks.min_track_size, "observations per track");
+  om->AddDefaultOption(s + "translation_max_epipolar_error", &o->relative_translation.max_epipolar_error, "inlier threshold of the relative translations");
+  om->AddDefaultOption(s + "min_ray_angle", &o->relative_translation.min_ray_angle, "degrees of parallax for a voting match");
+  om->AddDefaultOption(s + "translation_min_num_inliers", &o->relative_translation.min_num_inliers, "supporters of a valid pair");
+  om->AddDefaultOption(s + "min_degree", &o->relative_translation.min_degree, "valid pairs per image");
+  om->AddDefaultOption(s + "translation_num_random_starts", &o->translation_averaging.num_random_starts, "random starts of translation averaging");
+  om->AddDefaultOption(s + "translation_loss_scale", &o->translation_averaging.loss_scale, "Huber scale");
+  om->AddDefaultOption(s + "translation_max_angle_error", &o->translation_averaging.max_angle_error, "degrees; worse pairs are dropped");
+  om->AddDefaultOption(s + "seed", &o->translation_averaging.seed, "random seed");
+  om->AddDefaultOption(s + "skip_epipolar_adjustment", &o->skip_epipolar_adjustment, "stop after translation averaging");
+  om->AddDefaultOption(s + "ea_num_irls_steps", &o->epipolar_adjustment.num_irls_steps, "W rebuilds per round");
+  om->AddDefaultOption(s + "ea_prune_thresholds", prune_thresholds, "comma-separated pruning thresholds, one per round");
+  om->AddDefaultOption(s + "ea_max_num_pairs_per_image", &o->epipolar_adjustment.max_num_pairs_per_image, "pairs kept per image (0 = all)");
+  om->AddDefaultOption(s + "ea_max_num_iterations", &o->epipolar_adjustment.max_num_iterations, "LM iterations per IRLS step");
+  om->AddDefaultOption(s + "refine_focal_length", &o->epipolar_adjustment.refine_focal_length, "refine focal lengths in epipolar adjustment");
+  om->AddDefaultOption(s + "refine_prior_focal_length", &o->epipolar_adjustment.refine_prior_focal_length, "also for cameras with a prior");
+  om->AddDefaultOption(s + "max_reprojection_error", &o->triangulation.max_reprojection_error, "pixels");
+  om->AddDefaultOption(s + "min_triangulation_angle", &o->triangulation.min_triangulation_angle, "degrees");
+  om->AddChoiceOption(s + "camera_model", &o->triangulation.camera_model, {"auto", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL"},
+                      "model of the written cameras (auto: SIMPLE_RADIAL, SIMPLE_PINHOLE when distortion is negligible)");
+  om->AddDefaultOption(s + "min_num_registered_images", &o->min_num_registered_images, "fewer is a failure");
+}
+
+std::string JoinThresholds(const std::vector<double>& v) {
+  std::ostringstream out;
+  for (size_t k = 0; k < v.size(); ++k) out << (k ? "," : "") << v[k];
+  return out.str();
+}
+
+}  // namespace
+
 int RunFirstOrderMapper(int argc, char** argv) {
-  std::cerr << "colmap first_order_mapper: this command is registered but not built yet (issue 4)." << std::endl;
-  return 2;
+  std::string database_path, image_path, output_path;
+  FirstOrderMapperOptions options;
+  std::string prune_thresholds = JoinThresholds(options.epipolar_adjustment.prune_thresholds);
+  OptionManager om("first_order_mapper");
+  om.AddRequiredOption("database_path", &database_path, "COLMAP 3.8 database with verified two-view geometries");
+  om.AddDefaultOption("image_path", &image_path, "image folder (point colours); optional");
+  om.AddRequiredOption("output_path", &output_path, "sparse folder; the model is written to output_path/0");
+  AddMapperOptions(&om, &options, &prune_thresholds);
+  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 2;
+  try {
+    options.epipolar_adjustment.prune_thresholds.clear();
+    for (const std::string& field : Split(prune_thresholds, ",", /*skip_empty=*/true)) {
+      try {
+        options.epipolar_adjustment.prune_thresholds.push_back(std::stod(Trim(field)));
+      } catch (const std::exception&) {
+        THROW_ERROR("--FirstOrderMapper.ea_prune_thresholds: '" << field << "' is not a number");
+      }
+    }
+    if (!options.Check()) {
+      std::cerr << "first_order_mapper: invalid options (see the message above)" << std::endl;
+      return 2;
+    }
+    RequireFile(database_path, "--database_path");
+    FirstOrderMapperSummary summary;
+    Reconstruction reconstruction = RunFirstOrderMapping(database_path, options, &summary);
+    if (!image_path.empty()) AssignPointColors(image_path, &reconstruction);
+    CreateDirIfNotExists(output_path);
+    WriteModelAtomically(JoinPaths(output_path, "0"), reconstruction);
+    std::ostringstream stages;
+    for (const auto& [name, seconds] : summary.stage_seconds) stages << "\n  " << name << ": " << seconds << " s";
+    LOG(INFO) << "first_order_mapper summary: " << summary.num_registered_images << " / " << summary.num_images
+              << " images registered, " << summary.num_points << " points, mean reprojection error "
+              << summary.mean_reprojection_error << " px, total " << summary.total_seconds << " s" << stages.str();
+    std::cout << "Wrote " << JoinPaths(output_path, "0") << ": " << summary.num_registered_images << " / "
+              << summary.num_images << " images, " << summary.num_points << " points" << std::endl;
+  } catch (const Error& e) {
+    std::cerr << "first_order_mapper: " << e.what() << std::endl;
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "first_order_mapper: unexpected error: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace salientgs

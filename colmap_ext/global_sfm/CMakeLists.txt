@@ -1,0 +1,38 @@
+# The first-order global mapper (issue 4): one library per concern, and the
+# umbrella target colmap_ext_global_sfm that the front-end links.
+salientgs_add_library(colmap_ext_global_sfm_geometry
+  SRCS geometry.cc view_graph.cc
+  PUBLIC_LINK Eigen3::Eigen OpenMP::OpenMP_CXX colmap_ext_util)
+salientgs_add_library(colmap_ext_global_sfm_view_graph
+  SRCS view_graph_io.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
+salientgs_add_library(colmap_ext_global_sfm_intrinsics
+  SRCS intrinsics.cc relative_pose.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry)
+salientgs_add_library(colmap_ext_global_sfm_rotation
+  SRCS rotation_averaging.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry)
+salientgs_add_library(colmap_ext_global_sfm_tracks
+  SRCS tracks.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry)
+salientgs_add_library(colmap_ext_global_sfm_translation
+  SRCS relative_translation.cc translation_averaging.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry Ceres::ceres)
+salientgs_add_library(colmap_ext_global_sfm_epipolar
+  SRCS epipolar_adjustment.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry Ceres::ceres)
+salientgs_add_library(colmap_ext_global_sfm_triangulation
+  SRCS triangulation.cc
+  PUBLIC_LINK colmap_ext_global_sfm_tracks colmap_ext_io)
+salientgs_add_library(colmap_ext_global_sfm_evaluation
+  SRCS pose_evaluation.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
+salientgs_add_library(colmap_ext_global_sfm
+  SRCS first_order_mapper.cc point_colors.cc
+  PUBLIC_LINK colmap_ext_global_sfm_view_graph colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_rotation
+              colmap_ext_global_sfm_tracks colmap_ext_global_sfm_translation colmap_ext_global_sfm_epipolar
+              colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_evaluation)
+
+# Pose accuracy of a model against a ground-truth model (benchmarks).
+add_executable(first_order_evaluate evaluate_poses_main.cc)
+target_link_libraries(first_order_evaluate PRIVATE colmap_ext_global_sfm_evaluation colmap_ext_controllers)

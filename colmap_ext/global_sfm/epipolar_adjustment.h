@@ -1,0 +1,54 @@
+// Stage 8: structureless epipolar adjustment (first_order_sfm.md section 9).
+// Per active pair the IRLS-weighted epipolar errors of all its matches collapse
+// into one 9x9 form W = sum_k w_k a_k a_k^T (a_k = vec(x2 x1^T)), so the loss
+// f^T W f of the normalised F = D_2 [t_12]x R_12 D_1 / |.| costs O(81) per pair
+// whatever the number of matches. We factor W = B^T B and hand the 9 residuals
+// B f per pair to Ceres' Levenberg-Marquardt (rotations, centres, a focal scale
+// per camera group) instead of the reference's thousands of Adam steps; the
+// IRLS rebuilds and the pruning schedule are the reference's.
+#pragma once
+
+#include <vector>
+
+#include "colmap_ext/global_sfm/view_graph.h"
+
+namespace salientgs {
+
+struct EpipolarAdjustmentOptions {
+  int num_irls_steps = 2;  // W rebuilds per round (reference: 3)
+  // One round per threshold plus a final one; after round r the active matches
+  // are the stage-6 inliers with error < prune_thresholds[r].
+  std::vector<double> prune_thresholds{0.01, 0.0075, 0.005};
+  double irls_epsilon = 1e-4;  // w = 1 / (|e| + epsilon)
+  bool refine_focal_length = true;
+  // Groups with a trusted prior keep their focal (unless use_prior is off upstream).
+  bool refine_prior_focal_length = false;
+  int max_num_iterations = 10;  // LM iterations per IRLS step
+  // Each image keeps its pairs with the most inliers, at most this many
+  // (0 = all, the reference): the loss is already well determined by a few
+  // dozen pairs per image, and the cost is linear in the pairs.
+  int max_num_pairs_per_image = 40;
+  // Above this many images the normal equations are solved iteratively (CGNR).
+  int max_num_images_direct_solver = 200;
+  int num_threads = -1;
+
+  bool Check() const;
+};
+
+struct EpipolarAdjustmentSummary {
+  int num_pairs = 0;
+  size_t num_active_matches = 0;
+  int num_lm_iterations = 0;
+  double initial_cost = 0;
+  double final_cost = 0;
+  double build_seconds = 0;
+  double solve_seconds = 0;
+};
+
+// Refines rotations, centres and focal lengths of the registered images over
+// the pairs with valid_translation; narrows match_active to the final inliers.
+void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
+                           const std::vector<std::vector<Eigen::Vector3d>>& bearings, ViewGraph* graph,
+                           EpipolarAdjustmentSummary* summary);
+
+}  // namespace salientgs

@@ -1,0 +1,260 @@
+#include "colmap_ext/global_sfm/intrinsics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <Eigen/SVD>
+
+#include "colmap_ext/global_sfm/geometry.h"
+#include "colmap_ext/util/logging.h"
+
+namespace salientgs {
+
+bool IntrinsicsOptions::Check() const {
+  CHECK_OPTION_LT(min_alpha, max_alpha);
+  CHECK_OPTION_GE(distortion_num_levels, 1);
+  CHECK_OPTION_GE(distortion_num_samples, 3);
+  CHECK_OPTION_GE(distortion_irls_iterations, 0);
+  CHECK_OPTION_GE(max_num_search_pairs, 1);
+  CHECK_OPTION_GE(max_num_search_matches, 8);
+  CHECK_OPTION_GE(refit_num_iterations, 0);
+  CHECK_OPTION_GE(refit_max_num_matches, 0);
+  CHECK_OPTION_GT(min_fov, 0.0);
+  CHECK_OPTION_LT(max_fov, 180.0);
+  CHECK_OPTION_LT(min_fov, max_fov);
+  CHECK_OPTION_GE(focal_num_samples, 2);
+  CHECK_OPTION_GT(focal_vote_std, 0.0);
+  return true;
+}
+
+std::vector<int> PairsForGroup(const ViewGraph& graph, int group, const std::vector<char>& done,
+                               bool epipolar_only, int max_num_pairs) {
+  std::vector<int> pairs;
+  for (int p = 0; p < static_cast<int>(graph.pairs.size()); ++p) {
+    const ImagePair& pair = graph.pairs[p];
+    if (epipolar_only && pair.type != PairType::kEpipolar) continue;
+    const int g1 = graph.images[pair.image_idx1].group;
+    const int g2 = graph.images[pair.image_idx2].group;
+    if ((g1 == group && (g2 == group || done[g2])) || (g2 == group && done[g1])) pairs.push_back(p);
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [&](int a, int b) {
+    return graph.pairs[a].matches.size() > graph.pairs[b].matches.size();
+  });
+  if (static_cast<int>(pairs.size()) > max_num_pairs) pairs.resize(max_num_pairs);
+  return pairs;
+}
+
+namespace {
+
+// The next group: most usable epipolar pairs given the groups already done.
+int NextGroup(const ViewGraph& graph, const std::vector<char>& done) {
+  int best = -1;
+  size_t best_count = 0;
+  for (int g = 0; g < static_cast<int>(graph.groups.size()); ++g) {
+    if (done[g]) continue;
+    const size_t count = PairsForGroup(graph, g, done, true, 1 << 30).size();
+    if (best < 0 || count > best_count) {
+      best = g;
+      best_count = count;
+    }
+  }
+  return best;
+}
+
+// Evenly strided subset of a pair's matches.
+std::vector<int> StridedMatches(size_t num_matches, int max_num) {
+  std::vector<int> idxs;
+  const double stride = std::max(1.0, static_cast<double>(num_matches) / max_num);
+  for (double k = 0; k < num_matches; k += stride) idxs.push_back(static_cast<int>(k));
+  return idxs;
+}
+
+Eigen::Vector3d DivisionUndistortNormalized(const CameraGroup& group, double alpha, const Eigen::Vector2d& xy) {
+  const Eigen::Vector2d p = (xy - Eigen::Vector2d(group.cx, group.cy)) * group.norm_scale;
+  return (p / (1.0 + alpha * p.squaredNorm())).homogeneous();
+}
+
+// Sum of unit-sphere epipolar errors after an (IRLS) F fit per pair, all in
+// each group's normalised division space.
+double DistortionScore(const ViewGraph& graph, const std::vector<int>& pairs, int group, double alpha,
+                       const IntrinsicsOptions& options) {
+  double total = 0;
+#pragma omp parallel for schedule(dynamic, 8) reduction(+ : total)
+  for (int q = 0; q < static_cast<int>(pairs.size()); ++q) {
+    const ImagePair& pair = graph.pairs[pairs[q]];
+    const SfmImage& image1 = graph.images[pair.image_idx1];
+    const SfmImage& image2 = graph.images[pair.image_idx2];
+    const CameraGroup& g1 = graph.groups[image1.group];
+    const CameraGroup& g2 = graph.groups[image2.group];
+    const double a1 = image1.group == group ? alpha : g1.alpha;
+    const double a2 = image2.group == group ? alpha : g2.alpha;
+    const std::vector<int> idxs = StridedMatches(pair.matches.size(), options.max_num_search_matches);
+    std::vector<Eigen::Matrix<double, 9, 1>> rows(idxs.size());
+    std::vector<double> norms(idxs.size());
+    for (size_t k = 0; k < idxs.size(); ++k) {
+      const Eigen::Vector2i& m = pair.matches[idxs[k]];
+      const Eigen::Vector3d x1 = DivisionUndistortNormalized(g1, a1, image1.keypoints[m(0)]);
+      const Eigen::Vector3d x2 = DivisionUndistortNormalized(g2, a2, image2.keypoints[m(1)]);
+      rows[k] = EpipolarRow(x1, x2);
+      norms[k] = x1.norm() * x2.norm();
+    }
+    Eigen::Matrix<double, 9, 1> f = Eigen::Matrix<double, 9, 1>::Zero();
+    for (int it = 0; it <= options.distortion_irls_iterations; ++it) {
+      Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
+      for (size_t k = 0; k < rows.size(); ++k) {
+        const double w = it == 0 ? 1.0 : 1.0 / (std::abs(rows[k].dot(f)) / norms[k] + 1e-4);
+        A.selfadjointView<Eigen::Lower>().rankUpdate(rows[k], w);
+      }
+      A = A.selfadjointView<Eigen::Lower>();
+      f = SmallestEigenvector9(A);
+    }
+    double error = 0;
+    for (size_t k = 0; k < rows.size(); ++k) error += std::abs(rows[k].dot(f)) / norms[k];
+    total += error;
+  }
+  return total;
+}
+
+double SearchAlpha(const ViewGraph& graph, const std::vector<int>& pairs, int group,
+                   const IntrinsicsOptions& options) {
+  double lo = options.min_alpha, hi = options.max_alpha, best_alpha = 0;
+  const int n = options.distortion_num_samples;
+  for (int level = 0; level < options.distortion_num_levels; ++level) {
+    std::vector<double> candidates(n), scores(n);
+    for (int k = 0; k < n; ++k) candidates[k] = lo + (hi - lo) * k / (n - 1);
+    for (int k = 0; k < n; ++k) scores[k] = DistortionScore(graph, pairs, group, candidates[k], options);
+    const int best = static_cast<int>(std::min_element(scores.begin(), scores.end()) - scores.begin());
+    best_alpha = candidates[best];
+    lo = candidates[std::max(0, best - 1)];
+    hi = candidates[std::min(n - 1, best + 1)];
+  }
+  return best_alpha;
+}
+
+void RefitTwoViewMatrices(const IntrinsicsOptions& options, ViewGraph* graph) {
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
+    ImagePair& pair = graph->pairs[p];
+    const SfmImage& image1 = graph->images[pair.image_idx1];
+    const SfmImage& image2 = graph->images[pair.image_idx2];
+    const std::vector<int> idxs = StridedMatches(
+        pair.matches.size(), options.refit_max_num_matches > 0 ? options.refit_max_num_matches : 1 << 30);
+    std::vector<Eigen::Vector2d> points1(idxs.size()), points2(idxs.size());
+    for (size_t k = 0; k < idxs.size(); ++k) {
+      points1[k] = image1.undistorted[pair.matches[idxs[k]](0)];
+      points2[k] = image2.undistorted[pair.matches[idxs[k]](1)];
+    }
+    pair.matrix = pair.type == PairType::kEpipolar
+                      ? FitFundamentalMatrixIrls(points1, points2, pair.matrix, options.refit_num_iterations)
+                      : FitHomographyIrls(points1, points2, pair.matrix, options.refit_num_iterations);
+  }
+}
+
+// Soft vote of how essential K2^T F K1 looks, summed over the pairs.
+double FocalVote(const ViewGraph& graph, const std::vector<int>& pairs, int group, double focal,
+                 const std::vector<double>& focals, double vote_std) {
+  double vote = 0;
+  for (int p : pairs) {
+    const ImagePair& pair = graph.pairs[p];
+    const int g1 = graph.images[pair.image_idx1].group;
+    const int g2 = graph.images[pair.image_idx2].group;
+    const auto K = [&](int g) {
+      const CameraGroup& cg = graph.groups[g];
+      const double f = g == group ? focal : focals[g];
+      Eigen::Matrix3d k;
+      k << f, 0, cg.cx, 0, f, cg.cy, 0, 0, 1;
+      return k;
+    };
+    const Eigen::Matrix3d E = K(g2).transpose() * pair.matrix * K(g1);
+    const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(E).singularValues();
+    vote += std::exp(-(sv(0) / (sv(1) + 1e-12) - 1.0) / vote_std);
+  }
+  return vote;
+}
+
+}  // namespace
+
+void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* graph) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper intrinsics options");
+  std::vector<char> done(graph->groups.size(), 0);
+  if (options.estimate_distortion) {
+    for (size_t round = 0; round < graph->groups.size(); ++round) {
+      const int g = NextGroup(*graph, done);
+      CameraGroup& group = graph->groups[g];
+      const std::vector<int> pairs = PairsForGroup(*graph, g, done, true, options.max_num_search_pairs);
+      if (group.estimate_distortion && !pairs.empty()) {
+        group.alpha = SearchAlpha(*graph, pairs, g, options);
+        LOG(INFO) << "Camera group " << g << " (camera " << group.camera_id << ", " << group.image_idxs.size()
+                  << " images): division distortion alpha = " << group.alpha << " from " << pairs.size()
+                  << " pairs";
+      } else if (group.estimate_distortion) {
+        LOG(WARNING) << "Camera group " << g << " (camera " << group.camera_id
+                     << ") has no epipolar pair for the distortion search: assuming no distortion";
+      }
+      done[g] = 1;
+    }
+  }
+  graph->UndistortKeypoints();
+  RefitTwoViewMatrices(options, graph);
+}
+
+void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper intrinsics options");
+  std::vector<char> done(graph->groups.size(), 0);
+  std::vector<double> focals(graph->groups.size());
+  for (size_t g = 0; g < graph->groups.size(); ++g) {
+    CameraGroup& group = graph->groups[g];
+    const bool use_prior = group.has_prior_focal_length && options.use_prior_focal_length;
+    if (use_prior || !options.estimate_focal_length) {
+      group.focal_length = group.db_focal_length;
+      done[g] = 1;
+    }
+    focals[g] = group.focal_length;
+  }
+  for (size_t round = 0; round < graph->groups.size(); ++round) {
+    const int g = NextGroup(*graph, done);
+    if (g < 0) break;
+    CameraGroup& group = graph->groups[g];
+    const std::vector<int> pairs = PairsForGroup(*graph, g, done, true, options.max_num_search_pairs);
+    done[g] = 1;
+    if (pairs.empty()) {
+      LOG(WARNING) << "Camera group " << g << " (camera " << group.camera_id
+                   << ") has no epipolar pair for the focal vote: keeping the database focal "
+                   << group.db_focal_length;
+      continue;
+    }
+    const auto focal_of_fov = [&](double fov_deg) { return group.cx / std::tan(0.5 * fov_deg * M_PI / 180.0); };
+    const int n = options.focal_num_samples;
+    std::vector<double> fovs(n), votes(n);
+    for (int k = 0; k < n; ++k) fovs[k] = options.min_fov + (options.max_fov - options.min_fov) * k / (n - 1);
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int k = 0; k < n; ++k) {
+      votes[k] = FocalVote(*graph, pairs, g, focal_of_fov(fovs[k]), focals, options.focal_vote_std);
+    }
+    const int best = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+    double fov = fovs[best];
+    if (options.refine_focal_vote) {
+      // Golden-section maximisation between the neighbouring samples.
+      double a = fovs[std::max(0, best - 1)], b = fovs[std::min(n - 1, best + 1)];
+      const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+      for (int it = 0; it < 30; ++it) {
+        const double c = b - ratio * (b - a), d = a + ratio * (b - a);
+        const double vc = FocalVote(*graph, pairs, g, focal_of_fov(c), focals, options.focal_vote_std);
+        const double vd = FocalVote(*graph, pairs, g, focal_of_fov(d), focals, options.focal_vote_std);
+        (vc > vd ? b : a) = vc > vd ? d : c;
+      }
+      fov = 0.5 * (a + b);
+    }
+    group.focal_length = focal_of_fov(fov);
+    focals[g] = group.focal_length;
+    if (best == 0 || best == n - 1) {
+      LOG(WARNING) << "Camera group " << g << ": the focal vote ended on the edge of the FOV range ("
+                   << fovs[best] << " deg); the focal length is probably wrong";
+    }
+    LOG(INFO) << "Camera group " << g << " (camera " << group.camera_id << "): focal length "
+              << group.focal_length << " px (FOV " << fov << " deg) from " << pairs.size() << " pairs";
+  }
+}
+
+}  // namespace salientgs

@@ -1,0 +1,54 @@
+// Stage 2: division distortion (hierarchical interval search), re-fitting of
+// F / H on the undistorted keypoints, and the focal length vote by singular
+// value ratios (first_order_sfm.md section 3).
+#pragma once
+
+#include "colmap_ext/global_sfm/view_graph.h"
+
+namespace salientgs {
+
+struct IntrinsicsOptions {
+  // Division-model search per camera group (skipped for PINHOLE DB cameras).
+  bool estimate_distortion = true;
+  double min_alpha = -0.5;
+  double max_alpha = 0.2;
+  int distortion_num_levels = 3;
+  int distortion_num_samples = 10;
+  // IRLS steps of each candidate's F fit. The reference fits plain least
+  // squares (0), which gross outliers break (section 13 item 2).
+  int distortion_irls_iterations = 2;
+  // The searches use at most this many pairs per group (most inliers first) and
+  // matches per pair (evenly strided): results barely move, the cost is bounded.
+  int max_num_search_pairs = 400;
+  int max_num_search_matches = 200;
+
+  // IRLS iterations of the F and H re-fits, on at most refit_max_num_matches
+  // evenly strided inliers per pair (0 = all).
+  int refit_num_iterations = 5;
+  int refit_max_num_matches = 1000;
+
+  // Focal vote for groups without a trusted prior (or all groups when
+  // use_prior_focal_length = false).
+  bool estimate_focal_length = true;
+  bool use_prior_focal_length = true;
+  double min_fov = 20.0;  // degrees, horizontal
+  double max_fov = 160.0;
+  int focal_num_samples = 100;
+  double focal_vote_std = 0.01;
+  // Golden-section refinement of the vote between the neighbours of the best
+  // sample (beyond the reference, which leaves it to epipolar adjustment).
+  bool refine_focal_vote = true;
+
+  bool Check() const;
+};
+
+// Estimates each group's alpha, undistorts every keypoint, re-fits F / H.
+void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* graph);
+// Sets each group's focal_length (vote or prior).
+void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph);
+
+// Exposed for tests: the greedy group order and pair selection.
+std::vector<int> PairsForGroup(const ViewGraph& graph, int group, const std::vector<char>& done,
+                               bool epipolar_only, int max_num_pairs);
+
+}  // namespace salientgs

@@ -1,0 +1,90 @@
+#include "colmap_ext/global_sfm/relative_pose.h"
+
+#include "colmap_ext/global_sfm/geometry.h"
+#include "colmap_ext/util/logging.h"
+
+namespace salientgs {
+
+bool RelativePoseOptions::Check() const {
+  CHECK_OPTION_GT(max_epipolar_error, 0.0);
+  CHECK_OPTION_GE(min_num_inliers, 5);
+  return true;
+}
+
+std::vector<std::vector<Eigen::Vector3d>> ComputeBearings(const ViewGraph& graph) {
+  std::vector<std::vector<Eigen::Vector3d>> bearings(graph.images.size());
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int i = 0; i < static_cast<int>(graph.images.size()); ++i) {
+    const SfmImage& image = graph.images[i];
+    const CameraGroup& group = graph.groups[image.group];
+    bearings[i].resize(image.undistorted.size());
+    for (size_t k = 0; k < image.undistorted.size(); ++k) bearings[i][k] = group.Bearing(image.undistorted[k]);
+  }
+  return bearings;
+}
+
+namespace {
+
+// Error of a match under a candidate; negative when the match does not support it.
+double SupportError(const RelativePoseCandidate& c, const Eigen::Vector3d& x1, const Eigen::Vector3d& x2) {
+  const Eigen::Vector3d r1 = c.rotation * x1;
+  if (c.translation.squaredNorm() == 0) {
+    // Pure rotation: angular distance of the rotated ray.
+    return r1.cross(x2).norm();
+  }
+  const double e = std::abs(x2.dot(c.translation.cross(r1)));
+  return RaysCheiral(r1, x2, c.translation) ? e : -1.0 - e;
+}
+
+}  // namespace
+
+void EstimateRelativePoses(const RelativePoseOptions& options,
+                           const std::vector<std::vector<Eigen::Vector3d>>& bearings, ViewGraph* graph) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper relative pose options");
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
+    ImagePair& pair = graph->pairs[p];
+    const int i1 = pair.image_idx1, i2 = pair.image_idx2;
+    const CameraGroup& g1 = graph->groups[graph->images[i1].group];
+    const CameraGroup& g2 = graph->groups[graph->images[i2].group];
+    Eigen::Matrix3d K1, K2;
+    K1 << g1.focal_length, 0, g1.cx, 0, g1.focal_length, g1.cy, 0, 0, 1;
+    K2 << g2.focal_length, 0, g2.cx, 0, g2.focal_length, g2.cy, 0, 0, 1;
+    std::vector<RelativePoseCandidate> candidates;
+    if (pair.type == PairType::kEpipolar) {
+      const auto four = DecomposeEssentialMatrix(K2.transpose() * pair.matrix * K1);
+      candidates.assign(four.begin(), four.end());
+    } else {
+      candidates = DecomposeHomographyMatrix(K2.inverse() * pair.matrix * K1);
+    }
+    int best = -1, best_support = -1;
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      int support = 0;
+      for (const Eigen::Vector2i& m : pair.matches) {
+        const double e = SupportError(candidates[c], bearings[i1][m(0)], bearings[i2][m(1)]);
+        support += (e >= 0 && e < options.max_epipolar_error) ? 1 : 0;
+      }
+      if (support > best_support) {
+        best = static_cast<int>(c);
+        best_support = support;
+      }
+    }
+    pair.match_errors.assign(pair.matches.size(), 1.0f);
+    pair.match_active.assign(pair.matches.size(), 1);
+    if (best < 0) {
+      pair.valid_rotation = false;
+      pair.num_inliers = 0;
+      continue;
+    }
+    pair.rotation = candidates[best].rotation;
+    pair.translation = candidates[best].translation;
+    pair.num_inliers = best_support;
+    pair.valid_rotation = best_support >= options.min_num_inliers;
+    for (size_t k = 0; k < pair.matches.size(); ++k) {
+      const double e = SupportError(candidates[best], bearings[i1][pair.matches[k](0)], bearings[i2][pair.matches[k](1)]);
+      pair.match_errors[k] = static_cast<float>(std::abs(e));
+    }
+  }
+}
+
+}  // namespace salientgs

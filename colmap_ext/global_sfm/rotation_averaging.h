@@ -1,0 +1,40 @@
+// Stage 4: global rotations from the relative rotations (first_order_sfm.md
+// section 5). Graph selection by inlier count and angle gating follow the
+// reference; the optimiser differs on purpose: a maximum-spanning-tree start
+// and iteratively reweighted Gauss-Newton on the smoothed geodesic (L1) loss in
+// the tangent space (sparse LDLT per step), which converges in a few dozen
+// solves instead of thousands of Adam steps on the 6-D parameterisation.
+#pragma once
+
+#include "colmap_ext/global_sfm/view_graph.h"
+
+namespace salientgs {
+
+struct RotationAveragingOptions {
+  int max_inlier_threshold = 128;  // pairs need >= this many inliers, halved ...
+  int min_inlier_threshold = 16;   // ... down to this until the graph is connected
+  double max_angle_gate = 50.0;    // degrees; pairs farther from the solution are dropped
+  double min_angle_gate = 10.0;
+  double angle_gate_step = 10.0;
+  // Smoothing of the L1 geodesic loss sqrt(theta^2 + delta^2), degrees.
+  double loss_smoothing = 0.1;
+  int max_num_iterations = 50;     // Gauss-Newton steps per gate
+  double convergence_threshold = 1e-7;  // radians, largest update
+
+  bool Check() const;
+};
+
+struct RotationAveragingSummary {
+  int inlier_threshold = 0;
+  int num_pairs_used = 0;
+  int num_images_dropped = 0;
+  int num_iterations = 0;
+  double final_gate = 0;
+};
+
+// Sets image.rotation of registered images; unregisters images outside the
+// largest component. Returns false when fewer than two images remain.
+bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
+                      RotationAveragingSummary* summary);
+
+}  // namespace salientgs

@@ -1,0 +1,158 @@
+#include "colmap_ext/global_sfm/tracks.h"
+
+#include <algorithm>
+#include <array>
+
+#include "colmap_ext/global_sfm/graph_utils.h"
+#include "colmap_ext/util/logging.h"
+
+namespace salientgs {
+
+bool TrackOptions::Check() const {
+  CHECK_OPTION_IMPL(conflict_policy == "split" || conflict_policy == "drop", "conflict_policy",
+                    "'" << conflict_policy << "' is not one of split, drop");
+  CHECK_OPTION_GE(min_track_size, 2);
+  return true;
+}
+
+TrackConflictPolicy TrackOptions::Policy() const {
+  return conflict_policy == "drop" ? TrackConflictPolicy::kDrop : TrackConflictPolicy::kSplit;
+}
+
+namespace {
+
+// Union-find whose sets remember their (image, keypoint) members sorted by image,
+// so a join that would put two keypoints of one image together can be refused.
+class ConflictFreeUnionFind {
+ public:
+  explicit ConflictFreeUnionFind(const std::vector<int>& image_of) : uf_(image_of.size()), members_(image_of.size()) {
+    for (size_t k = 0; k < image_of.size(); ++k) members_[k] = {{image_of[k], static_cast<int>(k)}};
+  }
+  size_t Find(size_t x) { return uf_.Find(x); }
+  // Returns false when the sets conflict (and leaves them apart).
+  bool UnionIfConsistent(size_t a, size_t b) {
+    size_t ra = uf_.Find(a), rb = uf_.Find(b);
+    if (ra == rb) return true;
+    auto& ma = members_[ra];
+    auto& mb = members_[rb];
+    // Two-pointer scan for a shared image.
+    size_t p = 0, q = 0;
+    while (p < ma.size() && q < mb.size()) {
+      if (ma[p][0] == mb[q][0]) return false;
+      ma[p][0] < mb[q][0] ? ++p : ++q;
+    }
+    uf_.Union(ra, rb);
+    const size_t root = uf_.Find(ra);
+    std::vector<std::array<int, 2>> merged;
+    merged.reserve(ma.size() + mb.size());
+    std::merge(ma.begin(), ma.end(), mb.begin(), mb.end(), std::back_inserter(merged));
+    std::vector<std::array<int, 2>>().swap(ma);
+    std::vector<std::array<int, 2>>().swap(mb);
+    members_[root] = std::move(merged);
+    return true;
+  }
+
+ private:
+  UnionFind uf_;
+  std::vector<std::vector<std::array<int, 2>>> members_;
+};
+
+}  // namespace
+
+Tracks BuildTracks(const TrackOptions& options, ViewGraph* graph, TrackSummary* summary) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper track options");
+  TrackSummary local;
+  TrackSummary& s = summary ? *summary : local;
+  s = TrackSummary();
+  const int n = static_cast<int>(graph->images.size());
+  std::vector<size_t> offset(n + 1, 0);
+  for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + graph->images[i].keypoints.size();
+  std::vector<int> image_of(offset[n]);
+  for (int i = 0; i < n; ++i) std::fill(image_of.begin() + offset[i], image_of.begin() + offset[i + 1], i);
+  const auto node = [&](int image, int kp) { return offset[image] + kp; };
+
+  std::vector<int> used_pairs;
+  for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
+    const ImagePair& pair = graph->pairs[p];
+    if (graph->images[pair.image_idx1].registered && graph->images[pair.image_idx2].registered) used_pairs.push_back(p);
+    graph->pairs[p].match_active.assign(pair.matches.size(), 0);
+  }
+
+  ConflictFreeUnionFind uf(image_of);
+  if (options.Policy() == TrackConflictPolicy::kSplit) {
+    // Best matches first: error buckets (an O(M) stand-in for a full sort).
+    const std::array<float, 5> bucket_limits{{1e-3f, 3e-3f, 1e-2f, 3e-2f, 1e30f}};
+    float lower = -1.0f;
+    for (float upper : bucket_limits) {
+      for (int p : used_pairs) {
+        const ImagePair& pair = graph->pairs[p];
+        const bool trusted = pair.valid_rotation;
+        for (size_t k = 0; k < pair.matches.size(); ++k) {
+          const float e = trusted ? pair.match_errors[k] : 1e29f;
+          if (!(e > lower && e <= upper)) continue;
+          if (!uf.UnionIfConsistent(node(pair.image_idx1, pair.matches[k](0)), node(pair.image_idx2, pair.matches[k](1)))) {
+            ++s.num_refused_matches;
+          }
+        }
+      }
+      lower = upper;
+    }
+  }
+
+  UnionFind plain(offset[n]);
+  const bool drop = options.Policy() == TrackConflictPolicy::kDrop;
+  if (drop) {
+    for (int p : used_pairs) {
+      const ImagePair& pair = graph->pairs[p];
+      for (const Eigen::Vector2i& m : pair.matches) plain.Union(node(pair.image_idx1, m(0)), node(pair.image_idx2, m(1)));
+    }
+  }
+  const auto root_of = [&](size_t x) { return drop ? plain.Find(x) : uf.Find(x); };
+
+  // Group observations by root; keep nodes that are part of some match.
+  std::vector<char> matched(offset[n], 0);
+  for (int p : used_pairs) {
+    const ImagePair& pair = graph->pairs[p];
+    for (const Eigen::Vector2i& m : pair.matches) {
+      matched[node(pair.image_idx1, m(0))] = 1;
+      matched[node(pair.image_idx2, m(1))] = 1;
+    }
+  }
+  std::vector<std::pair<size_t, size_t>> by_root;  // (root, node)
+  for (size_t x = 0; x < offset[n]; ++x) {
+    if (matched[x]) by_root.emplace_back(root_of(x), x);
+  }
+  std::sort(by_root.begin(), by_root.end());
+  Tracks tracks;
+  std::vector<char> kept_root(offset[n], 0);
+  for (size_t a = 0; a < by_root.size();) {
+    size_t b = a;
+    while (b < by_root.size() && by_root[b].first == by_root[a].first) ++b;
+    bool conflict = false;
+    for (size_t k = a + 1; k < b; ++k) conflict |= image_of[by_root[k].second] == image_of[by_root[k - 1].second];
+    if (conflict) ++s.num_dropped_tracks;
+    if (!conflict && static_cast<int>(b - a) >= options.min_track_size) {
+      for (size_t k = a; k < b; ++k) {
+        const size_t x = by_root[k].second;
+        tracks.observations.push_back({image_of[x], static_cast<int>(x - offset[image_of[x]])});
+      }
+      tracks.offsets.push_back(tracks.observations.size());
+      kept_root[by_root[a].first] = 1;
+    }
+    a = b;
+  }
+  for (int p : used_pairs) {
+    ImagePair& pair = graph->pairs[p];
+    for (size_t k = 0; k < pair.matches.size(); ++k) {
+      const size_t r1 = root_of(node(pair.image_idx1, pair.matches[k](0)));
+      const size_t r2 = root_of(node(pair.image_idx2, pair.matches[k](1)));
+      pair.match_active[k] = r1 == r2 && kept_root[r1];
+      if (!pair.match_active[k]) ++s.num_inactive_matches;
+    }
+  }
+  s.num_tracks = tracks.NumTracks();
+  s.num_observations = tracks.NumObservations();
+  return tracks;
+}
+
+}  // namespace salientgs

@@ -1,0 +1,160 @@
+#include "colmap_ext/global_sfm/translation_averaging.h"
+
+#include <cmath>
+#include <random>
+
+#include <ceres/ceres.h>
+#include <omp.h>
+
+#include "colmap_ext/global_sfm/graph_utils.h"
+#include "colmap_ext/util/logging.h"
+
+namespace salientgs {
+
+bool TranslationAveragingOptions::Check() const {
+  CHECK_OPTION_GE(num_random_starts, 1);
+  CHECK_OPTION_GT(loss_scale, 0.0);
+  CHECK_OPTION_GE(max_num_iterations, 1);
+  CHECK_OPTION_GT(max_angle_error, 0.0);
+  return true;
+}
+
+namespace {
+
+// r = u - s (c2 - c1).
+struct BataDirectionCost {
+  explicit BataDirectionCost(const Eigen::Vector3d& u) : u_(u) {}
+  template <typename T>
+  bool operator()(const T* c1, const T* c2, const T* s, T* r) const {
+    for (int k = 0; k < 3; ++k) r[k] = T(u_(k)) - s[0] * (c2[k] - c1[k]);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& u) {
+    return new ceres::AutoDiffCostFunction<BataDirectionCost, 3, 3, 3, 1>(new BataDirectionCost(u));
+  }
+  Eigen::Vector3d u_;
+};
+
+// World direction from centre 1 to centre 2: -R_2^T t_12.
+Eigen::Vector3d PairDirection(const ViewGraph& graph, const ImagePair& pair) {
+  return (-(graph.images[pair.image_idx2].rotation.transpose() * pair.translation)).normalized();
+}
+
+double Solve(const TranslationAveragingOptions& options, const ViewGraph& graph, const std::vector<int>& pairs,
+             std::vector<Eigen::Vector3d>* centers) {
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::HuberLoss loss(options.loss_scale);
+  std::vector<double> scales(pairs.size(), 1.0);
+  ceres::ParameterBlockOrdering* ordering = new ceres::ParameterBlockOrdering;
+  for (size_t q = 0; q < pairs.size(); ++q) {
+    const ImagePair& pair = graph.pairs[pairs[q]];
+    double* c1 = (*centers)[pair.image_idx1].data();
+    double* c2 = (*centers)[pair.image_idx2].data();
+    const Eigen::Vector3d u = PairDirection(graph, pair);
+    // A start for s that matches the current centres.
+    const double d = ((*centers)[pair.image_idx2] - (*centers)[pair.image_idx1]).norm();
+    scales[q] = d > 1e-9 ? 1.0 / d : 1.0;
+    problem.AddResidualBlock(BataDirectionCost::Create(u), &loss, c1, c2, &scales[q]);
+    problem.SetParameterLowerBound(&scales[q], 0, 1e-5);
+    ordering->AddElementToGroup(&scales[q], 0);
+    ordering->AddElementToGroup(c1, 1);
+    ordering->AddElementToGroup(c2, 1);
+  }
+  // Gauge: the first centre is fixed (scale is left to the per-pair scales).
+  for (size_t i = 0; i < centers->size(); ++i) {
+    if (graph.images[i].registered && problem.HasParameterBlock((*centers)[i].data())) {
+      problem.SetParameterBlockConstant((*centers)[i].data());
+      break;
+    }
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver_options.linear_solver_ordering.reset(ordering);
+  solver_options.max_num_iterations = options.max_num_iterations;
+  solver_options.num_threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+  solver_options.function_tolerance = 1e-9;
+  solver_options.logging_type = ceres::SILENT;
+  std::string error;
+  THROW_CHECK_MSG(solver_options.IsValid(&error), "translation averaging: " << error);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  return summary.final_cost;
+}
+
+}  // namespace
+
+bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* graph,
+                         TranslationAveragingSummary* summary) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper translation averaging options");
+  TranslationAveragingSummary local;
+  TranslationAveragingSummary& s = summary ? *summary : local;
+  s = TranslationAveragingSummary();
+  std::vector<int> pairs;
+  for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
+    const ImagePair& pair = graph->pairs[p];
+    if (pair.valid_translation && graph->images[pair.image_idx1].registered &&
+        graph->images[pair.image_idx2].registered) {
+      pairs.push_back(p);
+    }
+  }
+  if (pairs.empty()) return false;
+  const int n = static_cast<int>(graph->images.size());
+  std::mt19937 rng(options.seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> best;
+  for (int start = 0; start < options.num_random_starts; ++start) {
+    std::vector<Eigen::Vector3d> centers(n);
+    for (auto& c : centers) c = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
+    const double cost = Solve(options, *graph, pairs, &centers);
+    if (s.best_start < 0 || cost < s.best_cost) {
+      s.best_start = start;
+      s.best_cost = cost;
+      best = centers;
+    }
+  }
+  // Drop pairs that disagree with the solution, then solve once more from it.
+  const double max_cos = std::cos(options.max_angle_error * M_PI / 180.0);
+  std::vector<int> kept;
+  for (int p : pairs) {
+    const ImagePair& pair = graph->pairs[p];
+    const Eigen::Vector3d d = best[pair.image_idx2] - best[pair.image_idx1];
+    if (d.norm() > 0 && d.normalized().dot(PairDirection(*graph, pair)) >= max_cos) {
+      kept.push_back(p);
+    } else {
+      graph->pairs[p].valid_translation = false;
+    }
+  }
+  s.num_pairs_dropped = static_cast<int>(pairs.size() - kept.size());
+  s.num_pairs_used = static_cast<int>(kept.size());
+  if (kept.empty()) return false;
+  // Images whose pairs were all dropped leave the reconstruction.
+  std::vector<std::pair<int, int>> edges;
+  std::vector<char> active(n), component;
+  for (int p : kept) edges.emplace_back(graph->pairs[p].image_idx1, graph->pairs[p].image_idx2);
+  for (int i = 0; i < n; ++i) active[i] = graph->images[i].registered;
+  LargestComponent(n, edges, active, &component);
+  std::vector<int> connected;
+  for (int p : kept) {
+    if (component[graph->pairs[p].image_idx1] && component[graph->pairs[p].image_idx2]) {
+      connected.push_back(p);
+    } else {
+      graph->pairs[p].valid_translation = false;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (graph->images[i].registered && !component[i]) {
+      graph->images[i].registered = false;
+      ++s.num_images_dropped;
+    }
+  }
+  s.num_pairs_used = static_cast<int>(connected.size());
+  Solve(options, *graph, connected, &best);
+  for (int i = 0; i < n; ++i) {
+    if (graph->images[i].registered) graph->images[i].center = best[i];
+  }
+  return true;
+}
+
+}  // namespace salientgs

@@ -1,0 +1,13 @@
+# tests for colmap_ext/global_sfm
+salientgs_add_test(NAME global_sfm/geometry_test SRCS geometry_test.cc
+  LINK colmap_ext_global_sfm_geometry TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/rotation_averaging_test SRCS rotation_averaging_test.cc
+  LINK colmap_ext_global_sfm_rotation TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/tracks_test SRCS tracks_test.cc
+  LINK colmap_ext_global_sfm_tracks TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/pose_evaluation_test SRCS pose_evaluation_test.cc
+  LINK colmap_ext_global_sfm_evaluation TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/first_order_mapper_test SRCS first_order_mapper_test.cc
+  LINK colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 300)
+salientgs_add_test(NAME global_sfm/real_data_test SRCS real_data_test.cc
+  LINK colmap_ext_global_sfm colmap_ext_controllers LABELS shared_data TIMEOUT 900)
