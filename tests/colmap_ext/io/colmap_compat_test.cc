@@ -88,7 +88,9 @@ TEST(ColmapCompat, ColmapReadsOurModelsAndWritesTheSameText) {
 
 // A three-view scene whose keypoints are exact projections: COLMAP verifies
 // our matches, then triangulates our posed model; we read both results.
-class ColmapPipeline : public ::testing::Test {
+// Param: true = the database is made by `colmap database_creator` and filled
+// by us; false = we create it from scratch.
+class ColmapPipeline : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override {
     SKIP_WITHOUT_COLMAP();
@@ -103,13 +105,14 @@ class ColmapPipeline : public ::testing::Test {
   TempDir tmp_;
 };
 
-TEST_F(ColmapPipeline, VerifiesOurMatchesAndTriangulatesOurModel) {
+TEST_P(ColmapPipeline, VerifiesOurMatchesAndTriangulatesOurModel) {
   SKIP_WITHOUT_COLMAP();
   const std::string db_path = tmp_.File("database.db");
-  RunColmapForTest("database_creator", {"--database_path", db_path});
+  const bool colmap_created = GetParam();
+  if (colmap_created) RunColmapForTest("database_creator", {"--database_path", db_path});
   const std::vector<image_t> ids = truth_.ImageIds();
   {
-    Database db(db_path, /*create=*/false);  // COLMAP's own empty database
+    Database db(db_path, /*create=*/!colmap_created);
     Camera cam = truth_.GetCamera(truth_.CameraIds()[0]);
     cam.has_prior_focal_length = true;
     db.WriteCamera(cam, true);
@@ -221,6 +224,11 @@ TEST_F(ColmapPipeline, VerifiesOurMatchesAndTriangulatesOurModel) {
         << name;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(DatabaseCreator, ColmapPipeline, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? "ColmapCreated" : "OurSchema";
+                         });
 
 }  // namespace
 }  // namespace salientgs
