@@ -1,13 +1,49 @@
-// `colmap salientgs`: not built yet (issue 7).
+// `colmap salientgs`: the whole pipeline in one command, as
+// `automatic_reconstructor` is for COLMAP's own commands:
+//   feature_extractor (COLMAP) -> fv_mst_matcher -> first_order_mapper -> gs_train
+// Each stage's options are accepted as --Section.option and forwarded to it;
+// all of them are saved to <workspace>/project.ini. A stage whose outputs
+// exist and whose inputs and options are unchanged is skipped.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <iostream>
+#include <sstream>
 
+#include "colmap_ext/controllers/colmap_runner.h"
+#include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/pipeline_stages.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
+#include "colmap_ext/util/timer.h"
 
 namespace salientgs {
 
 int RunSalientGs(int argc, char** argv) {
-  std::cerr << "colmap salientgs: this command is registered but not built yet (issue 7)." << std::endl;
-  return 2;
+  PipelineOptions options;
+  OptionManager manager("salientgs");
+  manager.AddRequiredOption("image_path", &options.image_path, "folder of input photos");
+  manager.AddRequiredOption("workspace_path", &options.workspace_path,
+                            "output folder: database.db, sparse/0, gs/, project.ini, report.html");
+  manager.AddDefaultOption("overwrite", &options.overwrite, "redo every stage even when its outputs are current");
+  manager.AddDefaultOption("single_camera", &options.single_camera,
+                           "-1: one camera when all images have the same size; 0/1 force it off/on");
+  manager.AddDefaultOption("use_gpu", &options.use_gpu, "GPU SIFT in COLMAP (needs a display in Debian's build)");
+  manager.AddDefaultOption("skip_training", &options.skip_training, "stop after the SfM stages");
+  for (const auto& section : PipelineOptions::kForwardedSections) {
+    manager.AddPassThroughSection(section, "forwarded to the stage that owns it (see colmap <stage> -h)");
+  }
+  if (!manager.Parse(argc, argv)) return manager.HelpRequested() ? 0 : 1;
+  if (!options.Check()) return 1;
+  for (const auto& section : PipelineOptions::kForwardedSections) {
+    options.forwarded[section] = manager.PassThroughArgs(section);
+  }
+  CreateDirIfNotExists(options.workspace_path);
+  manager.WriteIni(JoinPaths(options.workspace_path, "project.ini"));
+  return RunPipeline(options) ? 0 : 1;
 }
 
 }  // namespace salientgs

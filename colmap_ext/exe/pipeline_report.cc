@@ -1,0 +1,276 @@
+#include "colmap_ext/exe/pipeline_report.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iomanip>
+#include <regex>
+#include <sstream>
+
+#include "colmap_ext/io/database.h"
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/bitmap.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
+
+namespace fs = std::filesystem;
+
+namespace salientgs {
+namespace {
+
+bool IsImageFile(const std::string& name) {
+  const std::string lower = ToLower(name);
+  for (const char* ext : {".jpg", ".jpeg", ".png", ".bmp", ".tga"}) {
+    if (EndsWith(lower, ext)) return true;
+  }
+  return false;
+}
+
+std::string Base64(const std::string& bytes) {
+  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = (uint8_t(bytes[i]) << 16) | (uint8_t(bytes[i + 1]) << 8) | uint8_t(bytes[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) out.push_back(kTable[(v >> s) & 63]);
+  }
+  if (i < bytes.size()) {
+    uint32_t v = uint8_t(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= uint8_t(bytes[i + 1]) << 8;
+    out.push_back(kTable[(v >> 18) & 63]);
+    out.push_back(kTable[(v >> 12) & 63]);
+    out.push_back(i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=');
+    out.push_back('=');
+  }
+  return out;
+}
+
+std::string HtmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string InlineImage(const std::string& path, const std::string& alt) {
+  const std::string mime = EndsWith(ToLower(path), ".png") ? "image/png" : "image/jpeg";
+  return "<img alt=\"" + HtmlEscape(alt) + "\" src=\"data:" + mime + ";base64," + Base64(ReadTextFile(path)) +
+         "\">";
+}
+
+// Top view (x-z plane, COLMAP's y points down) of points and camera centres, as SVG.
+std::string LayoutSvg(const Reconstruction& rec) {
+  std::vector<Eigen::Vector2d> points, centers;
+  for (const auto& [id, p] : rec.Points3D()) points.emplace_back(p.xyz.x(), p.xyz.z());
+  for (const auto& [id, im] : rec.Images()) {
+    const Eigen::Vector3d c = im.ProjectionCenter();
+    centers.emplace_back(c.x(), c.z());
+  }
+  std::vector<Eigen::Vector2d> all = centers;
+  // Robust extent: ignore the 2 % most distant points.
+  std::vector<Eigen::Vector2d> sorted = points;
+  if (!sorted.empty()) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : sorted) mean += p;
+    mean /= sorted.size();
+    std::sort(sorted.begin(), sorted.end(),
+              [&](const auto& a, const auto& b) { return (a - mean).norm() < (b - mean).norm(); });
+    sorted.resize(std::max<size_t>(1, sorted.size() * 98 / 100));
+    all.insert(all.end(), sorted.begin(), sorted.end());
+  }
+  if (all.empty()) return "<p>(empty model)</p>";
+  Eigen::Vector2d lo = all[0], hi = all[0];
+  for (const auto& p : all) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = 480, span = std::max((hi - lo).maxCoeff(), 1e-9);
+  auto map = [&](const Eigen::Vector2d& p) {
+    return Eigen::Vector2d(10 + (p.x() - lo.x()) / span * size, 10 + (hi.y() - p.y()) / span * size);
+  };
+  std::ostringstream svg;
+  svg << std::fixed << std::setprecision(1) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"500\" height=\"500\">"
+      << "<rect width=\"500\" height=\"500\" fill=\"#fafafa\" stroke=\"#ccc\"/>";
+  const size_t stride = std::max<size_t>(1, points.size() / 5000);
+  for (size_t i = 0; i < points.size(); i += stride) {
+    const auto q = map(points[i]);
+    if (q.x() < 0 || q.y() < 0 || q.x() > 500 || q.y() > 500) continue;
+    svg << "<circle cx=\"" << q.x() << "\" cy=\"" << q.y() << "\" r=\"0.8\" fill=\"#555\"/>";
+  }
+  for (const auto& c : centers) {
+    const auto q = map(c);
+    svg << "<circle cx=\"" << q.x() << "\" cy=\"" << q.y() << "\" r=\"4\" fill=\"#d33\"/>";
+  }
+  svg << "</svg>";
+  return svg.str();
+}
+
+// Polyline plot of (x, y) series as SVG.
+std::string CurveSvg(const std::vector<std::pair<double, double>>& xy, const std::string& label) {
+  if (xy.size() < 2) return "";
+  double x0 = xy.front().first, x1 = xy.back().first, y0 = xy[0].second, y1 = xy[0].second;
+  for (const auto& [x, y] : xy) {
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  if (y1 - y0 < 1e-12) y1 = y0 + 1;
+  if (x1 - x0 < 1e-12) x1 = x0 + 1;
+  std::ostringstream svg;
+  svg << std::fixed << std::setprecision(2)
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"420\" height=\"220\"><rect width=\"420\" height=\"220\" "
+         "fill=\"#fff\" stroke=\"#ccc\"/><polyline fill=\"none\" stroke=\"#36c\" stroke-width=\"1.5\" points=\"";
+  for (const auto& [x, y] : xy) svg << 40 + (x - x0) / (x1 - x0) * 370 << "," << 200 - (y - y0) / (y1 - y0) * 180 << " ";
+  svg << "\"/><text x=\"45\" y=\"15\" font-size=\"12\">" << HtmlEscape(label) << " (" << std::setprecision(4) << y0
+      << " .. " << y1 << ")</text></svg>";
+  return svg.str();
+}
+
+// Reads a CSV with a header line; returns the (x_column, y_column) series.
+std::vector<std::pair<double, double>> ReadCsvSeries(const std::string& path, const std::string& x_name,
+                                                     const std::string& y_name) {
+  std::vector<std::pair<double, double>> out;
+  if (!ExistsFile(path)) return out;
+  std::istringstream in(ReadTextFile(path));
+  std::string line;
+  if (!std::getline(in, line)) return out;
+  const auto header = Split(Trim(line), ",");
+  const auto xi = std::find(header.begin(), header.end(), x_name) - header.begin();
+  const auto yi = std::find(header.begin(), header.end(), y_name) - header.begin();
+  if (xi >= static_cast<long>(header.size()) || yi >= static_cast<long>(header.size())) return out;
+  while (std::getline(in, line)) {
+    const auto f = Split(Trim(line), ",");
+    if (static_cast<long>(f.size()) <= std::max(xi, yi)) continue;
+    try {
+      out.emplace_back(std::stod(f[xi]), std::stod(f[yi]));
+    } catch (...) {
+    }
+  }
+  return out;
+}
+
+// First number stored under "key" in a JSON text, or NaN.
+double JsonNumber(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\"\\s*:\\s*(-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (std::regex_search(json, m, re)) return std::stod(m[1]);
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+bool ImagesShareOneSize(const std::string& image_path) {
+  BitmapSize first;
+  bool have_first = false;
+  for (const auto& entry : fs::recursive_directory_iterator(image_path)) {
+    if (!entry.is_regular_file() || !IsImageFile(entry.path().string())) continue;
+    BitmapSize size;
+    try {
+      size = ReadBitmapSize(entry.path().string());
+    } catch (const Error&) {
+      continue;  // COLMAP reports unreadable images itself
+    }
+    if (!have_first) {
+      first = size;
+      have_first = true;
+    } else if (size.width != first.width || size.height != first.height) {
+      return false;
+    }
+  }
+  return have_first;
+}
+
+std::string SummarizeDatabaseFeatures(const std::string& database_path) {
+  Database db(database_path, /*create=*/false);
+  const size_t n = db.NumImages();
+  std::ostringstream ss;
+  ss << n << " images, " << (n ? db.NumKeypoints() / n : 0) << " keypoints/image";
+  return ss.str();
+}
+
+std::string SummarizeDatabasePairs(const std::string& database_path) {
+  Database db(database_path, /*create=*/false);
+  const size_t n = db.NumImages();
+  std::ostringstream ss;
+  ss << db.NumVerifiedPairs() << " verified pairs of " << db.NumMatchedPairs() << " matched (exhaustive: "
+     << n * (n - 1) / 2 << ")";
+  return ss.str();
+}
+
+std::string SummarizeModel(const std::string& model_path) {
+  const Reconstruction rec = ReadModel(model_path);
+  std::ostringstream ss;
+  ss << rec.NumImages() << " images registered, " << rec.NumPoints3D() << " points, "
+     << std::setprecision(3) << rec.ComputeMeanReprojectionError() << " px mean reprojection error";
+  return ss.str();
+}
+
+std::string SummarizeTraining(const std::string& gs_path) {
+  const std::string json = ReadTextFile(JoinPaths(gs_path, "metrics.json"));
+  std::ostringstream ss;
+  ss << std::setprecision(4) << JsonNumber(json, "num_gaussians") << " Gaussians, held-out PSNR "
+     << JsonNumber(json, "psnr") << " dB, SSIM " << JsonNumber(json, "ssim");
+  return ss.str();
+}
+
+void WritePipelineReport(const PipelineOptions& options, const std::vector<StageRecord>& records) {
+  const std::string ws = options.workspace_path;
+  std::ostringstream html;
+  html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>SalientGS report</title><style>"
+          "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}"
+          "td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}img{max-width:360px;margin:4px}"
+          ".pair{display:inline-block;margin:6px;vertical-align:top}</style></head><body>"
+       << "<h1>SalientGS report</h1><p>Images: " << HtmlEscape(options.image_path)
+       << "<br>Workspace: " << HtmlEscape(ws) << "</p><h2>Stages</h2><table id=\"stages\"><tr><th>stage</th>"
+       << "<th>time</th><th>result</th></tr>";
+  for (const auto& r : records) {
+    html << "<tr><td>" << r.name << "</td><td>" << (r.skipped ? "skipped (current)" : FormatDuration(r.seconds))
+         << "</td><td>" << HtmlEscape(r.summary) << "</td></tr>";
+  }
+  html << "</table>";
+  const std::string model = JoinPaths(JoinPaths(ws, "sparse"), "0");
+  if (ExistsDir(model)) {
+    try {
+      html << "<h2>Cameras (red) and points, top view</h2>" << LayoutSvg(ReadModel(model));
+    } catch (const Error& e) {
+      html << "<p>Model unreadable: " << HtmlEscape(e.what()) << "</p>";
+    }
+  }
+  const std::string gs = JoinPaths(ws, "gs");
+  const auto loss = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "loss");
+  const auto psnr = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "psnr");
+  if (!loss.empty() || !psnr.empty()) {
+    html << "<h2>Training</h2>" << CurveSvg(loss, "loss") << " " << CurveSvg(psnr, "train PSNR (dB)");
+  }
+  const std::string renders = JoinPaths(gs, "renders");
+  if (ExistsDir(renders)) {
+    html << "<h2>Held-out views: render | ground truth</h2>";
+    for (const auto& name : ListFileNames(renders)) {
+      if (!EndsWith(name, "_render.png")) continue;
+      const std::string stem = name.substr(0, name.size() - std::string("_render.png").size());
+      const std::string gt = JoinPaths(renders, stem + "_gt.png");
+      html << "<div class=\"pair\">" << InlineImage(JoinPaths(renders, name), stem + " render");
+      if (ExistsFile(gt)) html << InlineImage(gt, stem + " ground truth");
+      html << "<br>" << HtmlEscape(stem) << "</div>";
+    }
+  }
+  html << "</body></html>\n";
+  const std::string path = JoinPaths(ws, "report.html");
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp);
+    f << html.str();
+    if (!f) THROW_ERROR("Cannot write " << path);
+  });
+  std::cout << "report: " << path << std::endl;
+}
+
+}  // namespace salientgs

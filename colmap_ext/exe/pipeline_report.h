@@ -1,0 +1,23 @@
+// One-line summaries of each stage's outputs and the self-contained HTML
+// report of `colmap salientgs` (no network: images inline, plots as SVG).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "colmap_ext/exe/pipeline_stages.h"
+
+namespace salientgs {
+
+// True when every image in the folder has the same width and height.
+bool ImagesShareOneSize(const std::string& image_path);
+
+std::string SummarizeDatabaseFeatures(const std::string& database_path);
+std::string SummarizeDatabasePairs(const std::string& database_path);
+std::string SummarizeModel(const std::string& model_path);
+std::string SummarizeTraining(const std::string& gs_path);
+
+// Writes <workspace>/report.html (atomically).
+void WritePipelineReport(const PipelineOptions& options, const std::vector<StageRecord>& records);
+
+}  // namespace salientgs

@@ -1,0 +1,243 @@
+#include "colmap_ext/exe/pipeline_stages.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "colmap_ext/controllers/colmap_runner.h"
+#include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/pipeline_report.h"
+#include "colmap_ext/io/database.h"
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
+#include "colmap_ext/util/timer.h"
+
+namespace fs = std::filesystem;
+
+namespace salientgs {
+
+const std::vector<std::string> PipelineOptions::kForwardedSections = {
+    "ImageReader", "SiftExtraction", "SiftMatching", "FvMstMatching", "FirstOrderMapper", "GsTrain"};
+
+bool PipelineOptions::Check() const {
+  CHECK_OPTION_IMPL(!image_path.empty(), "--image_path", "no folder given");
+  CHECK_OPTION_IMPL(ExistsDir(image_path), "--image_path", image_path << " is not a folder");
+  CHECK_OPTION_IMPL(!ListFileNames(image_path).empty(), "--image_path", image_path << " holds no files");
+  CHECK_OPTION_IMPL(!workspace_path.empty(), "--workspace_path", "no folder given");
+  CHECK_OPTION_IMPL(single_camera >= -1 && single_camera <= 1, "--single_camera", "must be -1, 0 or 1");
+  return true;
+}
+
+std::vector<std::string> PipelineOptions::Forwarded(const std::vector<std::string>& sections) const {
+  std::vector<std::string> args;
+  for (const auto& s : sections) {
+    auto it = forwarded.find(s);
+    if (it != forwarded.end()) args.insert(args.end(), it->second.begin(), it->second.end());
+  }
+  return args;
+}
+
+namespace {
+
+// Stage fingerprint: its arguments plus the upstream stage's stamp, so a rerun
+// upstream (or changed options) invalidates everything downstream.
+std::string Fingerprint(const std::vector<std::string>& args, const std::string& upstream_stamp) {
+  std::ostringstream ss;
+  for (const auto& a : args) ss << a << '\x1f';
+  ss << '\x1e' << upstream_stamp;
+  return std::to_string(std::hash<std::string>{}(ss.str()));
+}
+
+// Fingerprint of the input photos: names, sizes, modification times.
+std::string ImageFolderFingerprint(const std::string& image_path) {
+  std::ostringstream ss;
+  for (const auto& entry : fs::recursive_directory_iterator(image_path)) {
+    if (!entry.is_regular_file()) continue;
+    ss << entry.path().string() << ' ' << entry.file_size() << ' '
+       << entry.last_write_time().time_since_epoch().count() << '\n';
+  }
+  return std::to_string(std::hash<std::string>{}(ss.str()));
+}
+
+std::string StampPath(const std::string& workspace, const std::string& stage) {
+  return JoinPaths(JoinPaths(workspace, ".salientgs"), stage + ".stamp");
+}
+
+std::string ReadStamp(const std::string& path) {
+  if (!ExistsFile(path)) return "";
+  return Trim(ReadTextFile(path));
+}
+
+void WriteStamp(const std::string& path, const std::string& fingerprint) {
+  CreateDirIfNotExists(ParentPath(path));
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp);
+    // The completion time makes every finished run distinct for downstream stages.
+    f << fingerprint << " " << std::chrono::system_clock::now().time_since_epoch().count() << "\n";
+  });
+}
+
+// Runs one of our in-process commands with an argv built from strings.
+void RunOurCommand(int (*run)(int, char**), const std::string& name, const std::vector<std::string>& args) {
+  std::vector<std::string> storage = {name};
+  storage.insert(storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : storage) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  const int rc = run(static_cast<int>(storage.size()), argv.data());
+  if (rc != 0) THROW_ERROR("colmap " << name << " failed (exit code " << rc << "); see the messages above");
+}
+
+struct Stage {
+  std::string name;
+  std::vector<std::string> args;                  // what defines its result
+  std::function<bool()> outputs_exist;
+  std::function<void()> run;
+  std::function<std::string()> summarize;
+};
+
+}  // namespace
+
+bool RunPipeline(const PipelineOptions& options) {
+  const std::string ws = options.workspace_path;
+  const std::string database = JoinPaths(ws, "database.db");
+  const std::string sparse = JoinPaths(ws, "sparse");
+  const std::string model = JoinPaths(sparse, "0");
+  const std::string gs = JoinPaths(ws, "gs");
+
+  std::vector<Stage> stages;
+  {
+    std::vector<std::string> args = {"--image_path", options.image_path,
+                                     "--SiftExtraction.use_gpu", options.use_gpu ? "1" : "0"};
+    if (options.single_camera >= 0) {
+      args.insert(args.end(), {"--ImageReader.single_camera", std::to_string(options.single_camera)});
+    } else {
+      args.insert(args.end(), {"--ImageReader.single_camera", ImagesShareOneSize(options.image_path) ? "1" : "0"});
+    }
+    const auto forwarded = options.Forwarded({"ImageReader", "SiftExtraction"});
+    args.insert(args.end(), forwarded.begin(), forwarded.end());
+    args.push_back("#images=" + ImageFolderFingerprint(options.image_path));
+    stages.push_back({"feature_extractor", args,
+                      [=] { return ExistsFile(database); },
+                      [=] {
+                        // Extract into a temporary database, then move it into place.
+                        const std::string tmp = TemporarySiblingPath(database);
+                        std::vector<std::string> colmap_args = {"--database_path", tmp};
+                        colmap_args.insert(colmap_args.end(), args.begin(), args.end() - 1);
+                        ColmapRunOptions run_options;
+                        run_options.log_path = JoinPaths(ws, "feature_extractor.log");
+                        run_options.use_gpu = options.use_gpu;
+                        try {
+                          RunColmapCommand("feature_extractor", colmap_args, run_options);
+                        } catch (...) {
+                          std::error_code ec;
+                          fs::remove(tmp, ec);
+                          throw;
+                        }
+                        fs::rename(tmp, database);
+                      },
+                      [=] { return SummarizeDatabaseFeatures(database); }});
+  }
+  {
+    std::vector<std::string> args = options.Forwarded({"FvMstMatching", "SiftMatching"});
+    stages.push_back({"fv_mst_matcher", args, [=] { return ExistsFile(database); },
+                      [=] {
+                        // Match on a copy so a failure leaves the extracted database intact.
+                        const std::string tmp = TemporarySiblingPath(database);
+                        fs::copy_file(database, tmp, fs::copy_options::overwrite_existing);
+                        std::vector<std::string> a = {"--database_path", tmp};
+                        a.insert(a.end(), args.begin(), args.end());
+                        try {
+                          RunOurCommand(&RunFvMstMatcher, "fv_mst_matcher", a);
+                        } catch (...) {
+                          std::error_code ec;
+                          fs::remove(tmp, ec);
+                          throw;
+                        }
+                        fs::rename(tmp, database);
+                      },
+                      [=] { return SummarizeDatabasePairs(database); }});
+  }
+  {
+    std::vector<std::string> args = options.Forwarded({"FirstOrderMapper"});
+    stages.push_back({"first_order_mapper", args, [=] { return ExistsDir(model); },
+                      [=] {
+                        std::vector<std::string> a = {"--database_path", database, "--image_path",
+                                                      options.image_path, "--output_path", sparse};
+                        a.insert(a.end(), args.begin(), args.end());
+                        CreateDirIfNotExists(sparse);
+                        RunOurCommand(&RunFirstOrderMapper, "first_order_mapper", a);
+                      },
+                      [=] { return SummarizeModel(model); }});
+  }
+  if (!options.skip_training) {
+    std::vector<std::string> args = options.Forwarded({"GsTrain"});
+    stages.push_back({"gs_train", args, [=] { return ExistsFile(JoinPaths(gs, "metrics.json")); },
+                      [=] {
+                        std::vector<std::string> a = {"--image_path", options.image_path, "--input_path", model,
+                                                      "--output_path", gs};
+                        a.insert(a.end(), args.begin(), args.end());
+                        RunOurCommand(&RunGsTrain, "gs_train", a);
+                      },
+                      [=] { return SummarizeTraining(gs); }});
+  }
+
+  std::vector<StageRecord> records;
+  std::string upstream;
+  Timer total;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    const Stage& stage = stages[i];
+    const std::string stamp_path = StampPath(ws, stage.name);
+    const std::string fingerprint = Fingerprint(stage.args, upstream);
+    const std::string stamp = ReadStamp(stamp_path);
+    StageRecord record;
+    record.name = stage.name;
+    std::cout << "\n== salientgs [" << i + 1 << "/" << stages.size() << "] " << stage.name << std::endl;
+    if (!options.overwrite && stage.outputs_exist() && !stamp.empty() &&
+        Split(stamp, " ")[0] == fingerprint) {
+      record.skipped = true;
+      std::cout << "   outputs are current (same inputs and options): skipped; --overwrite 1 redoes it"
+                << std::endl;
+    } else {
+      Timer timer;
+      try {
+        std::error_code ec;
+        fs::remove(stamp_path, ec);  // a half-finished stage is never taken as done
+        stage.run();
+      } catch (const Error& e) {
+        std::cerr << "ERROR: stage " << stage.name << " failed: " << e.what() << "\n"
+                  << "Finished stages are kept in " << ws << "; fix the problem and rerun the same command."
+                  << std::endl;
+        return false;
+      }
+      record.seconds = timer.ElapsedSeconds();
+      WriteStamp(stamp_path, fingerprint);
+    }
+    upstream = ReadStamp(stamp_path);
+    try {
+      record.summary = stage.summarize();
+    } catch (const Error& e) {
+      record.summary = std::string("(cannot summarise: ") + e.what() + ")";
+    }
+    std::cout << "   " << record.summary << std::endl;
+    records.push_back(record);
+  }
+
+  std::cout << "\n== salientgs summary (" << ws << ")\n";
+  std::cout << std::left << std::setw(20) << "stage" << std::setw(12) << "time" << "result\n";
+  for (const auto& r : records) {
+    std::cout << std::left << std::setw(20) << r.name << std::setw(12)
+              << (r.skipped ? "skipped" : FormatDuration(r.seconds)) << r.summary << "\n";
+  }
+  std::cout << std::left << std::setw(20) << "total" << FormatDuration(total.ElapsedSeconds()) << std::endl;
+  WritePipelineReport(options, records);
+  return true;
+}
+
+}  // namespace salientgs
