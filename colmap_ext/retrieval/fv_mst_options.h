@@ -24,8 +24,10 @@ struct FvMstMatchingOptions {
   // docs/benchmarks.md for the measurement behind the default.
   int pca_dims = 64;
   // Exact inner-product search (FAISS IndexFlatIP) up to this many images,
-  // approximate search (FAISS IndexHNSWFlat) above.
-  int exact_search_max_images = 2000;
+  // approximate search (FAISS IndexHNSWFlat) above. With 8192-dimensional
+  // vectors the exact BLAS search is much cheaper than building HNSW at the
+  // sizes we measured (docs/benchmarks.md), hence the high default.
+  int exact_search_max_images = 20000;
   // HNSW search breadth (efSearch) of the approximate index; larger = closer
   // to exact, slower.
   int hnsw_ef_search = 128;

@@ -17,7 +17,7 @@ struct Neighbor {
 
 struct KnnSearchOptions {
   int num_neighbors = 20;             // k (capped at N - 1)
-  int exact_search_max_images = 2000; // exact index up to this many rows
+  int exact_search_max_images = 20000; // exact index up to this many rows
   int hnsw_m = 32;                    // HNSW graph degree
   int hnsw_ef_construction = 80;      // HNSW build breadth
   int hnsw_ef_search = 128;           // HNSW search breadth

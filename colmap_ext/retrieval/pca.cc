@@ -10,8 +10,12 @@ void PcaProjection::Fit(const DescriptorMatrix& samples, int num_dims) {
   THROW_CHECK_GT(samples.rows(), 1);
   THROW_CHECK_GE(num_dims, 1);
   THROW_CHECK_LE(num_dims, samples.cols());
-  // Double precision for the covariance: sums over ~1e5 rows.
-  const Eigen::MatrixXd x = samples.cast<double>();
+  // A 128x128 covariance is well determined by a few thousand rows; an even
+  // stride over at most kMaxRows keeps PCA far cheaper than the GMM.
+  constexpr Eigen::Index kMaxRows = 20000;
+  const Eigen::Index stride = (samples.rows() + kMaxRows - 1) / kMaxRows;
+  Eigen::MatrixXd x((samples.rows() + stride - 1) / stride, samples.cols());
+  for (Eigen::Index r = 0; r < x.rows(); ++r) x.row(r) = samples.row(r * stride).cast<double>();
   const Eigen::RowVectorXd mean = x.colwise().mean();
   const Eigen::MatrixXd centred = x.rowwise() - mean;
   const Eigen::MatrixXd covariance = centred.transpose() * centred / double(x.rows() - 1);

@@ -131,6 +131,9 @@ def main():
                     help="the real COLMAP 3.8 binary")
     ap.add_argument("--frontend", default=os.path.join(REPO, "build", "bin", "colmap"),
                     help="our front-end (runs fv_mst_matcher)")
+    ap.add_argument("--driver", default="",
+                    help="fallback when --frontend is absent: build-*/bin/fv_mst_benchmark, run with "
+                         "--run_matcher 1 (the same RunFvMstMatching body)")
     ap.add_argument("--k", type=int, default=20)
     ap.add_argument("--max_image_size", type=int, default=1024)
     ap.add_argument("--max_num_features", type=int, default=0,
@@ -176,13 +179,19 @@ def main():
             if a.stage == "exhaustive":
                 cmd = [a.colmap, "exhaustive_matcher", "--database_path", db, "--SiftMatching.use_gpu", "0"]
             else:
-                cmd = [a.frontend, "fv_mst_matcher", "--database_path", db,
+                runner = [a.frontend, "fv_mst_matcher"] if os.path.exists(a.frontend) else \
+                         [a.driver, "--run_matcher", "1"]
+                cmd = runner + ["--database_path", db,
                        "--FvMstMatching.num_neighbors", str(a.k),
                        "--FvMstMatching.pair_list_path", os.path.join(out, "pairs.txt")] + a.extra
             wall = run(cmd, os.path.join(out, "matcher.log"))
-            res = {"method": tag, "matcher_wall_s": wall, "n": len(names),
+            res = {"method": tag, "matcher_wall_s": wall, "n": len(names), "command": cmd[:2],
                    "all_pairs": len(names) * (len(names) - 1) // 2}
             res.update(db_stats(db, 15))
+            if a.stage == "ours":
+                for line in open(os.path.join(out, "matcher.log")):
+                    if "time retrieval total:" in line and "(" in line:
+                        res["retrieval_s"] = float(line.split("(")[1].split()[0])
             if not a.no_mapper:
                 res.update(run_mapper(a.colmap, db, root, os.path.join(out, "sparse"), out))
             res["load_after"] = os.getloadavg()

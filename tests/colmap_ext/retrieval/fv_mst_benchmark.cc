@@ -5,6 +5,9 @@
 // and prints one JSON line with the time per step and the retrieval precision
 // (share of k-NN pairs inside one group: synthetic place, or the first folder
 // of the image name for a multi-scene collection).
+// With --run_matcher 1 it instead runs the whole fv_mst_matcher body on the
+// database (RunFvMstMatching: retrieval, pair list, COLMAP matches_importer),
+// forwarding --SiftMatching.*, for builds without the front-end binary.
 #include <sys/resource.h>
 
 #include <iostream>
@@ -33,15 +36,25 @@ int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   std::string database_path;
   int num_images = 1000, descriptors = 1000, images_per_place = 10;
+  bool run_matcher = false;
   FvMstMatchingOptions options;
   OptionManager om("fv_mst_benchmark");
   om.AddDefaultOption("database_path", &database_path, "COLMAP database (empty = synthetic)");
   om.AddDefaultOption("num_images", &num_images, "synthetic images");
   om.AddDefaultOption("descriptors", &descriptors, "synthetic descriptors per image");
   om.AddDefaultOption("images_per_place", &images_per_place, "synthetic images per place");
+  om.AddDefaultOption("run_matcher", &run_matcher, "run the full matcher on --database_path");
   AddFvMstMatchingOptions(&om, &options);
+  om.AddPassThroughSection("SiftMatching", "forwarded to COLMAP with --run_matcher 1");
   if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
   try {
+    if (run_matcher) {
+      const FvMstMatchingSummary s = RunFvMstMatching(database_path, options, om.PassThroughArgs("SiftMatching"));
+      std::cout << FormatFvMstSummary(s) << "{\"retrieval_s\": " << s.retrieval.Total()
+                << ", \"matching_s\": " << s.matching_s << ", \"read_s\": " << s.read_s
+                << ", \"pairs\": " << s.num_pairs << ", \"verified\": " << s.num_verified_pairs << "}" << std::endl;
+      return 0;
+    }
     std::vector<FeatureDescriptors> sets;
     std::vector<std::string> names;
     std::vector<std::string> groups;
