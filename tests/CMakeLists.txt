@@ -7,3 +7,4 @@ target_compile_definitions(salientgs_testing PRIVATE
 add_subdirectory(colmap_ext)
 add_subdirectory(cuda)
 add_subdirectory(gs_trainer)
+add_subdirectory(integration)

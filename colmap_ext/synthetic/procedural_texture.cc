@@ -63,6 +63,9 @@ double ValueNoise(double x, double y, uint32_t seed) {
 bool ProceduralTextureOptions::Check() const {
   CHECK_OPTION_GT(base_frequency, 0.0);
   CHECK_OPTION_GE(num_octaves, 1);
+  CHECK_OPTION_GT(octave_gain, 0.0);
+  CHECK_OPTION_LE(octave_gain, 1.0);
+  CHECK_OPTION_GT(contrast, 0.0);
   CHECK_OPTION_GT(blob_cell_size, 0.0);
   CHECK_OPTION_GT(blob_min_radius, 0.0);
   CHECK_OPTION_GE(blob_max_radius, blob_min_radius);
@@ -71,27 +74,30 @@ bool ProceduralTextureOptions::Check() const {
   CHECK_OPTION_GE(strokes_per_cell, 0);
   CHECK_OPTION_GT(stroke_min_width, 0.0);
   CHECK_OPTION_GE(stroke_max_width, stroke_min_width);
-  CHECK_OPTION_LE(stroke_max_length, stroke_cell_size);
+  CHECK_OPTION_LE(1.6 * stroke_max_length, stroke_cell_size);
   CHECK_OPTION_GT(edge_softness, 0.0);
   return true;
 }
 
 Eigen::Vector3d ProceduralAlbedo(const Eigen::Vector2d& st, uint32_t seed,
                                  const ProceduralTextureOptions& options) {
-  // 1. Coloured fBm base in [0.15, 0.85].
-  Eigen::Vector3d color;
-  for (int c = 0; c < 3; ++c) {
-    const uint32_t channel_seed = HashCombine(seed, 100 + c);
-    double sum = 0, amplitude = 1, total = 0, frequency = options.base_frequency;
-    for (int o = 0; o < options.num_octaves; ++o) {
-      sum += amplitude * ValueNoise(st.x() * frequency, st.y() * frequency, HashCombine(channel_seed, o));
-      total += amplitude;
-      amplitude *= 0.6;
-      frequency *= 2.0;
-    }
-    color(c) = 0.5 + 0.35 * sum / total * 1.6;
+  // 1. Base: a high-contrast luminance fBm (SIFT works on grey levels, so the
+  // structure must be in the luminance) tinted by a low-frequency colour noise.
+  double sum = 0, amplitude = 1, total = 0, frequency = options.base_frequency;
+  for (int o = 0; o < options.num_octaves; ++o) {
+    sum += amplitude * ValueNoise(st.x() * frequency, st.y() * frequency, HashCombine(seed, 100 + o));
+    total += amplitude;
+    amplitude *= options.octave_gain;
+    frequency *= 2.0;
   }
-  color = color.cwiseMax(0.15).cwiseMin(0.85);
+  // fBm sums have a narrow distribution: stretch it to use the whole range.
+  const double luminance = std::clamp(0.5 + options.contrast * sum / total, 0.03, 0.97);
+  Eigen::Vector3d tint;
+  for (int c = 0; c < 3; ++c) {
+    tint(c) = 0.75 + 0.25 * ValueNoise(st.x() * 0.5 * options.base_frequency, st.y() * 0.5 * options.base_frequency,
+                                       HashCombine(seed, 150 + c));
+  }
+  Eigen::Vector3d color = (luminance * tint).cwiseMin(1.0);
 
   // 2. Discs: the disc of a cell may reach into the neighbours, so look at 3x3 cells.
   const uint32_t blob_seed = HashCombine(seed, 200);
@@ -123,10 +129,14 @@ Eigen::Vector3d ProceduralAlbedo(const Eigen::Vector2d& st, uint32_t seed,
             options.stroke_cell_size * Eigen::Vector2d(cx + ToUnit(Mix(h ^ 21)), cy + ToUnit(Mix(h ^ 22)));
         const double angle = 2 * M_PI * ToUnit(Mix(h ^ 23));
         const double length = options.stroke_max_length * (0.25 + 0.75 * ToUnit(Mix(h ^ 24)));
+        // A two-segment glyph: the bend gives a corner with a unique angle.
         const Eigen::Vector2d b = a + length * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+        const double bend = angle + M_PI * (0.3 + 1.4 * ToUnit(Mix(h ^ 27)));
+        const Eigen::Vector2d c = b + 0.6 * length * Eigen::Vector2d(std::cos(bend), std::sin(bend));
         const double width =
             options.stroke_min_width + (options.stroke_max_width - options.stroke_min_width) * ToUnit(Mix(h ^ 25));
-        const double alpha = Coverage(DistanceToSegment(st, a, b), 0.5 * width, options.edge_softness);
+        const double distance = std::min(DistanceToSegment(st, a, b), DistanceToSegment(st, b, c));
+        const double alpha = Coverage(distance, 0.5 * width, options.edge_softness);
         if (alpha <= 0) continue;
         const Eigen::Vector3d ink = ToUnit(Mix(h ^ 26)) < 0.7 ? Eigen::Vector3d(0.05, 0.05, 0.07)
                                                                : Eigen::Vector3d(0.97, 0.96, 0.92);

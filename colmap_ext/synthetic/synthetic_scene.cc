@@ -45,13 +45,15 @@ void AddObjects(const SyntheticSceneOptions& options, SceneGeometry* geometry) {
   geometry->AddGroundPlane(options.ground_half_extent, HashCombine(seed, 1));
   std::vector<Footprint> placed;
   for (int b = 0; b < options.num_boxes; ++b) {
-    const Eigen::Vector3d half(0.2 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.15 + 0.45 * u(rng));
+    // Tall enough that the matches are not dominated by the ground plane
+    // (else COLMAP labels most pairs PLANAR_OR_PANORAMIC).
+    const Eigen::Vector3d half(0.2 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.3 + 0.5 * u(rng));
     const double yaw = M_PI * u(rng);
     const Eigen::Vector2d c = PlaceObject(options, half.head<2>().norm(), &placed, &rng);
     geometry->AddBox(c, half, yaw, HashCombine(seed, 1000 + b));
   }
   for (int k = 0; k < options.num_cylinders; ++k) {
-    const double radius = 0.2 + 0.15 * u(rng), height = 0.6 + 0.8 * u(rng);
+    const double radius = 0.2 + 0.15 * u(rng), height = 0.8 + 1.0 * u(rng);
     const Eigen::Vector2d c = PlaceObject(options, radius, &placed, &rng);
     geometry->AddCylinder(c, radius, height, HashCombine(seed, 2000 + k));
   }

@@ -31,16 +31,18 @@ struct SyntheticSceneOptions {
   // random offset of up to `look_at_jitter`.
   double arc_degrees = 360.0;
   double ring_radius = 5.0;
-  double camera_height = 2.5;
+  // High enough (~40 degrees elevation) that the ground is not seen at a
+  // grazing angle: SIFT fails when a strong foreshortening changes direction.
+  double camera_height = 4.5;
   double height_variation = 0.4;
-  double look_at_height = 0.3;
+  double look_at_height = 0.5;
   double look_at_jitter = 0.15;
 
   // Geometry: a square ground plane, boxes and cylinders on it, placed
   // randomly (without overlaps) within `object_area_radius` of the centre.
   double ground_half_extent = 4.5;
-  int num_boxes = 4;
-  int num_cylinders = 1;
+  int num_boxes = 5;
+  int num_cylinders = 2;
   double object_area_radius = 2.2;
 
   // Surface points drawn for the ground truth; those seen by >= 2 views are kept.

@@ -1,0 +1,226 @@
+// Real-binary integration: COLMAP 3.8 runs on our rendered synthetic scene;
+// our database and model readers/writers and our camera model must agree with
+// COLMAP byte for byte / to the printed digit, and COLMAP's poses must agree
+// with the generator's ground truth after a similarity alignment.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+
+#include "colmap_ext/io/database.h"
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/file.h"
+#include "tests/integration/colmap_pipeline_fixture.h"
+
+namespace salientgs {
+namespace testing {
+namespace {
+
+#define GET_RUN_OR_SKIP(run)                            \
+  std::string skip_reason;                              \
+  const ColmapPipelineRun* run = nullptr;               \
+  ASSERT_NO_THROW(run = GetColmapPipelineRun(&skip_reason)); \
+  if (run == nullptr) GTEST_SKIP() << skip_reason
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Mean reprojection error of one point's track under our camera model.
+double TrackError(const Reconstruction& model, const Point3D& point) {
+  double sum = 0;
+  for (const TrackElement& e : point.track) {
+    const Image& image = model.GetImage(e.image_id);
+    const auto xy = model.GetCamera(image.camera_id).ProjectPoint(image.cam_from_world * point.xyz);
+    sum += xy ? (*xy - image.points2D[e.point2D_idx].xy).norm() : 1e9;
+  }
+  return sum / point.track.size();
+}
+
+TEST(ColmapPipeline, DatabaseCountsMatchTheExtractorAndGeometriesHold) {
+  GET_RUN_OR_SKIP(run);
+  Database database(run->database_path, /*create=*/false);
+  EXPECT_EQ(database.NumCameras(), 1u);
+  EXPECT_EQ(run->extracted_cameras, 1u);
+  EXPECT_EQ(database.NumImages(), static_cast<size_t>(run->options.num_views));
+  ASSERT_EQ(run->extracted_features.size(), static_cast<size_t>(run->options.num_views));
+  size_t total = 0;
+  std::map<image_t, size_t> num_keypoints;
+  for (const Image& image : database.ReadAllImages()) {
+    const size_t k = database.ReadKeypoints(image.image_id).size();
+    ASSERT_TRUE(run->extracted_features.count(image.name)) << image.name;
+    EXPECT_EQ(k, run->extracted_features.at(image.name)) << image.name;
+    EXPECT_EQ(static_cast<size_t>(database.ReadDescriptors(image.image_id).rows()), k);
+    EXPECT_GT(k, 300u) << "too few SIFT features on " << image.name << ": the texture is too poor";
+    num_keypoints[image.image_id] = k;
+    total += k;
+  }
+  EXPECT_EQ(database.NumKeypoints(), total);
+  EXPECT_EQ(database.NumDescriptors(), total);
+  const Camera camera = database.ReadCamera(1);
+  EXPECT_EQ(camera.model_id, CameraModelId::kSimpleRadial);
+  EXPECT_TRUE(camera.has_prior_focal_length);
+
+  // Every verified pair: valid inlier indices; x2^T F x1 ~ 0 (distance to the epipolar line).
+  size_t verified = 0;
+  for (const auto& [pair_id, geometry] : database.ReadTwoViewGeometries()) {
+    if (geometry.inlier_matches.empty()) continue;
+    ++verified;
+    const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
+    const FeatureKeypoints kp1 = database.ReadKeypoints(id1), kp2 = database.ReadKeypoints(id2);
+    std::vector<double> distances;
+    for (const FeatureMatch& m : geometry.inlier_matches) {
+      ASSERT_LT(m.point2D_idx1, num_keypoints[id1]);
+      ASSERT_LT(m.point2D_idx2, num_keypoints[id2]);
+      const Eigen::Vector3d x1(kp1[m.point2D_idx1].x, kp1[m.point2D_idx1].y, 1);
+      const Eigen::Vector3d x2(kp2[m.point2D_idx2].x, kp2[m.point2D_idx2].y, 1);
+      const Eigen::Vector3d line = geometry.F * x1;
+      distances.push_back(std::abs(x2.dot(line)) / line.head<2>().norm());
+    }
+    EXPECT_LT(Median(distances), 1.0) << "pair " << id1 << "-" << id2;
+    EXPECT_TRUE(geometry.config == TwoViewGeometryConfig::kCalibrated ||
+                geometry.config == TwoViewGeometryConfig::kUncalibrated ||
+                geometry.config == TwoViewGeometryConfig::kPlanarOrPanoramic ||
+                geometry.config == TwoViewGeometryConfig::kPlanar)
+        << "pair " << id1 << "-" << id2 << " config " << static_cast<int>(geometry.config);
+  }
+  EXPECT_GE(verified, static_cast<size_t>(run->options.num_views));
+}
+
+TEST(ColmapPipeline, AllImagesRegisteredAndOurReprojectionErrorsMatchColmap) {
+  GET_RUN_OR_SKIP(run);
+  const std::string model_dir = JoinPaths(run->sparse_path, "0");
+  ASSERT_TRUE(ExistsDir(model_dir));
+  EXPECT_FALSE(ExistsDir(JoinPaths(run->sparse_path, "1"))) << "COLMAP split the scene into several models";
+  const Reconstruction model = ReadModel(model_dir);
+  ASSERT_NO_THROW(model.Verify());
+  EXPECT_EQ(model.NumImages(), static_cast<size_t>(run->options.num_views));
+  EXPECT_GT(model.NumPoints3D(), 500u);
+
+  // Our per-point errors equal COLMAP's stored `error` fields; each observation is within
+  // the mapper's filter (4 px) and nearly all are sub-pixel.
+  double sum_point_errors = 0, max_field_diff = 0;
+  size_t observations = 0, subpixel = 0;
+  for (const auto& [id, point] : model.Points3D()) {
+    const double ours = TrackError(model, point);
+    sum_point_errors += ours;
+    max_field_diff = std::max(max_field_diff, std::abs(ours - point.error));
+    for (const TrackElement& e : point.track) {
+      const Image& image = model.GetImage(e.image_id);
+      const auto xy = model.GetCamera(image.camera_id).ProjectPoint(image.cam_from_world * point.xyz);
+      ASSERT_TRUE(xy.has_value());
+      const double d = (*xy - image.points2D[e.point2D_idx].xy).norm();
+      EXPECT_LT(d, 4.0 + 1e-6);
+      subpixel += d < 1.0;
+      ++observations;
+    }
+  }
+  const double our_mean_of_points = sum_point_errors / model.NumPoints3D();
+  EXPECT_LT(max_field_diff, 1e-3);
+  EXPECT_GT(static_cast<double>(subpixel) / observations, 0.95);
+  EXPECT_LT(model.ComputeMeanReprojectionError(), 1.0);
+  EXPECT_EQ(model.ComputeNumObservations(), observations);
+
+  std::cout << "[ reprojection ] " << model.NumPoints3D() << " points, " << observations << " observations, "
+            << "mean over points " << our_mean_of_points << " px, max |ours - error field| " << max_field_diff
+            << " px, sub-pixel fraction " << static_cast<double>(subpixel) / observations << std::endl;
+  const auto analyzer = RunModelAnalyzer(model_dir, run->dir.File("model_analyzer_colmap.log"));
+  ASSERT_TRUE(analyzer.count("Mean reprojection error"));
+  EXPECT_NEAR(std::stod(analyzer.at("Mean reprojection error")), our_mean_of_points, 1e-5);
+  EXPECT_EQ(std::stoul(analyzer.at("Registered images")), model.NumImages());
+  EXPECT_EQ(std::stoul(analyzer.at("Points")), model.NumPoints3D());
+  EXPECT_EQ(std::stoul(analyzer.at("Observations")), observations);
+}
+
+TEST(ColmapPipeline, OurWriterReproducesColmapsBinaryFilesByteForByte) {
+  GET_RUN_OR_SKIP(run);
+  const std::string model_dir = JoinPaths(run->sparse_path, "0");
+  const Reconstruction model = ReadModelBinary(model_dir);
+  const std::string out = run->dir.File("rewritten_bin");
+  WriteModel(out, model, ModelFormat::kBinary);
+  for (const std::string name : {"cameras.bin", "images.bin", "points3D.bin"}) {
+    const std::string a = ReadBytes(JoinPaths(model_dir, name)), b = ReadBytes(JoinPaths(out, name));
+    EXPECT_GT(a.size(), 0u) << name;
+    EXPECT_TRUE(a == b) << name << " differs (" << a.size() << " vs " << b.size() << " bytes)";
+  }
+}
+
+TEST(ColmapPipeline, ColmapReadsModelsWrittenByOurWriter) {
+  GET_RUN_OR_SKIP(run);
+  const Reconstruction model = ReadModel(JoinPaths(run->sparse_path, "0"));
+  for (const ModelFormat format : {ModelFormat::kText, ModelFormat::kBinary}) {
+    const std::string out = run->dir.File(format == ModelFormat::kText ? "ours_txt" : "ours_bin");
+    WriteModelAtomically(out, model, format);
+    const auto analyzer = RunModelAnalyzer(out, out + "_analyzer.log");
+    ASSERT_TRUE(analyzer.count("Points")) << "model_analyzer did not print counts for " << out;
+    EXPECT_EQ(std::stoul(analyzer.at("Cameras")), model.NumCameras());
+    EXPECT_EQ(std::stoul(analyzer.at("Images")), model.NumImages());
+    EXPECT_EQ(std::stoul(analyzer.at("Registered images")), model.NumImages());
+    EXPECT_EQ(std::stoul(analyzer.at("Points")), model.NumPoints3D());
+    EXPECT_EQ(std::stoul(analyzer.at("Observations")), model.ComputeNumObservations());
+  }
+  // The generator's ground truth (text) is a valid COLMAP model too.
+  const auto gt = RunModelAnalyzer(run->dir.File("gt"), run->dir.File("gt_analyzer.log"));
+  ASSERT_TRUE(gt.count("Points"));
+  EXPECT_EQ(std::stoul(gt.at("Registered images")), run->scene.ground_truth.NumImages());
+  EXPECT_EQ(std::stoul(gt.at("Points")), run->scene.ground_truth.NumPoints3D());
+}
+
+TEST(ColmapPipeline, MapperPosesMatchTheGroundTruthAfterSim3Alignment) {
+  GET_RUN_OR_SKIP(run);
+  const Reconstruction model = ReadModel(JoinPaths(run->sparse_path, "0"));
+  const Reconstruction& gt = run->scene.ground_truth;
+  std::vector<const Image*> est_images, gt_images;
+  for (const image_t id : gt.ImageIds()) {
+    const Image* est = model.FindImageWithName(gt.GetImage(id).name);
+    if (est == nullptr) continue;
+    est_images.push_back(est);
+    gt_images.push_back(&gt.GetImage(id));
+  }
+  ASSERT_GE(est_images.size(), 3u);
+  Eigen::Matrix3Xd gt_centers(3, gt_images.size()), est_centers(3, est_images.size());
+  for (size_t k = 0; k < gt_images.size(); ++k) {
+    gt_centers.col(k) = gt_images[k]->ProjectionCenter();
+    est_centers.col(k) = est_images[k]->ProjectionCenter();
+  }
+  // est = s R gt + t.
+  const Eigen::Matrix4d T = Eigen::umeyama(gt_centers, est_centers, /*with_scaling=*/true);
+  const double scale = T.topLeftCorner<3, 3>().determinant() > 0 ? std::cbrt(T.topLeftCorner<3, 3>().determinant()) : 0;
+  ASSERT_GT(scale, 0);
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>() / scale;
+  double max_rotation_deg = 0, max_center_error = 0;
+  for (size_t k = 0; k < gt_images.size(); ++k) {
+    // x_cam = R_est (s R X + t) + t_est, so R_est R must equal R_gt.
+    const Eigen::Matrix3d delta = est_images[k]->cam_from_world.rotation.toRotationMatrix() * R *
+                                  gt_images[k]->cam_from_world.rotation.toRotationMatrix().transpose();
+    max_rotation_deg = std::max(max_rotation_deg, Eigen::AngleAxisd(delta).angle() * 180 / M_PI);
+    const Eigen::Vector3d aligned = (R.transpose() * (est_centers.col(k) - T.topRightCorner<3, 1>())) / scale;
+    max_center_error = std::max(max_center_error, (aligned - gt_centers.col(k)).norm());
+  }
+  EXPECT_LT(max_rotation_deg, 0.5);
+  EXPECT_LT(max_center_error, 0.01 * run->options.ring_radius);  // 1 % of the ring radius
+  // The refined focal length stays near the truth (the prior), distortion near zero.
+  const Camera& camera = model.GetCamera(est_images[0]->camera_id);
+  EXPECT_NEAR(camera.FocalLengthX() / gt.GetCamera(1).FocalLengthX(), 1.0, 0.01);
+  EXPECT_LT(std::abs(camera.params[3]), 0.02);
+  std::cout << "[ pose vs GT ] " << est_images.size() << " images, max rotation error " << max_rotation_deg
+            << " deg, max centre error " << max_center_error << " (ring radius " << run->options.ring_radius
+            << "), focal " << camera.FocalLengthX() << " vs " << gt.GetCamera(1).FocalLengthX() << std::endl;
+  RecordProperty("max_rotation_error_deg", std::to_string(max_rotation_deg));
+  RecordProperty("max_center_error", std::to_string(max_center_error));
+}
+
+}  // namespace
+}  // namespace testing
+}  // namespace salientgs
