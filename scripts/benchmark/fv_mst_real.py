@@ -18,6 +18,7 @@ import argparse
 import glob
 import json
 import os
+import resource
 import shutil
 import sqlite3
 import struct
@@ -37,13 +38,22 @@ def shared_data():
     return os.environ.get("SALIENTGS_SHARED_DATA", os.path.join(os.path.dirname(REPO), "shared", "data"))
 
 
+LAST_CPU_S = [0.0]
+
+
 def run(cmd, log_path):
+    """Runs cmd; returns its wall seconds and leaves its CPU seconds (user+sys of
+    the child and its children) in LAST_CPU_S[0]: less sensitive to other jobs on
+    a shared machine than wall time."""
     print("+", " ".join(cmd), flush=True)
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.time()
     with open(log_path, "w") as log:
         proc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT,
                               env=dict(os.environ, QT_QPA_PLATFORM="offscreen"))
     wall = time.time() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    LAST_CPU_S[0] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     if proc.returncode != 0:
         sys.exit("command failed (exit %d), see %s" % (proc.returncode, log_path))
     return wall
@@ -105,8 +115,10 @@ def read_registered_names(model_dir):
 def run_mapper(colmap, db, image_root, out_dir, logs):
     shutil.rmtree(out_dir, ignore_errors=True)
     os.makedirs(out_dir)
+    # min_model_size 5: Herz-Jesus-P8 has 8 images, below COLMAP's default of 10,
+    # so with the default its model would be discarded whatever the matching.
     wall = run([colmap, "mapper", "--database_path", db, "--image_path", image_root,
-                "--output_path", out_dir], os.path.join(logs, "mapper.log"))
+                "--output_path", out_dir, "--Mapper.min_model_size", "5"], os.path.join(logs, "mapper.log"))
     models = []
     for m in sorted(glob.glob(os.path.join(out_dir, "*"))):
         if os.path.isfile(os.path.join(m, "images.bin")):
@@ -119,12 +131,13 @@ def run_mapper(colmap, db, image_root, out_dir, logs):
             counts[scene_of(n)] = counts.get(scene_of(n), 0) + 1
         for s, c in counts.items():
             per_scene[s] = max(per_scene.get(s, 0), c)
-    return {"mapper_wall_s": wall, "num_models": len(models), "registered_per_scene": per_scene}
+    return {"mapper_wall_s": wall, "mapper_cpu_s": LAST_CPU_S[0], "num_models": len(models), "registered_per_scene": per_scene}
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("stage", choices=["extract", "exhaustive", "ours", "report"])
+    ap.add_argument("stage", choices=["extract", "exhaustive", "ours", "mapper", "report"])
+    ap.add_argument("--method", default="exhaustive", help="mapper stage: which result to re-map")
     ap.add_argument("scene", choices=sorted(SCENES) + ["all"])
     ap.add_argument("--work", default=os.path.join(REPO, "bench_out", "fv_mst"))
     ap.add_argument("--colmap", default=shutil.which("colmap") or "/usr/bin/colmap",
@@ -185,7 +198,8 @@ def main():
                        "--FvMstMatching.num_neighbors", str(a.k),
                        "--FvMstMatching.pair_list_path", os.path.join(out, "pairs.txt")] + a.extra
             wall = run(cmd, os.path.join(out, "matcher.log"))
-            res = {"method": tag, "matcher_wall_s": wall, "n": len(names), "command": cmd[:2],
+            res = {"method": tag, "matcher_wall_s": wall, "matcher_cpu_s": LAST_CPU_S[0],
+                   "n": len(names), "command": cmd[:2],
                    "all_pairs": len(names) * (len(names) - 1) // 2}
             res.update(db_stats(db, 15))
             if a.stage == "ours":
@@ -195,6 +209,12 @@ def main():
             if not a.no_mapper:
                 res.update(run_mapper(a.colmap, db, root, os.path.join(out, "sparse"), out))
             res["load_after"] = os.getloadavg()
+            json.dump(res, open(os.path.join(out, "result.json"), "w"), indent=1)
+            print(json.dumps(res, indent=1))
+        elif a.stage == "mapper":
+            out = os.path.join(d, a.method)
+            res = json.load(open(os.path.join(out, "result.json")))
+            res.update(run_mapper(a.colmap, os.path.join(out, "database.db"), root, os.path.join(out, "sparse"), out))
             json.dump(res, open(os.path.join(out, "result.json"), "w"), indent=1)
             print(json.dumps(res, indent=1))
         else:

@@ -98,8 +98,10 @@ TEST_F(FvMstCollection, K20LetsTheMapperRegisterEveryImage) {
   EXPECT_GT(s.num_verified_pairs, 100);
 
   CreateDirIfNotExists(dir_->File("sparse"));
+  // min_model_size 5: Herz-Jesus-P8 has 8 images, fewer than COLMAP's default
+  // minimum model size (10), which would discard its model whatever the pairs.
   RunColmapCommand("mapper", {"--database_path", db_path, "--image_path", testing::SharedDataDir(),
-                              "--output_path", dir_->File("sparse")});
+                              "--output_path", dir_->File("sparse"), "--Mapper.min_model_size", "5"});
   // Per scene, the most images registered in one model.
   std::map<std::string, int> registered;
   for (int m = 0; ExistsDir(dir_->File("sparse/" + std::to_string(m))); ++m) {
