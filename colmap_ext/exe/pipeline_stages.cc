@@ -45,6 +45,14 @@ std::vector<std::string> PipelineOptions::Forwarded(const std::vector<std::strin
 
 namespace {
 
+bool ModelIsPinhole(const std::string& model_path) {
+  const Reconstruction rec = ReadModel(model_path);
+  for (const auto& [id, camera] : rec.Cameras()) {
+    if (!camera.IsPinhole()) return false;
+  }
+  return true;
+}
+
 // Stage fingerprint: its arguments plus the upstream stage's stamp, so a rerun
 // upstream (or changed options) invalidates everything downstream.
 std::string Fingerprint(const std::vector<std::string>& args, const std::string& upstream_stamp) {
@@ -177,11 +185,36 @@ bool RunPipeline(const PipelineOptions& options) {
                       [=] { return SummarizeModel(model); }});
   }
   if (!options.skip_training) {
+    // gs_train renders pinhole cameras: undistort first when the mapper estimated distortion.
+    const std::string undistorted = JoinPaths(ws, "undistorted");
+    auto needs_undistortion = [=] { return !ModelIsPinhole(model); };
+    stages.push_back({"image_undistorter", {},
+                      [=] { return !needs_undistortion() || ExistsDir(JoinPaths(undistorted, "sparse")); },
+                      [=] {
+                        std::error_code ec;
+                        fs::remove_all(undistorted, ec);
+                        if (!needs_undistortion()) return;
+                        WriteDirAtomically(undistorted, [&](const std::string& tmp) {
+                          ColmapRunOptions run_options;
+                          run_options.log_path = JoinPaths(ws, "image_undistorter.log");
+                          RunColmapCommand("image_undistorter",
+                                           {"--image_path", options.image_path, "--input_path", model,
+                                            "--output_path", tmp, "--output_type", "COLMAP"},
+                                           run_options);
+                        });
+                      },
+                      [=] {
+                        return needs_undistortion() ? "cameras undistorted to PINHOLE into " + undistorted
+                                                    : std::string("cameras are already pinhole: nothing to do");
+                      }});
     std::vector<std::string> args = options.Forwarded({"GsTrain"});
     stages.push_back({"gs_train", args, [=] { return ExistsFile(JoinPaths(gs, "metrics.json")); },
                       [=] {
-                        std::vector<std::string> a = {"--image_path", options.image_path, "--input_path", model,
-                                                      "--output_path", gs};
+                        const bool undistort = needs_undistortion();
+                        std::vector<std::string> a = {
+                            "--image_path", undistort ? JoinPaths(undistorted, "images") : options.image_path,
+                            "--input_path", undistort ? JoinPaths(undistorted, "sparse") : model,
+                            "--output_path", gs};
                         a.insert(a.end(), args.begin(), args.end());
                         RunOurCommand(&RunGsTrain, "gs_train", a);
                       },

@@ -36,7 +36,8 @@ struct StageRecord {
   std::string summary;  // e.g. "10 images, 8123 keypoints/image"
 };
 
-// Runs the four stages; prints progress and a closing table. Returns false
+// Runs the stages (feature_extractor, fv_mst_matcher, first_order_mapper,
+// image_undistorter when the cameras have distortion, gs_train); prints progress and a closing table. Returns false
 // (after printing which stage failed and why) when a stage fails; finished
 // stages are kept.
 bool RunPipeline(const PipelineOptions& options);
