@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
-#include <map>
 
 #include "colmap_ext/util/logging.h"
 
@@ -53,9 +52,15 @@ bool McmcStrategy::IsRefineIteration(int iteration) const {
 
 void McmcStrategy::AddSplitUpdates(const std::vector<int64_t>& draws, const std::vector<float>& opacities,
                                    PopulationUpdate* update) const {
-  std::map<int64_t, int> counts;
-  for (int64_t j : draws) ++counts[j];
-  for (const auto& [idx, count] : counts) {
+  // Multiplicity of every drawn source (sorted draws; faster than a map for ~1e5 draws).
+  std::vector<int64_t> sorted = draws;
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t a = 0; a < sorted.size();) {
+    size_t b = a;
+    while (b < sorted.size() && sorted[b] == sorted[a]) ++b;
+    const int64_t idx = sorted[a];
+    const int count = static_cast<int>(b - a);
+    a = b;
     const double o = opacities[idx];
     const SplitResult s = McmcSplit(o, count + 1, options_.min_opacity);
     update->updated.push_back(idx);

@@ -44,8 +44,7 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
   report.iterations = trainer.iteration();
   report.num_gaussians = trainer.backend()->Count();
   report.train_seconds = trainer.train_seconds();
-  report.iterations_per_second =
-      options.resume ? 0.0 : options.iterations / std::max(1e-9, trainer.train_seconds());
+  report.iterations_per_second = trainer.iterations_trained() / std::max(1e-9, trainer.train_seconds());
   report.peak_gpu_memory_bytes = trainer.backend()->PeakDeviceMemoryBytes();
   const bool held_out = !scene.test.empty();
   report.split = held_out ? "test" : "train";

@@ -222,6 +222,7 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     }
   }
   train_seconds_ += timer.ElapsedSeconds();
+  iterations_trained_ += iteration_ - start;
   std::ostringstream done;
   done << backend_->Count() << " Gaussians";
   progress.Finish(done.str());

@@ -42,6 +42,8 @@ class GsTrainer {
 
   int iteration() const { return iteration_; }
   double train_seconds() const { return train_seconds_; }
+  // Iterations run by this trainer (not counting those before a resume).
+  int iterations_trained() const { return iterations_trained_; }
   Backend* backend() { return backend_.get(); }
   // Means learning rate (extent included) at an iteration.
   double MeansLr(int iteration) const;
@@ -61,6 +63,7 @@ class GsTrainer {
   int order_position_ = 0;
   int iteration_ = 0;
   double train_seconds_ = 0;
+  int iterations_trained_ = 0;
   int last_good_checkpoint_ = -1;
   std::string last_good_checkpoint_path_;
 };

@@ -3,3 +3,7 @@ salientgs_add_test(NAME gs_trainer/render_gradient_test SRCS render_gradient_tes
 add_library(gs_trainer_test_scene STATIC tiny_scene.cc)
 target_link_libraries(gs_trainer_test_scene PUBLIC gs_trainer)
 salientgs_add_test(NAME gs_trainer/training_test SRCS training_test.cc LINK gs_trainer_test_scene TIMEOUT 600)
+salientgs_add_test(NAME gs_trainer/mcmc_strategy_test SRCS mcmc_strategy_test.cc LINK gs_trainer)
+salientgs_add_test(NAME gs_trainer/io_test SRCS io_test.cc LINK gs_trainer)
+salientgs_add_test(NAME gs_trainer/synthetic_training_test SRCS synthetic_training_test.cc
+  LINK gs_trainer colmap_ext_synthetic TIMEOUT 600)
