@@ -84,6 +84,46 @@ TEST_F(BadBinaryInput, RandomBitFlipsNeverCrash) {
   }
 }
 
+TEST(BadModelInput, RandomTextMutationsNeverCrash) {
+  TempDir tmp;
+  testing::SyntheticModelOptions options;
+  options.num_images = 3;
+  options.num_points = 8;
+  WriteModel(tmp.path(), testing::MakeSyntheticReconstruction(options), ModelFormat::kText);
+  using TextReader = void (*)(const std::string&, Reconstruction*);
+  const std::vector<std::pair<const char*, TextReader>> files = {
+      {"cameras.txt", ReadCamerasText}, {"images.txt", ReadImagesText}, {"points3D.txt", ReadPoints3DText}};
+  const std::string alphabet = "0123456789 -.e#\n\tx+";
+  std::mt19937 rng(99);
+  for (const auto& [name, read] : files) {
+    const std::string text = ReadBytes(tmp.File(name));
+    const std::string mutated_path = tmp.File(std::string("mutated_") + name);
+    std::uniform_int_distribution<size_t> pos(0, text.size() - 1);
+    std::uniform_int_distribution<size_t> pick(0, alphabet.size() - 1);
+    int num_errors = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      std::string m = text;
+      for (int k = 0; k < 3; ++k) {
+        const size_t p = pos(rng) % m.size();
+        switch (rng() % 3) {
+          case 0: m[p] = alphabet[pick(rng)]; break;
+          case 1: m.erase(p, 1 + rng() % 8); break;
+          default: m.insert(p, 1, alphabet[pick(rng)]);
+        }
+      }
+      WriteBytes(mutated_path, m);
+      Reconstruction rec;
+      try {
+        read(mutated_path, &rec);
+      } catch (const Error& e) {
+        ++num_errors;
+        EXPECT_NE(std::string(e.what()).find(mutated_path), std::string::npos) << e.what();
+      }
+    }
+    EXPECT_GT(num_errors, 0) << name;
+  }
+}
+
 TEST(BadModelInput, HugeCountsAreRejectedBeforeAllocating) {
   std::string bytes(8, '\xff');  // 2^64-1 cameras
   EXPECT_NE(ErrorOf(ParseCamerasBinary, bytes).find("number of cameras"), std::string::npos);
