@@ -29,6 +29,7 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "max_alpha", &o->intrinsics.max_alpha, "distortion search range");
   om->AddDefaultOption(s + "distortion_num_levels", &o->intrinsics.distortion_num_levels, "hierarchical search levels");
   om->AddDefaultOption(s + "distortion_num_samples", &o->intrinsics.distortion_num_samples, "candidates per level");
+  om->AddDefaultOption(s + "refine_distortion", &o->intrinsics.refine_distortion, "golden-section refinement of the distortion");
   om->AddDefaultOption(s + "distortion_irls_iterations", &o->intrinsics.distortion_irls_iterations, "robust F fits per candidate (0 = reference)");
   om->AddDefaultOption(s + "max_num_search_pairs", &o->intrinsics.max_num_search_pairs, "pairs per camera group in the distortion/focal searches");
   om->AddDefaultOption(s + "max_num_search_matches", &o->intrinsics.max_num_search_matches, "matches per pair in the distortion search");
@@ -48,6 +49,7 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "rotation_max_angle_gate", &o->rotation_averaging.max_angle_gate, "degrees");
   om->AddDefaultOption(s + "rotation_min_angle_gate", &o->rotation_averaging.min_angle_gate, "degrees");
   om->AddDefaultOption(s + "rotation_angle_gate_step", &o->rotation_averaging.angle_gate_step, "degrees");
+  om->AddDefaultOption(s + "rotation_max_num_pairs_per_image", &o->rotation_averaging.max_num_pairs_per_image, "pairs kept per image (0 = all)");
   om->AddDefaultOption(s + "rotation_loss_smoothing", &o->rotation_averaging.loss_smoothing, "degrees (L1 smoothing)");
   om->AddChoiceOption(s + "track_conflict_policy", &o->tracks.conflict_policy, {"split", "drop"},
                       "split: refuse conflicting matches; drop: the reference (drop the whole track)");
@@ -57,6 +59,7 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "translation_min_num_inliers", &o->relative_translation.min_num_inliers, "supporters of a valid pair");
   om->AddDefaultOption(s + "min_degree", &o->relative_translation.min_degree, "valid pairs per image");
   om->AddDefaultOption(s + "translation_num_random_starts", &o->translation_averaging.num_random_starts, "random starts of translation averaging");
+  om->AddDefaultOption(s + "translation_max_num_pairs_per_image", &o->translation_averaging.max_num_pairs_per_image, "pairs kept per image (0 = all)");
   om->AddDefaultOption(s + "translation_loss_scale", &o->translation_averaging.loss_scale, "Huber scale");
   om->AddDefaultOption(s + "translation_max_angle_error", &o->translation_averaging.max_angle_error, "degrees; worse pairs are dropped");
   om->AddDefaultOption(s + "seed", &o->translation_averaging.seed, "random seed");

@@ -135,29 +135,6 @@ bool BuildForm(const EpipolarAdjustmentOptions& options, const std::vector<std::
   return true;
 }
 
-// The union over images of each image's k pairs with the most active matches.
-std::vector<int> StrongestPairsPerImage(const ViewGraph& graph, const std::vector<int>& pairs, int k) {
-  if (k <= 0) return pairs;
-  std::vector<std::vector<std::pair<size_t, int>>> by_image(graph.images.size());
-  for (int p : pairs) {
-    const ImagePair& pair = graph.pairs[p];
-    size_t count = 0;
-    for (char a : pair.match_active) count += a ? 1 : 0;
-    by_image[pair.image_idx1].emplace_back(count, p);
-    by_image[pair.image_idx2].emplace_back(count, p);
-  }
-  std::vector<char> keep(graph.pairs.size(), 0);
-  for (auto& list : by_image) {
-    std::sort(list.begin(), list.end(), std::greater<>());
-    for (size_t q = 0; q < list.size() && q < static_cast<size_t>(k); ++q) keep[list[q].second] = 1;
-  }
-  std::vector<int> kept;
-  for (int p : pairs) {
-    if (keep[p]) kept.push_back(p);
-  }
-  return kept;
-}
-
 }  // namespace
 
 void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
@@ -177,7 +154,14 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
       pairs.push_back(p);
     }
   }
-  pairs = StrongestPairsPerImage(*graph, pairs, options.max_num_pairs_per_image);
+  {
+    std::vector<size_t> scores;
+    for (int p : pairs) {
+      const auto& active = graph->pairs[p].match_active;
+      scores.push_back(static_cast<size_t>(std::count(active.begin(), active.end(), 1)));
+    }
+    pairs = SelectStrongestPairsPerImage(*graph, pairs, scores, options.max_num_pairs_per_image);
+  }
   s.num_pairs = static_cast<int>(pairs.size());
   if (pairs.empty()) return;
 

@@ -18,18 +18,19 @@ struct EpipolarAdjustmentOptions {
   int num_irls_steps = 2;  // W rebuilds per round (reference: 3)
   // One round per threshold plus a final one; after round r the active matches
   // are the stage-6 inliers with error < prune_thresholds[r].
-  std::vector<double> prune_thresholds{0.01, 0.0075, 0.005};
+  // (reference: 0.01, 0.0075, 0.005 with 3 IRLS steps per round)
+  std::vector<double> prune_thresholds{0.01, 0.005};
   double irls_epsilon = 1e-4;  // w = 1 / (|e| + epsilon)
   bool refine_focal_length = true;
   // Groups with a trusted prior keep their focal (unless use_prior is off upstream).
   bool refine_prior_focal_length = false;
-  int max_num_iterations = 10;  // LM iterations per IRLS step
+  int max_num_iterations = 6;  // LM iterations per IRLS step
   // Each image keeps its pairs with the most inliers, at most this many
   // (0 = all, the reference): the loss is already well determined by a few
   // dozen pairs per image, and the cost is linear in the pairs.
-  int max_num_pairs_per_image = 40;
+  int max_num_pairs_per_image = 20;
   // Above this many images the normal equations are solved iteratively (CGNR).
-  int max_num_images_direct_solver = 200;
+  int max_num_images_direct_solver = 1000;
   int num_threads = -1;
 
   bool Check() const;

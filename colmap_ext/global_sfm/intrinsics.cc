@@ -129,6 +129,16 @@ double SearchAlpha(const ViewGraph& graph, const std::vector<int>& pairs, int gr
     lo = candidates[std::max(0, best - 1)];
     hi = candidates[std::min(n - 1, best + 1)];
   }
+  if (options.refine_distortion) {
+    double a = lo, b = hi;
+    const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+    for (int it = 0; it < 12; ++it) {
+      const double c = b - ratio * (b - a), d = a + ratio * (b - a);
+      const bool left = DistortionScore(graph, pairs, group, c, options) < DistortionScore(graph, pairs, group, d, options);
+      (left ? b : a) = left ? d : c;
+    }
+    best_alpha = 0.5 * (a + b);
+  }
   return best_alpha;
 }
 

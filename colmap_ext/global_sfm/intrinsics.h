@@ -16,16 +16,20 @@ struct IntrinsicsOptions {
   int distortion_num_samples = 10;
   // IRLS steps of each candidate's F fit. The reference fits plain least
   // squares (0), which gross outliers break (section 13 item 2).
-  int distortion_irls_iterations = 2;
+  int distortion_irls_iterations = 1;
+  // Golden-section refinement of alpha around the last level's best sample
+  // (beyond the reference, whose grid never contains 0: undistorted images got
+  // a spurious alpha of one grid step).
+  bool refine_distortion = true;
   // The searches use at most this many pairs per group (most inliers first) and
   // matches per pair (evenly strided): results barely move, the cost is bounded.
-  int max_num_search_pairs = 400;
+  int max_num_search_pairs = 200;
   int max_num_search_matches = 200;
 
   // IRLS iterations of the F and H re-fits, on at most refit_max_num_matches
   // evenly strided inliers per pair (0 = all).
-  int refit_num_iterations = 5;
-  int refit_max_num_matches = 1000;
+  int refit_num_iterations = 3;
+  int refit_max_num_matches = 500;
 
   // Focal vote for groups without a trusted prior (or all groups when
   // use_prior_focal_length = false).

@@ -1,5 +1,7 @@
 #include "colmap_ext/global_sfm/relative_pose.h"
 
+#include <algorithm>
+
 #include "colmap_ext/global_sfm/geometry.h"
 #include "colmap_ext/util/logging.h"
 
@@ -8,6 +10,7 @@ namespace salientgs {
 bool RelativePoseOptions::Check() const {
   CHECK_OPTION_GT(max_epipolar_error, 0.0);
   CHECK_OPTION_GE(min_num_inliers, 5);
+  CHECK_OPTION_GE(max_num_selection_matches, 10);
   return true;
 }
 
@@ -58,9 +61,13 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
       candidates = DecomposeHomographyMatrix(K2.inverse() * pair.matrix * K1);
     }
     int best = -1, best_support = -1;
+    // The candidate is chosen on an evenly strided subset (the four candidates
+    // differ grossly), its support is then counted on all matches.
+    const size_t stride = std::max<size_t>(1, pair.matches.size() / options.max_num_selection_matches);
     for (size_t c = 0; c < candidates.size(); ++c) {
       int support = 0;
-      for (const Eigen::Vector2i& m : pair.matches) {
+      for (size_t k = 0; k < pair.matches.size(); k += stride) {
+        const Eigen::Vector2i& m = pair.matches[k];
         const double e = SupportError(candidates[c], bearings[i1][m(0)], bearings[i2][m(1)]);
         support += (e >= 0 && e < options.max_epipolar_error) ? 1 : 0;
       }
@@ -78,12 +85,13 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
     }
     pair.rotation = candidates[best].rotation;
     pair.translation = candidates[best].translation;
-    pair.num_inliers = best_support;
-    pair.valid_rotation = best_support >= options.min_num_inliers;
+    pair.num_inliers = 0;
     for (size_t k = 0; k < pair.matches.size(); ++k) {
       const double e = SupportError(candidates[best], bearings[i1][pair.matches[k](0)], bearings[i2][pair.matches[k](1)]);
       pair.match_errors[k] = static_cast<float>(std::abs(e));
+      pair.num_inliers += (e >= 0 && e < options.max_epipolar_error) ? 1 : 0;
     }
+    pair.valid_rotation = pair.num_inliers >= options.min_num_inliers;
   }
 }
 

@@ -1,5 +1,6 @@
 #include "colmap_ext/global_sfm/relative_translation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -16,6 +17,7 @@ bool RelativeTranslationOptions::Check() const {
   CHECK_OPTION_GE(min_num_inliers, 2);
   CHECK_OPTION_GE(min_degree, 1);
   CHECK_OPTION_GE(num_irls_iterations, 0);
+  CHECK_OPTION_GE(max_num_fit_matches, 10);
   return true;
 }
 
@@ -37,9 +39,11 @@ void EstimatePairTranslation(const RelativeTranslationOptions& options,
   pair->valid_translation = false;
   if (m.size() < static_cast<size_t>(options.min_num_inliers)) return;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  const size_t stride = std::max<size_t>(1, m.size() / options.max_num_fit_matches);
   for (int it = 0; it <= options.num_irls_iterations; ++it) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d& mk : m) {
+    for (size_t q = 0; q < m.size(); q += stride) {
+      const Eigen::Vector3d& mk = m[q];
       // Low-parallax matches carry no direction information: they do not vote.
       if (mk.norm() < min_sin) continue;
       const double w = it == 0 ? 1.0 : 1.0 / (std::abs(t.dot(mk)) + 1e-4);

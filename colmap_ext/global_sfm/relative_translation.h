@@ -19,7 +19,10 @@ struct RelativeTranslationOptions {
   double min_ray_angle = 2.0;        // degrees: smaller parallax neither votes nor supports
   int min_num_inliers = 8;           // supporters of a valid pair (reference: 4)
   int min_degree = 2;                // images with fewer valid pairs are dropped
-  int num_irls_iterations = 10;
+  int num_irls_iterations = 8;
+  // The direction is fitted on at most this many (evenly strided) matches of a
+  // pair; the masks and the support use all of them.
+  int max_num_fit_matches = 1000;
 
   bool Check() const;
 };

@@ -21,6 +21,7 @@ bool RotationAveragingOptions::Check() const {
   CHECK_OPTION_GT(angle_gate_step, 0.0);
   CHECK_OPTION_GT(loss_smoothing, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
+  CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   return true;
 }
 
@@ -32,6 +33,12 @@ std::vector<std::pair<int, int>> EdgesOf(const ViewGraph& graph, const std::vect
   std::vector<std::pair<int, int>> edges;
   for (int p : pairs) edges.emplace_back(graph.pairs[p].image_idx1, graph.pairs[p].image_idx2);
   return edges;
+}
+
+std::vector<int> Strongest(const ViewGraph& graph, const std::vector<int>& pairs, int k) {
+  std::vector<size_t> scores;
+  for (int p : pairs) scores.push_back(graph.pairs[p].num_inliers);
+  return SelectStrongestPairsPerImage(graph, pairs, scores, k);
 }
 
 // Maximum spanning tree (by inliers) from the component's best-connected image.
@@ -164,6 +171,7 @@ bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
         pairs.push_back(p);
       }
     }
+    pairs = Strongest(*graph, pairs, options.max_num_pairs_per_image);
     const int size = LargestComponent(n, EdgesOf(*graph, pairs), active, &component);
     s.inlier_threshold = thr;
     if (size == num_registered || thr == options.min_inlier_threshold) break;
@@ -193,6 +201,7 @@ bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
       if (pair.num_inliers < options.min_inlier_threshold) continue;
       if (PairAngle(*graph, pair) <= gate * kDegToRad) gated.push_back(p);
     }
+    gated = Strongest(*graph, gated, options.max_num_pairs_per_image);
     std::vector<char> gated_component;
     if (LargestComponent(n, EdgesOf(*graph, gated), active, &gated_component) < num_active) break;
     used = gated;

@@ -19,6 +19,8 @@ struct RotationAveragingOptions {
   // Smoothing of the L1 geodesic loss sqrt(theta^2 + delta^2), degrees.
   double loss_smoothing = 0.1;
   int max_num_iterations = 50;     // Gauss-Newton steps per gate
+  // Each image keeps its pairs with most inliers, at most this many (0 = all).
+  int max_num_pairs_per_image = 50;
   double convergence_threshold = 1e-7;  // radians, largest update
 
   bool Check() const;

@@ -1,5 +1,6 @@
 #include "colmap_ext/global_sfm/translation_averaging.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -13,6 +14,7 @@ namespace salientgs {
 
 bool TranslationAveragingOptions::Check() const {
   CHECK_OPTION_GE(num_random_starts, 1);
+  CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   CHECK_OPTION_GT(loss_scale, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
   CHECK_OPTION_GT(max_angle_error, 0.0);
@@ -100,6 +102,14 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
     }
   }
   if (pairs.empty()) return false;
+  {
+    std::vector<size_t> scores;
+    for (int p : pairs) {
+      const auto& active = graph->pairs[p].match_active;
+      scores.push_back(static_cast<size_t>(std::count(active.begin(), active.end(), 1)));
+    }
+    pairs = SelectStrongestPairsPerImage(*graph, pairs, scores, options.max_num_pairs_per_image);
+  }
   const int n = static_cast<int>(graph->images.size());
   std::mt19937 rng(options.seed);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);

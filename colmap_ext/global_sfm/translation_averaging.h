@@ -13,6 +13,8 @@ namespace salientgs {
 
 struct TranslationAveragingOptions {
   int num_random_starts = 3;
+  // Each image keeps its pairs with most inlier matches, at most this many (0 = all).
+  int max_num_pairs_per_image = 30;
   double loss_scale = 0.1;        // Huber scale on the unit-direction residual
   int max_num_iterations = 200;   // per Ceres solve
   double max_angle_error = 20.0;  // degrees; pairs beyond are dropped before the final solve

@@ -1,5 +1,8 @@
 #include "colmap_ext/global_sfm/view_graph.h"
 
+#include <algorithm>
+#include <functional>
+
 namespace salientgs {
 
 Eigen::Vector2d CameraGroup::Undistort(const Eigen::Vector2d& xy) const {
@@ -28,6 +31,27 @@ void ViewGraph::UndistortKeypoints() {
     image.undistorted.resize(image.keypoints.size());
     for (size_t k = 0; k < image.keypoints.size(); ++k) image.undistorted[k] = group.Undistort(image.keypoints[k]);
   }
+}
+
+std::vector<int> SelectStrongestPairsPerImage(const ViewGraph& graph, const std::vector<int>& pairs,
+                                              const std::vector<size_t>& scores, int k) {
+  if (k <= 0) return pairs;
+  std::vector<std::vector<std::pair<size_t, int>>> by_image(graph.images.size());
+  for (size_t q = 0; q < pairs.size(); ++q) {
+    const ImagePair& pair = graph.pairs[pairs[q]];
+    by_image[pair.image_idx1].emplace_back(scores[q], pairs[q]);
+    by_image[pair.image_idx2].emplace_back(scores[q], pairs[q]);
+  }
+  std::vector<char> keep(graph.pairs.size(), 0);
+  for (auto& list : by_image) {
+    std::sort(list.begin(), list.end(), std::greater<>());
+    for (size_t q = 0; q < list.size() && q < static_cast<size_t>(k); ++q) keep[list[q].second] = 1;
+  }
+  std::vector<int> kept;
+  for (int p : pairs) {
+    if (keep[p]) kept.push_back(p);
+  }
+  return kept;
 }
 
 }  // namespace salientgs

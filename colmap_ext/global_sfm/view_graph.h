@@ -78,4 +78,10 @@ struct ViewGraph {
   void UndistortKeypoints();
 };
 
+// The union over images of each image's k best pairs (highest score; scores[q]
+// belongs to pairs[q]); k <= 0 keeps all. Bounds the cost of the global stages
+// on dense view graphs: each image keeps its strongest connections.
+std::vector<int> SelectStrongestPairsPerImage(const ViewGraph& graph, const std::vector<int>& pairs,
+                                              const std::vector<size_t>& scores, int k);
+
 }  // namespace salientgs
