@@ -42,7 +42,7 @@ run_scene() {  # name image_dir model_dir extra flags...
 if command -v colmap >/dev/null && [[ -d "$bundle/data" ]]; then
   run_scene lego "$bundle/data/lego/images" "$bundle/data/lego/sparse" --GsTrain.downscale 2 \
     --GsTrain.background white --GsTrain.eval 1
-  run_scene fountain "$bundle/data/fountain/images" "$bundle/data/fountain/sparse" --GsTrain.downscale 2 \
+  run_scene fountain "$bundle/data/fountain/images" "$bundle/data/fountain/sparse" --GsTrain.downscale 1 \
     --GsTrain.eval 1
 fi
 exit $status
