@@ -217,8 +217,10 @@ std::string SummarizeModel(const std::string& model_path) {
 std::string SummarizeTraining(const std::string& gs_path) {
   const std::string json = ReadTextFile(JoinPaths(gs_path, "metrics.json"));
   std::ostringstream ss;
-  ss << std::setprecision(4) << JsonNumber(json, "num_gaussians") << " Gaussians, held-out PSNR "
-     << JsonNumber(json, "psnr") << " dB, SSIM " << JsonNumber(json, "ssim");
+  const bool held_out = json.find("\"split\": \"test\"") != std::string::npos;
+  ss << std::setprecision(4) << JsonNumber(json, "num_gaussians") << " Gaussians, "
+     << (held_out ? "held-out" : "training-view") << " PSNR " << JsonNumber(json, "mean_psnr") << " dB, SSIM "
+     << JsonNumber(json, "mean_ssim") << ", " << JsonNumber(json, "iterations_per_second") << " it/s";
   return ss.str();
 }
 
@@ -251,18 +253,21 @@ void WritePipelineReport(const PipelineOptions& options, const std::vector<Stage
   if (!loss.empty() || !psnr.empty()) {
     html << "<h2>Training</h2>" << CurveSvg(loss, "loss") << " " << CurveSvg(psnr, "train PSNR (dB)");
   }
+  // gs_train writes each held-out view as one PNG: render (left) | ground truth (right).
   const std::string renders = JoinPaths(gs, "renders");
   if (ExistsDir(renders)) {
-    html << "<h2>Held-out views: render | ground truth</h2>";
+    html << "<h2>Held-out views: render (left) | ground-truth photo (right)</h2>";
     for (const auto& name : ListFileNames(renders)) {
-      if (!EndsWith(name, "_render.png")) continue;
-      const std::string stem = name.substr(0, name.size() - std::string("_render.png").size());
-      const std::string gt = JoinPaths(renders, stem + "_gt.png");
-      html << "<div class=\"pair\">" << InlineImage(JoinPaths(renders, name), stem + " render");
-      if (ExistsFile(gt)) html << InlineImage(gt, stem + " ground truth");
-      html << "<br>" << HtmlEscape(stem) << "</div>";
+      if (!EndsWith(ToLower(name), ".png")) continue;
+      html << "<div class=\"pair\">" << InlineImage(JoinPaths(renders, name), name) << "<br>"
+           << HtmlEscape(name) << "</div>";
     }
   }
+  // Lets a browser test read whether every inline image decoded.
+  html << "<script>window.addEventListener('load',function(){var ok=0,bad=0;"
+          "document.querySelectorAll('img').forEach(function(i){(i.complete&&i.naturalWidth>0)?ok++:bad++;});"
+          "document.body.setAttribute('data-images-ok',ok);document.body.setAttribute('data-images-broken',bad);"
+          "});</script>";
   html << "</body></html>\n";
   const std::string path = JoinPaths(ws, "report.html");
   WriteFileAtomically(path, [&](const std::string& tmp) {

@@ -41,6 +41,10 @@ int RunSalientGs(int argc, char** argv) {
   for (const auto& section : PipelineOptions::kForwardedSections) {
     options.forwarded[section] = manager.PassThroughArgs(section);
   }
+  // The report shows held-out views: hold out every 8th image unless told otherwise.
+  if (!manager.IsSet("GsTrain.eval")) {
+    options.forwarded["GsTrain"].insert(options.forwarded["GsTrain"].end(), {"--GsTrain.eval", "1"});
+  }
   CreateDirIfNotExists(options.workspace_path);
   manager.WriteIni(JoinPaths(options.workspace_path, "project.ini"));
   return RunPipeline(options) ? 0 : 1;

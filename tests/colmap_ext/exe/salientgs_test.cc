@@ -1,0 +1,147 @@
+// `colmap salientgs` end to end on a small rendered scene, through the built
+// front-end: outputs, resumability, the HTML report in a real browser, bad input.
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/subprocess.h"
+#include "tests/testing/testing.h"
+
+namespace salientgs {
+namespace {
+
+struct FrontEndRun {
+  int exit_code;
+  std::string output;
+};
+
+FrontEndRun RunFrontEnd(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> argv = {testing::FrontEndExecutable()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  SubprocessOptions options;
+  options.log_path = log;
+  const auto result = RunSubprocess(argv, options);
+  return {result.exit_code, ReadTextFile(log)};
+}
+
+// One small scene and one pipeline run shared by the tests of this file.
+class SalientGsPipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (testing::RealColmapExecutable().empty()) return;
+    dir_ = new testing::TempDir();
+    const FrontEndRun scene = RunFrontEnd(
+        {"synthesize_scene", "--output_path", dir_->File("scene"), "--SyntheticScene.num_views", "9",
+         "--SyntheticScene.width", "320", "--SyntheticScene.height", "240"},
+        dir_->File("scene.log"));
+    ASSERT_EQ(scene.exit_code, 0) << scene.output;
+    first_run_ = new FrontEndRun(RunFrontEnd(
+        {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
+         "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu"},
+        dir_->File("first.log")));
+  }
+  static void TearDownTestSuite() {
+    delete first_run_;
+    delete dir_;
+  }
+  void SetUp() override {
+    SKIP_WITHOUT_COLMAP();
+    ASSERT_NE(first_run_, nullptr);
+    ASSERT_EQ(first_run_->exit_code, 0) << first_run_->output;
+  }
+  static std::string Ws(const std::string& rel) { return JoinPaths(dir_->File("ws"), rel); }
+
+  static testing::TempDir* dir_;
+  static FrontEndRun* first_run_;
+};
+
+testing::TempDir* SalientGsPipeline::dir_ = nullptr;
+FrontEndRun* SalientGsPipeline::first_run_ = nullptr;
+
+TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
+  for (const char* f : {"database.db", "project.ini", "report.html", "sparse/0/cameras.bin", "sparse/0/images.bin",
+                        "sparse/0/points3D.bin", "gs/point_cloud.ply", "gs/metrics.json"}) {
+    EXPECT_TRUE(ExistsFile(Ws(f))) << f;
+  }
+  const Reconstruction rec = ReadModel(Ws("sparse/0"));
+  EXPECT_EQ(rec.NumImages(), 9u) << "every rendered view must be registered";
+  EXPECT_GT(rec.NumPoints3D(), 500u);
+  const std::string ini = ReadTextFile(Ws("project.ini"));
+  EXPECT_NE(ini.find("[GsTrain]\niterations=60"), std::string::npos) << ini;
+  EXPECT_NE(first_run_->output.find("salientgs summary"), std::string::npos);
+  EXPECT_NE(first_run_->output.find("9 images registered"), std::string::npos) << first_run_->output;
+}
+
+TEST_F(SalientGsPipeline, SecondRunSkipsCurrentStagesAndOverwriteRedoesThem) {
+  const FrontEndRun again = RunFrontEnd(
+      {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
+       "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu"},
+      dir_->File("second.log"));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  const std::regex skipped("skipped; --overwrite 1 redoes it");
+  const auto count = std::distance(std::sregex_iterator(again.output.begin(), again.output.end(), skipped),
+                                   std::sregex_iterator());
+  EXPECT_EQ(count, 5) << again.output;
+  // A changed training option reruns only the training stage.
+  const FrontEndRun changed = RunFrontEnd(
+      {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
+       "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "40", "--GsTrain.device", "cpu",
+       "--skip_training", "0"},
+      dir_->File("third.log"));
+  ASSERT_EQ(changed.exit_code, 0) << changed.output;
+  const auto count2 = std::distance(std::sregex_iterator(changed.output.begin(), changed.output.end(), skipped),
+                                    std::sregex_iterator());
+  EXPECT_EQ(count2, 4) << changed.output;
+}
+
+TEST_F(SalientGsPipeline, ReportRendersInChromium) {
+  const auto chromium = FindOnPath("chromium");
+  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (scripts/install_deps.sh installs it)";
+  testing::TempDir profile;
+  SubprocessOptions options;
+  options.log_path = dir_->File("chromium.log");
+  const std::string dom_path = dir_->File("dom.html");
+  const std::string cmd = "'" + chromium[0] +
+                          "' --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                          "--disable-background-networking --disable-component-update --disable-sync "
+                          "--user-data-dir='" + profile.path() + "' --virtual-time-budget=5000 --dump-dom 'file://" +
+                          Ws("report.html") + "' > '" + dom_path + "'";
+  const auto result = RunSubprocess({"sh", "-c", cmd}, options);
+  ASSERT_EQ(result.exit_code, 0) << result.Tail();
+  const std::string dom = ReadTextFile(dom_path);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dom, m, std::regex("data-images-ok=\"(\\d+)\" data-images-broken=\"(\\d+)\"")))
+      << dom.substr(0, 2000);
+  EXPECT_GE(std::stoi(m[1]), 1) << "the held-out renders must load";
+  EXPECT_EQ(std::stoi(m[2]), 0);
+  EXPECT_NE(dom.find("<svg"), std::string::npos) << "camera layout plot";
+  EXPECT_NE(dom.find("first_order_mapper"), std::string::npos);
+}
+
+TEST(SalientGs, BadInputIsAClearErrorPerStage) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir.File("empty"));
+  FrontEndRun run = RunFrontEnd({"salientgs", "--image_path", dir.File("empty"), "--workspace_path", dir.File("ws")},
+                                dir.File("a.log"));
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("--image_path"), std::string::npos) << run.output;
+  run = RunFrontEnd({"salientgs", "--image_path", dir.File("missing"), "--workspace_path", dir.File("ws")},
+                    dir.File("b.log"));
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("missing"), std::string::npos) << run.output;
+  // Files that are not images: COLMAP extracts nothing; the matcher stage must say why and stop.
+  std::filesystem::create_directories(dir.File("junk"));
+  for (int i = 0; i < 3; ++i) std::ofstream(dir.File("junk/" + std::to_string(i) + ".jpg")) << "not a jpeg";
+  run = RunFrontEnd({"salientgs", "--image_path", dir.File("junk"), "--workspace_path", dir.File("ws2")},
+                    dir.File("c.log"));
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("ERROR: stage"), std::string::npos) << run.output;
+}
+
+}  // namespace
+}  // namespace salientgs
