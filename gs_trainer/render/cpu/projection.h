@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -111,6 +112,8 @@ ProjectedGaussian<T> ProjectGaussian(const ParamArrays<T>& p, int64_t i, const C
   out.depth = z;
   out.opacity = Sigmoid(p.opacity_logits[i]);
 
+  out.sigma_cut = settings.smooth ? std::numeric_limits<T>::infinity()
+                                  : std::log(T(255) * out.opacity) + T(1e-3);
   if (settings.smooth) {
     out.radius_x = out.radius_y = 1 << 20;  // every pixel
   } else {

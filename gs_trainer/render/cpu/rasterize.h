@@ -97,8 +97,8 @@ void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree
           const ProjectedGaussian<T>& g = st->projected[list[j]];
           const T dx = g.u - px, dy = g.v - py;
           const T sigma = T(0.5) * (g.conic[0] * dx * dx + g.conic[2] * dy * dy) + g.conic[1] * dx * dy;
-          // sigma > 80 gives alpha < 1e-34 (skipped below anyway); avoids exp's slow underflow path.
-          if (sigma < T(0) || (!settings.smooth && sigma > T(80))) continue;
+          // Beyond sigma_cut alpha < 1/255 for sure: skipped below anyway, without the exp.
+          if (sigma < T(0) || sigma > g.sigma_cut) continue;
           T alpha = g.opacity * std::exp(-sigma);
           if (!settings.smooth) {
             alpha = std::min(T(kAlphaMax), alpha);
@@ -160,7 +160,7 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
             const ProjectedGaussian<T>& g = st.projected[gi];
             const T dx = g.u - px, dy = g.v - py;
             const T sigma = T(0.5) * (g.conic[0] * dx * dx + g.conic[2] * dy * dy) + g.conic[1] * dx * dy;
-            if (sigma < T(0) || (!smooth && sigma > T(80))) continue;
+            if (sigma < T(0) || sigma > g.sigma_cut) continue;
             const T G = std::exp(-sigma);
             const T raw_alpha = g.opacity * G;
             T alpha = raw_alpha;

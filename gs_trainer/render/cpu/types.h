@@ -97,6 +97,9 @@ struct ProjectedGaussian {
   T u = 0, v = 0, depth = 0;  // mean2d in pixels, camera z
   T conic[3] = {0, 0, 0};     // (a, b, c) of the inverse 2D covariance
   T opacity = 0;              // sigmoid(logit)
+  // Pixels with sigma above this have alpha < 1/255 for sure (ln(255 o) + 1e-3;
+  // +inf in smooth mode): the rasteriser skips them without evaluating exp.
+  T sigma_cut = 0;
   T color[3] = {0, 0, 0};     // after the +0.5 offset and the clamp
   bool color_clamped[3] = {false, false, false};
   int radius_x = 0, radius_y = 0;
