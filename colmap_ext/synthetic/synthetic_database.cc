@@ -45,11 +45,12 @@ std::vector<Observation> ObserveImage(const SyntheticDatabaseOptions& options, c
   const Eigen::Matrix3d K = camera.CalibrationMatrix();
   std::vector<Observation> observations;
   for (size_t p = 0; p < points.size(); ++p) {
+    // The keep draw comes first and always, so that the (costlier) noise is
+    // drawn only for kept observations; the stream stays deterministic.
+    if (uniform(rng) >= options.keep_probability) continue;
     const Eigen::Vector3d x = cam_from_world * points[p];
-    // Draw every random number whatever the outcome, so the stream stays aligned.
+    if (x.z() <= 0.1) continue;
     const Eigen::Vector2d n(options.pixel_noise * noise(rng), options.pixel_noise * noise(rng));
-    const bool keep = uniform(rng) < options.keep_probability;
-    if (x.z() <= 0.1 || !keep) continue;
     const Eigen::Vector2d uv = x.hnormalized();
     const Eigen::Vector2d xy = camera.ImgFromCam(uv) + n;
     if (xy.x() <= 0 || xy.x() >= options.width || xy.y() <= 0 || xy.y() >= options.height) continue;
@@ -234,6 +235,7 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
   for (int i = 0; i < n_img; ++i) {
     observations[i] = ObserveImage(options, true_cameras[CameraIndexOf(options, i)], poses[i], points, i);
   }
+  const double seconds_observe = timer.ElapsedSeconds();
   std::vector<std::vector<TrackEntry>> tracks(points.size());
   for (int i = 0; i < n_img; ++i) {
     for (size_t k = 0; k < observations[i].size(); ++k) {
@@ -251,16 +253,20 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
 #pragma omp parallel for schedule(dynamic, 1)
   for (int i = 0; i < n_img; ++i) {
     std::vector<FeatureMatches> buckets(n_img);
+    // Gather only the pairs that can be kept (with k neighbours most are not).
+    std::vector<char> wanted(n_img, allowed.empty() ? 1 : 0);
+    if (!allowed.empty()) {
+      for (const uint32_t j : allowed[i]) wanted[j] = 1;
+    }
     for (size_t k = 0; k < observations[i].size(); ++k) {
       for (const TrackEntry& e : tracks[observations[i][k].point_idx]) {
-        if (e.image_idx > static_cast<uint32_t>(i)) {
+        if (e.image_idx > static_cast<uint32_t>(i) && wanted[e.image_idx]) {
           buckets[e.image_idx].push_back({static_cast<point2D_t>(k), e.keypoint_idx});
         }
       }
     }
     for (int j = i + 1; j < n_img; ++j) {
       if (static_cast<int>(buckets[j].size()) < options.min_num_matches) continue;
-      if (!allowed.empty() && !std::binary_search(allowed[i].begin(), allowed[i].end(), j)) continue;
       SyntheticVerifiedPair pair;
       pair.image_id1 = i + 1;
       pair.image_id2 = j + 1;
@@ -284,6 +290,8 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
   for (auto& p : pairs_of) {
     for (auto& pair : p) scene.pairs.push_back(std::move(pair));
   }
+
+  const double seconds_pairs = timer.ElapsedSeconds();
 
   // Database images and keypoints; ground-truth model.
   for (const Camera& cam : true_cameras) scene.ground_truth.AddCamera(cam);
@@ -332,6 +340,9 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
   LOG(INFO) << "Synthesized database scene: " << n_img << " images, " << scene.ground_truth.NumPoints3D()
             << " points (>= 2 views), " << scene.pairs.size() << " pairs, " << scene.NumMatches()
             << " matches (" << scene.NumOutliers() << " injected outliers), " << std::fixed
+            << std::setprecision(2) << "projection " << seconds_observe << " s, pairs "
+            << seconds_pairs - seconds_observe << " s, ground truth " << timer.ElapsedSeconds() - seconds_pairs
+            << " s, "
             << std::setprecision(1) << scene.MeanKeypointsPerImage() << " keypoints/image, in "
             << FormatDuration(timer.ElapsedSeconds());
   return scene;
