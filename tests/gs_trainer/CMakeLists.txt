@@ -7,3 +7,4 @@ salientgs_add_test(NAME gs_trainer/mcmc_strategy_test SRCS mcmc_strategy_test.cc
 salientgs_add_test(NAME gs_trainer/io_test SRCS io_test.cc LINK gs_trainer)
 salientgs_add_test(NAME gs_trainer/synthetic_training_test SRCS synthetic_training_test.cc
   LINK gs_trainer colmap_ext_synthetic TIMEOUT 600)
+salientgs_add_test(NAME gs_trainer/scene_test SRCS scene_test.cc LINK gs_trainer)
