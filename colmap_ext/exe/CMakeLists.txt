@@ -2,8 +2,8 @@
 salientgs_add_library(colmap_ext_exe
   SRCS command_registry.cc fv_mst_matcher.cc first_order_mapper.cc gs_train.cc salientgs.cc
        pipeline_report.cc pipeline_stages.cc
-       synthesize_scene.cc
-  PUBLIC_LINK colmap_ext_controllers colmap_ext_io)
+       synthesize_scene.cc evaluate_poses.cc
+  PUBLIC_LINK colmap_ext_controllers colmap_ext_io colmap_ext_global_sfm_evaluation)
 # Module libraries join as they are built (each folder defines one umbrella target).
 foreach(lib colmap_ext_synthetic colmap_ext_retrieval colmap_ext_global_sfm gs_trainer)
   if(TARGET ${lib})

@@ -22,6 +22,8 @@ const std::vector<Command>& OurCommands() {
        "The whole pipeline: feature_extractor, fv_mst_matcher, first_order_mapper, gs_train"},
       {"synthesize_scene", &RunSynthesizeScene,
        "Render a synthetic textured scene with ground-truth cameras (tests, demo)"},
+      {"evaluate_poses", &RunEvaluatePoses,
+       "Pose accuracy of a model against ground truth (Sim3 alignment, rotation errors, AUC)"},
   };
   return commands;
 }

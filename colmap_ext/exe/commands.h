@@ -9,5 +9,6 @@ int RunFirstOrderMapper(int argc, char** argv);  // first_order_mapper.cc
 int RunGsTrain(int argc, char** argv);           // gs_train.cc
 int RunSalientGs(int argc, char** argv);         // salientgs.cc
 int RunSynthesizeScene(int argc, char** argv);   // synthesize_scene.cc
+int RunEvaluatePoses(int argc, char** argv);     // evaluate_poses.cc
 
 }  // namespace salientgs
