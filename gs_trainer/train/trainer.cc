@@ -175,6 +175,7 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
   ProgressBar progress("training", until);
   progress.Update(iteration_);
   Timer timer;
+  double checkpoint_seconds = 0;
   const int start = iteration_;
   while (iteration_ < until) {
     const int it = iteration_;
@@ -218,17 +219,21 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     }
     if (!checkpoint_path.empty() && options_.checkpoint_every > 0 && iteration_ % options_.checkpoint_every == 0 &&
         iteration_ < options_.iterations) {
+      Timer write_timer;
       WriteGoodCheckpoint(checkpoint_path);
+      checkpoint_seconds += write_timer.ElapsedSeconds();  // not training time
     }
   }
-  train_seconds_ += timer.ElapsedSeconds();
+  const double seconds = timer.ElapsedSeconds() - checkpoint_seconds;
+  train_seconds_ += seconds;
   iterations_trained_ += iteration_ - start;
   std::ostringstream done;
   done << backend_->Count() << " Gaussians";
   progress.Finish(done.str());
   if (iteration_ > start) {
-    LOG(INFO) << "Trained iterations " << start << ".." << iteration_ << " in " << timer.ElapsedSeconds() << " s ("
-              << (iteration_ - start) / std::max(1e-9, timer.ElapsedSeconds()) << " it/s)";
+    LOG(INFO) << "Trained iterations " << start << ".." << iteration_ << " in " << seconds << " s ("
+              << (iteration_ - start) / std::max(1e-9, seconds) << " it/s; checkpoints took " << checkpoint_seconds
+              << " s more)";
   }
   if (!checkpoint_path.empty() && iteration_ == options_.iterations) WriteGoodCheckpoint(checkpoint_path);
 }
