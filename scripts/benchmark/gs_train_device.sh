@@ -34,7 +34,7 @@ run_scene() {  # name image_dir model_dir extra flags...
     --GsTrain.checkpoint_every 0 --GsTrain.save_renders 0 "$@" >"$out/gs_train_$name.log" 2>&1
   local rc=$?
   local t1=$(date +%s.%N)
-  echo "gs_train $name: rc=$rc wall=$(echo "$t1 - $t0" | bc) s (iterations $iterations, cap $cap)" | tee -a "$out/summary.txt"
+  echo "gs_train $name: rc=$rc wall=$(awk "BEGIN {printf \"%.1f\", $t1 - $t0}") s (iterations $iterations, cap $cap)" | tee -a "$out/summary.txt"
   tail -n 8 "$out/gs_train_$name.log"
   [[ -f "$dst/metrics.json" ]] && cp "$dst/metrics.json" "$out/metrics_$name.json" && cat "$dst/metrics.json"
   (( rc == 0 )) || status=1

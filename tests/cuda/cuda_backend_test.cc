@@ -248,6 +248,11 @@ TEST(CudaBackendParity, PopulationUpdateMatchesCpu) {
   EXPECT_EQ(s_out.v.sh, s_ref.v.sh);
   EXPECT_EQ(s_out.m.opacity_logits, s_ref.m.opacity_logits);
   EXPECT_EQ(s_out.steps, s_ref.steps);
+  std::vector<float> o_ref, o_out;
+  b.cpu->ReadOpacities(&o_ref);
+  b.gpu->ReadOpacities(&o_out);
+  ASSERT_EQ(o_out.size(), 250u);
+  EXPECT_LE(MaxAbsDiff(o_out, o_ref), 1e-6);
   // Out-of-range indices are rejected, not written.
   PopulationUpdate bad;
   bad.new_count = 250;
@@ -256,6 +261,42 @@ TEST(CudaBackendParity, PopulationUpdateMatchesCpu) {
   bad.new_count = 261;
   bad.reset_moments.clear();
   EXPECT_THROW(b.gpu->ApplyPopulationUpdate(bad), Error);
+}
+
+// The trainer's iteration (TrainStep -> AdamStep -> noise) for a few dozen steps: both backends
+// lower the loss along the same curve.
+TEST(CudaBackendParity, TrainingLoopFollowsCpu) {
+  SKIP_WITHOUT_GPU();
+  BackendPair b;
+  const GaussianParams scene = MakeParityScene(400, 1, 91);
+  b.Initialize(scene, 400);
+  const RenderCamera cam = MakeParityCamera();
+  auto tgt_backend = CreateCpuBackend(false);
+  tgt_backend->Initialize(MakeParityScene(400, 1, 92), 400);
+  RenderOutput target;
+  tgt_backend->Render(cam, 1, {0.f, 0.f, 0.f}, &target);
+  std::vector<double> first(2), last(2);
+  int k = 0;
+  for (Backend* be : {b.cpu.get(), b.gpu.get()}) {
+    be->SetTrainingImages({cam}, {target.rgb.data()});
+    for (int it = 0; it < 40; ++it) {
+      TrainStepConfig cfg;
+      cfg.sh_degree = 1;
+      be->TrainStep(cfg);
+      if (it == 0) first[k] = be->LastStepStats().loss;
+      be->AdamStep(AdamConfig());
+      NoiseConfig nc;
+      nc.scale = 1.f;
+      nc.counter = it;
+      be->AddPositionNoise(nc);
+    }
+    be->TrainStep(TrainStepConfig());
+    last[k] = be->LastStepStats().loss;
+    ++k;
+  }
+  EXPECT_NEAR(first[1], first[0], 1e-5);
+  EXPECT_LT(last[0], 0.9 * first[0]) << "the CPU reference did not learn";
+  EXPECT_NEAR(last[1], last[0], 0.05 * last[0]);  // the CPU goes 0.237 -> 0.118 here
 }
 
 TEST(CudaBackendParity, NonFiniteParametersAreCounted) {
