@@ -85,6 +85,45 @@ class KdTree {
   std::vector<Node> nodes_;
 };
 
+
+// n points uniform in the cube `center +- half`; with visible_fraction > 0 only
+// points in front of and inside the image of at least that fraction of (up to
+// 16 evenly picked) training views are kept (rejection sampling), so the cloud
+// fills the region the cameras look at instead of empty space around them.
+void RandomPointsSeenByCameras(const TrainingScene& scene, int64_t n, double half, double visible_fraction,
+                               std::mt19937_64* rng, std::vector<Eigen::Vector3d>* points) {
+  std::vector<const RenderCamera*> cams;
+  const size_t stride = std::max<size_t>(1, scene.train.size() / 16);
+  for (size_t i = 0; i < scene.train.size() && cams.size() < 16; i += stride) cams.push_back(&scene.train[i].camera);
+  const int needed = static_cast<int>(std::ceil(visible_fraction * cams.size()));
+  auto seen_enough = [&](const Eigen::Vector3d& x) {
+    int seen = 0;
+    for (const RenderCamera* c : cams) {
+      const auto& m = c->cam_from_world;
+      const double z = m[8] * x(0) + m[9] * x(1) + m[10] * x(2) + m[11];
+      if (z <= c->near_plane) continue;
+      const double u = c->fx * (m[0] * x(0) + m[1] * x(1) + m[2] * x(2) + m[3]) / z + c->cx;
+      const double v = c->fy * (m[4] * x(0) + m[5] * x(1) + m[6] * x(2) + m[7]) / z + c->cy;
+      if (u >= 0 && u < c->width && v >= 0 && v < c->height && ++seen >= needed) return true;
+    }
+    return needed <= 0;
+  };
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int64_t max_draws = 1000 * n;
+  int64_t draws = 0;
+  while (static_cast<int64_t>(points->size()) < n && draws < max_draws) {
+    const Eigen::Vector3d x = scene.center + half * Eigen::Vector3d(u(*rng), u(*rng), u(*rng));
+    ++draws;
+    if (seen_enough(x)) points->push_back(x);
+  }
+  if (static_cast<int64_t>(points->size()) < n) {
+    LOG(WARNING) << "Only " << points->size() << " of " << draws
+                 << " random points are seen by enough views; filling the rest without the visibility test";
+    while (static_cast<int64_t>(points->size()) < n)
+      points->push_back(scene.center + half * Eigen::Vector3d(u(*rng), u(*rng), u(*rng)));
+  }
+}
+
 }  // namespace
 
 std::vector<double> MeanSquaredKnnDistances(const std::vector<Eigen::Vector3d>& points, int k) {
@@ -134,15 +173,14 @@ GaussianParams InitializeGaussians(const TrainingScene& scene, const GaussianIni
   std::vector<Eigen::Vector3f> colors = scene.colors;
   if (points.empty()) {
     const int64_t n = std::min<int64_t>(options.random_count, options.max_count);
-    LOG(WARNING) << "The model has no 3D points: initialising " << n
-                 << " random Gaussians in a cube of half-size " << options.random_extent
-                 << " x extent around the cameras (quality will suffer; run a mapper that triangulates)";
-    std::uniform_real_distribution<double> u(-1, 1), c(0, 1);
     const double half = options.random_extent * scene.extent;
-    for (int64_t i = 0; i < n; ++i) {
-      points.push_back(scene.center + half * Eigen::Vector3d(u(rng), u(rng), u(rng)));
-      colors.push_back(Eigen::Vector3f(c(rng), c(rng), c(rng)));
-    }
+    LOG(WARNING) << "The model has no 3D points: initialising " << n
+                 << " random Gaussians in a cube of half-size " << half << " around the cameras"
+                 << (options.random_visible_fraction > 0 ? ", kept where enough training views see them" : "")
+                 << " (run a mapper that triangulates for better results)";
+    RandomPointsSeenByCameras(scene, n, half, options.random_visible_fraction, &rng, &points);
+    std::uniform_real_distribution<double> c(0, 1);
+    for (size_t i = 0; i < points.size(); ++i) colors.push_back(Eigen::Vector3f(c(rng), c(rng), c(rng)));
   } else if (static_cast<int64_t>(points.size()) > options.max_count) {
     LOG(INFO) << "Subsampling " << points.size() << " points to the cap of " << options.max_count;
     std::vector<size_t> idx(points.size());

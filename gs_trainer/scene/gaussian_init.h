@@ -21,6 +21,9 @@ struct GaussianInitOptions {
   int64_t max_count = 1500000;  // points beyond this are subsampled
   int random_count = 100000;
   double random_extent = 3.0;   // half-size of the random cube in scene extents
+  // Keep random points seen by at least this fraction of (up to 16) training
+  // views; 0 = the plain cube of vanilla 3DGS-MCMC.
+  double random_visible_fraction = 0.5;
   uint64_t seed = 0;
 };
 

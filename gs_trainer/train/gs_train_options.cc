@@ -56,6 +56,8 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_GT(init_scale, 0.0);
   CHECK_OPTION_GE(random_init_count, 1);
   CHECK_OPTION_GT(random_init_extent, 0.0);
+  CHECK_OPTION_GE(random_init_visible_fraction, 0.0);
+  CHECK_OPTION_LE(random_init_visible_fraction, 1.0);
   CHECK_OPTION_GT(means_lr, 0.0);
   CHECK_OPTION_GT(means_lr_final, 0.0);
   CHECK_OPTION_GE(sh_dc_lr, 0.0);
@@ -95,6 +97,8 @@ void GsTrainOptions::Register(OptionManager* om) {
   om->AddDefaultOption("GsTrain.init_scale", &init_scale, "initial scale factor on the 3-NN RMS distance");
   om->AddDefaultOption("GsTrain.random_init_count", &random_init_count, "Gaussians of the random init (no 3D points)");
   om->AddDefaultOption("GsTrain.random_init_extent", &random_init_extent, "random init cube half-size, in scene extents");
+  om->AddDefaultOption("GsTrain.random_init_visible_fraction", &random_init_visible_fraction,
+                       "random init keeps points seen by this fraction of views (0: plain cube)");
   om->AddDefaultOption("GsTrain.means_lr", &means_lr, "initial means learning rate (times scene extent)");
   om->AddDefaultOption("GsTrain.means_lr_final", &means_lr_final, "final means learning rate (times scene extent)");
   om->AddDefaultOption("GsTrain.sh_dc_lr", &sh_dc_lr, "learning rate of the SH DC band");

@@ -28,6 +28,7 @@ struct GsTrainOptions {
   double init_scale = 0.1;        // times the RMS distance to the 3 nearest points
   int random_init_count = 100000; // points for random init when the model has no 3D points
   double random_init_extent = 3.0;// random init cube half-size in scene extents
+  double random_init_visible_fraction = 0.5;  // keep random points seen by this fraction of views (0: plain cube)
 
   // --- Optimiser (learning rates per parameter group) --------------------
   double means_lr = 1.6e-4;       // times the scene extent, decays log-linearly to means_lr_final

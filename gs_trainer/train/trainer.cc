@@ -64,6 +64,7 @@ void GsTrainer::Initialize() {
   init.max_count = options_.cap_max;
   init.random_count = options_.random_init_count;
   init.random_extent = options_.random_init_extent;
+  init.random_visible_fraction = options_.random_init_visible_fraction;
   init.seed = static_cast<uint64_t>(options_.seed);
   const GaussianParams params = InitializeGaussians(*scene_, init);
   backend_->Initialize(params, options_.cap_max);

@@ -245,8 +245,25 @@ TEST(GsTrainCommand, EmptyPointCloudFallsBackToRandomInit) {
   testing::WriteTinyScene(tiny, dir.path());
   GsTrainOptions options = TinyOptions(10);
   options.random_init_count = 500;
+  options.iterations = 1;
+  options.random_init_visible_fraction = 1.0;  // 4 views on a ring: all must see a point
   const TrainingReport r = RunGsTrainImpl(dir.File("images"), dir.File("sparse"), dir.File("gs"), options);
   EXPECT_EQ(r.num_gaussians, 500);
+  // The random cloud fills the region the ring of cameras looks at (around the
+  // origin), not the whole cube of +-3 extents (about +-10 here).
+  const GaussianParams p = ReadGaussianPly(dir.File("gs/point_cloud.ply"));
+  int inside = 0;
+  for (size_t i = 0; i < p.Size(); ++i)
+    inside += Eigen::Vector3d(p.means[i * 3], p.means[i * 3 + 1], p.means[i * 3 + 2]).norm() < 3.0;
+  EXPECT_GT(inside, 450) << inside;
+  // Vanilla MCMC's plain cube: most points land outside.
+  options.random_init_visible_fraction = 0.0;
+  RunGsTrainImpl(dir.File("images"), dir.File("sparse"), dir.File("gs_cube"), options);
+  const GaussianParams q = ReadGaussianPly(dir.File("gs_cube/point_cloud.ply"));
+  int inside_cube = 0;
+  for (size_t i = 0; i < q.Size(); ++i)
+    inside_cube += Eigen::Vector3d(q.means[i * 3], q.means[i * 3 + 1], q.means[i * 3 + 2]).norm() < 3.0;
+  EXPECT_LT(inside_cube, 100) << inside_cube;
 }
 
 }  // namespace
