@@ -15,7 +15,10 @@
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/controllers/colmap_runner.h"
+#include "colmap_ext/synthetic/synthetic_database.h"
 #include "tests/integration/colmap_pipeline_fixture.h"
+#include "tests/integration/pose_alignment.h"
 
 namespace salientgs {
 namespace testing {
@@ -181,44 +184,49 @@ TEST(ColmapPipeline, MapperPosesMatchTheGroundTruthAfterSim3Alignment) {
   GET_RUN_OR_SKIP(run);
   const Reconstruction model = ReadModel(JoinPaths(run->sparse_path, "0"));
   const Reconstruction& gt = run->scene.ground_truth;
-  std::vector<const Image*> est_images, gt_images;
-  for (const image_t id : gt.ImageIds()) {
-    const Image* est = model.FindImageWithName(gt.GetImage(id).name);
-    if (est == nullptr) continue;
-    est_images.push_back(est);
-    gt_images.push_back(&gt.GetImage(id));
-  }
-  ASSERT_GE(est_images.size(), 3u);
-  Eigen::Matrix3Xd gt_centers(3, gt_images.size()), est_centers(3, est_images.size());
-  for (size_t k = 0; k < gt_images.size(); ++k) {
-    gt_centers.col(k) = gt_images[k]->ProjectionCenter();
-    est_centers.col(k) = est_images[k]->ProjectionCenter();
-  }
-  // est = s R gt + t.
-  const Eigen::Matrix4d T = Eigen::umeyama(gt_centers, est_centers, /*with_scaling=*/true);
-  const double scale = T.topLeftCorner<3, 3>().determinant() > 0 ? std::cbrt(T.topLeftCorner<3, 3>().determinant()) : 0;
-  ASSERT_GT(scale, 0);
-  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>() / scale;
-  double max_rotation_deg = 0, max_center_error = 0;
-  for (size_t k = 0; k < gt_images.size(); ++k) {
-    // x_cam = R_est (s R X + t) + t_est, so R_est R must equal R_gt.
-    const Eigen::Matrix3d delta = est_images[k]->cam_from_world.rotation.toRotationMatrix() * R *
-                                  gt_images[k]->cam_from_world.rotation.toRotationMatrix().transpose();
-    max_rotation_deg = std::max(max_rotation_deg, Eigen::AngleAxisd(delta).angle() * 180 / M_PI);
-    const Eigen::Vector3d aligned = (R.transpose() * (est_centers.col(k) - T.topRightCorner<3, 1>())) / scale;
-    max_center_error = std::max(max_center_error, (aligned - gt_centers.col(k)).norm());
-  }
-  EXPECT_LT(max_rotation_deg, 0.5);
-  EXPECT_LT(max_center_error, 0.01 * run->options.ring_radius);  // 1 % of the ring radius
+  const PoseComparison c = ComparePosesAfterSim3(model, gt);
+  EXPECT_EQ(c.num_images, gt.NumImages());
+  EXPECT_LT(c.max_rotation_error_deg, 0.5);
+  EXPECT_LT(c.max_center_error, 0.01 * run->options.ring_radius);  // 1 % of the ring radius
   // The refined focal length stays near the truth (the prior), distortion near zero.
-  const Camera& camera = model.GetCamera(est_images[0]->camera_id);
+  const Camera& camera = model.GetCamera(model.Images().begin()->second.camera_id);
   EXPECT_NEAR(camera.FocalLengthX() / gt.GetCamera(1).FocalLengthX(), 1.0, 0.01);
   EXPECT_LT(std::abs(camera.params[3]), 0.02);
-  std::cout << "[ pose vs GT ] " << est_images.size() << " images, max rotation error " << max_rotation_deg
-            << " deg, max centre error " << max_center_error << " (ring radius " << run->options.ring_radius
+  std::cout << "[ pose vs GT ] " << c.num_images << " images, max rotation error " << c.max_rotation_error_deg
+            << " deg, max centre error " << c.max_center_error << " (ring radius " << run->options.ring_radius
             << "), focal " << camera.FocalLengthX() << " vs " << gt.GetCamera(1).FocalLengthX() << std::endl;
-  RecordProperty("max_rotation_error_deg", std::to_string(max_rotation_deg));
-  RecordProperty("max_center_error", std::to_string(max_center_error));
+}
+
+// The database-level generator's output is a valid COLMAP database with correct
+// conventions: COLMAP's own mapper registers everything at the true poses.
+TEST(ColmapMapperOnSyntheticDatabase, RegistersAllImagesAtTheTruePoses) {
+  SKIP_WITHOUT_COLMAP();
+  TempDir dir;
+  SyntheticDatabaseOptions options;
+  options.num_images = 24;
+  options.num_points = 3000;
+  options.keep_probability = 0.3;
+  options.prior_focal_length = true;  // CALIBRATED pairs; COLMAP still refines f and k
+  const SyntheticDatabase scene = SynthesizeDatabaseFiles(options, dir.File("database.db"), "");
+  CreateDirIfNotExists(dir.File("sparse"));
+  ColmapRunOptions run;
+  run.log_path = dir.File("mapper.log");
+  RunColmapCommand("mapper",
+                   {"--database_path", dir.File("database.db"), "--image_path", dir.path(), "--output_path",
+                    dir.File("sparse"), "--Mapper.num_threads", "2"},
+                   run);
+  const Reconstruction model = ReadModel(dir.File("sparse/0"));
+  EXPECT_EQ(model.NumImages(), 24u);
+  const PoseComparison c = ComparePosesAfterSim3(model, scene.ground_truth);
+  EXPECT_EQ(c.num_images, 24u);
+  EXPECT_LT(c.max_rotation_error_deg, 0.2);
+  EXPECT_LT(c.max_center_error, 0.01 * options.ring_radius);
+  const Camera& camera = model.GetCamera(1);
+  EXPECT_NEAR(camera.params[0], options.focal_length, 0.01 * options.focal_length);
+  EXPECT_NEAR(camera.params[3], options.k1, 0.01);  // the database starts at k = 0
+  std::cout << "[ synthetic database ] COLMAP mapper: " << model.NumImages() << " images, max rotation error "
+            << c.max_rotation_error_deg << " deg, max centre error " << c.max_center_error << ", f "
+            << camera.params[0] << ", k " << camera.params[3] << std::endl;
 }
 
 }  // namespace
