@@ -32,6 +32,23 @@ struct RenderState {
   int num_visible = 0;
 };
 
+// The per-pixel data of one Gaussian, packed per tile for cache locality.
+template <typename T>
+struct Splat {
+  T u, v, a, b, c, opacity, sigma_cut, color[3];
+};
+
+template <typename T>
+void PackTile(const std::vector<ProjectedGaussian<T>>& projected, const std::vector<int32_t>& list,
+              std::vector<Splat<T>>* splats) {
+  splats->resize(list.size());
+  for (size_t j = 0; j < list.size(); ++j) {
+    const ProjectedGaussian<T>& g = projected[list[j]];
+    (*splats)[j] = Splat<T>{g.u, g.v, g.conic[0], g.conic[1], g.conic[2], g.opacity, g.sigma_cut,
+                            {g.color[0], g.color[1], g.color[2]}};
+  }
+}
+
 // Tile rectangle [x0, x1) x [y0, y1) of a projected Gaussian.
 template <typename T>
 void TileRect(const ProjectedGaussian<T>& g, int grid_x, int grid_y, int* x0, int* x1, int* y0,
@@ -80,12 +97,16 @@ void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree
   st->rgb.assign(static_cast<size_t>(W) * H * 3, T(0));
   st->alpha.assign(static_cast<size_t>(W) * H, T(0));
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel
+  {
+  std::vector<Splat<T>> splats;
+#pragma omp for schedule(static)
   for (int tile = 0; tile < num_tiles; ++tile) {
     std::vector<int32_t>& list = st->tile_lists[tile];
     std::stable_sort(list.begin(), list.end(), [&](int32_t a, int32_t b) {
       return st->projected[a].depth < st->projected[b].depth;
     });
+    PackTile(st->projected, list, &splats);
     const int tx = tile % st->grid_x, ty = tile / st->grid_x;
     for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
       for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
@@ -94,9 +115,9 @@ void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree
         T C[3] = {T(0), T(0), T(0)};
         int32_t contrib = 0;
         for (size_t j = 0; j < list.size(); ++j) {
-          const ProjectedGaussian<T>& g = st->projected[list[j]];
+          const Splat<T>& g = splats[j];
           const T dx = g.u - px, dy = g.v - py;
-          const T sigma = T(0.5) * (g.conic[0] * dx * dx + g.conic[2] * dy * dy) + g.conic[1] * dx * dy;
+          const T sigma = T(0.5) * (g.a * dx * dx + g.c * dy * dy) + g.b * dx * dy;
           // Beyond sigma_cut alpha < 1/255 for sure: skipped below anyway, without the exp.
           if (sigma < T(0) || sigma > g.sigma_cut) continue;
           T alpha = g.opacity * std::exp(-sigma);
@@ -118,6 +139,7 @@ void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree
       }
     }
   }
+  }  // omp parallel
 }
 
 // Back-propagates v_rgb [H*W*3] and v_alpha [H*W] (may be null) through the
@@ -141,9 +163,11 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
   {
     std::vector<ProjectedGrad<T>>& acc = thread_grads[omp_get_thread_num()];
     acc.assign(n, ProjectedGrad<T>());
+    std::vector<Splat<T>> splats;
 #pragma omp for schedule(static)
     for (int tile = 0; tile < num_tiles; ++tile) {
       const std::vector<int32_t>& list = st.tile_lists[tile];
+      PackTile(st.projected, list, &splats);
       const int tx = tile % st.grid_x, ty = tile / st.grid_x;
       for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
         for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
@@ -157,9 +181,9 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
           T buf[3] = {T(0), T(0), T(0)};
           for (int32_t j = st.n_contrib[pix] - 1; j >= 0; --j) {
             const int32_t gi = list[j];
-            const ProjectedGaussian<T>& g = st.projected[gi];
+            const Splat<T>& g = splats[j];
             const T dx = g.u - px, dy = g.v - py;
-            const T sigma = T(0.5) * (g.conic[0] * dx * dx + g.conic[2] * dy * dy) + g.conic[1] * dx * dy;
+            const T sigma = T(0.5) * (g.a * dx * dx + g.c * dy * dy) + g.b * dx * dy;
             if (sigma < T(0) || sigma > g.sigma_cut) continue;
             const T G = std::exp(-sigma);
             const T raw_alpha = g.opacity * G;
@@ -183,8 +207,8 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
               a.conic[0] += T(0.5) * v_sigma * dx * dx;
               a.conic[1] += v_sigma * dx * dy;
               a.conic[2] += T(0.5) * v_sigma * dy * dy;
-              a.u += v_sigma * (g.conic[0] * dx + g.conic[1] * dy);
-              a.v += v_sigma * (g.conic[1] * dx + g.conic[2] * dy);
+              a.u += v_sigma * (g.a * dx + g.b * dy);
+              a.v += v_sigma * (g.b * dx + g.c * dy);
               a.opacity += G * v_alpha_g;
             }
           }
