@@ -9,6 +9,7 @@
 #include "colmap_ext/synthetic/camera_placement.h"
 #include "colmap_ext/synthetic/random.h"
 #include "colmap_ext/synthetic/synthetic_descriptors.h"
+#include "colmap_ext/synthetic/synthetic_pairs.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
 #include "colmap_ext/util/timer.h"
@@ -18,13 +19,6 @@ namespace {
 
 // Stream tags keep the per-purpose random streams independent.
 enum StreamTag : uint64_t { kTagScene = 1, kTagImage = 2, kTagPair = 3, kTagColor = 4 };
-
-struct Observation {
-  uint32_t point_idx = 0;
-  Eigen::Vector2d keypoint;     // distorted projection + noise (what the database holds)
-  Eigen::Vector3d undistorted;  // the keypoint undistorted with the true camera, homogeneous pixels
-  double noise = 0;             // |noise| in pixels
-};
 
 struct TrackEntry {
   uint32_t image_idx;
@@ -36,14 +30,14 @@ int CameraIndexOf(const SyntheticDatabaseOptions& options, int image_idx) {
   return options.multi_camera ? image_idx % 2 : 0;
 }
 
-std::vector<Observation> ObserveImage(const SyntheticDatabaseOptions& options, const Camera& camera,
+std::vector<SyntheticObservation> ObserveImage(const SyntheticDatabaseOptions& options, const Camera& camera,
                                       const Rigid3d& cam_from_world,
                                       const std::vector<Eigen::Vector3d>& points, int image_idx) {
   std::mt19937_64 rng = RandomSubStream(options.seed, kTagImage, image_idx);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const Eigen::Matrix3d K = camera.CalibrationMatrix();
-  std::vector<Observation> observations;
+  std::vector<SyntheticObservation> observations;
   for (size_t p = 0; p < points.size(); ++p) {
     // The keep draw comes first and always, so that the (costlier) noise is
     // drawn only for kept observations; the stream stays deterministic.
@@ -54,7 +48,7 @@ std::vector<Observation> ObserveImage(const SyntheticDatabaseOptions& options, c
     const Eigen::Vector2d uv = x.hnormalized();
     const Eigen::Vector2d xy = camera.ImgFromCam(uv) + n;
     if (xy.x() <= 0 || xy.x() >= options.width || xy.y() <= 0 || xy.y() >= options.height) continue;
-    Observation obs;
+    SyntheticObservation obs;
     obs.point_idx = static_cast<uint32_t>(p);
     obs.keypoint = xy;
     // The python used pinhole + the same noise; undistorting the noisy keypoint
@@ -64,75 +58,6 @@ std::vector<Observation> ObserveImage(const SyntheticDatabaseOptions& options, c
     observations.push_back(obs);
   }
   return observations;
-}
-
-// Re-points a random subset of the matches' second keypoints (see the options).
-void InjectOutliers(const SyntheticDatabaseOptions& options, const Eigen::Matrix3d& F_true,
-                    const std::vector<Observation>& obs1, const std::vector<Observation>& obs2,
-                    std::mt19937_64* rng, SyntheticVerifiedPair* pair) {
-  FeatureMatches& matches = pair->geometry.inlier_matches;
-  const int num = static_cast<int>(matches.size());
-  pair->is_outlier.assign(num, 0);
-  if (options.epipolar_outlier_fraction <= 0 && options.random_outlier_fraction <= 0) return;
-  std::binomial_distribution<int> num_epipolar(num, options.epipolar_outlier_fraction);
-  std::binomial_distribution<int> num_random(num, options.random_outlier_fraction);
-  const int n_epipolar = options.epipolar_outlier_fraction > 0 ? num_epipolar(*rng) : 0;
-  const int n_random = std::min(num - n_epipolar, options.random_outlier_fraction > 0 ? num_random(*rng) : 0);
-  std::vector<int> order(num);
-  std::iota(order.begin(), order.end(), 0);
-  for (int k = 0; k < n_epipolar + n_random; ++k) {  // partial Fisher-Yates
-    std::uniform_int_distribution<int> pick(k, num - 1);
-    std::swap(order[k], order[pick(*rng)]);
-  }
-  std::vector<uint32_t> candidates;
-  for (int k = 0; k < n_epipolar + n_random; ++k) {
-    FeatureMatch& m = matches[order[k]];
-    candidates.clear();
-    if (k < n_epipolar) {
-      const Eigen::Vector3d line = F_true * obs1[m.point2D_idx1].undistorted;
-      const double scale = std::hypot(line(0), line(1));
-      for (size_t c = 0; c < obs2.size(); ++c) {
-        if (c == m.point2D_idx2) continue;
-        if (std::abs(line.dot(obs2[c].undistorted)) < options.epipolar_outlier_max_distance * scale) {
-          candidates.push_back(static_cast<uint32_t>(c));
-        }
-      }
-    } else if (obs2.size() > 1) {
-      std::uniform_int_distribution<uint32_t> pick(0, static_cast<uint32_t>(obs2.size()) - 2);
-      uint32_t c = pick(*rng);
-      candidates.push_back(c >= m.point2D_idx2 ? c + 1 : c);
-    }
-    if (candidates.empty()) continue;  // as the python: no candidate, no outlier
-    std::uniform_int_distribution<size_t> pick(0, candidates.size() - 1);
-    m.point2D_idx2 = candidates[pick(*rng)];
-    pair->is_outlier[order[k]] = 1;
-  }
-}
-
-// allowed[i] = sorted j > i that may pair with i (k-nearest centres, symmetrised).
-std::vector<std::vector<uint32_t>> NeighborPairs(const std::vector<Rigid3d>& poses, int k) {
-  const int n = static_cast<int>(poses.size());
-  std::vector<std::vector<uint32_t>> allowed(n);
-  std::vector<Eigen::Vector3d> centers(n);
-  for (int i = 0; i < n; ++i) centers[i] = poses[i].Center();
-  std::vector<std::pair<double, int>> dist;
-  for (int i = 0; i < n; ++i) {
-    dist.clear();
-    for (int j = 0; j < n; ++j) {
-      if (j != i) dist.emplace_back((centers[i] - centers[j]).squaredNorm(), j);
-    }
-    const int kk = std::min<int>(k, static_cast<int>(dist.size()));
-    std::partial_sort(dist.begin(), dist.begin() + kk, dist.end());
-    for (int m = 0; m < kk; ++m) {
-      const int j = dist[m].second;
-      allowed[std::min(i, j)].push_back(static_cast<uint32_t>(std::max(i, j)));
-    }
-  }
-  for (auto& a : allowed) {
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-  }
-  return allowed;
 }
 
 std::string ImageName(const SyntheticDatabaseOptions& options, int image_idx) {
@@ -229,8 +154,8 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
     scene.cameras.push_back(db_cam);
   }
 
-  // Observations per image (independent streams: parallel and deterministic).
-  std::vector<std::vector<Observation>> observations(n_img);
+  // SyntheticObservations per image (independent streams: parallel and deterministic).
+  std::vector<std::vector<SyntheticObservation>> observations(n_img);
 #pragma omp parallel for schedule(dynamic, 4)
   for (int i = 0; i < n_img; ++i) {
     observations[i] = ObserveImage(options, true_cameras[CameraIndexOf(options, i)], poses[i], points, i);
@@ -246,7 +171,7 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
   const bool calibrated = options.pair_config == SyntheticPairConfig::kCalibrated ||
                           (options.pair_config == SyntheticPairConfig::kAuto && options.prior_focal_length);
   std::vector<std::vector<uint32_t>> allowed;
-  if (options.max_num_neighbors > 0) allowed = NeighborPairs(poses, options.max_num_neighbors);
+  if (options.max_num_neighbors > 0) allowed = NearestCameraPairs(poses, options.max_num_neighbors);
 
   // Matches of pair (i, j > i) = common points, gathered from image i's view of the tracks.
   std::vector<std::vector<SyntheticVerifiedPair>> pairs_of(n_img);
@@ -303,7 +228,7 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
     image.camera_id = CameraIndexOf(options, i) + 1;
     scene.images.push_back(image);
     image.cam_from_world = poses[i];
-    for (const Observation& obs : observations[i]) {
+    for (const SyntheticObservation& obs : observations[i]) {
       FeatureKeypoint kp;
       kp.x = static_cast<float>(obs.keypoint.x());
       kp.y = static_cast<float>(obs.keypoint.y());
@@ -333,7 +258,7 @@ SyntheticDatabase SynthesizeDatabase(const SyntheticDatabaseOptions& options) {
   if (options.write_descriptors) {
     std::vector<std::vector<uint32_t>> point_of_keypoint(n_img);
     for (int i = 0; i < n_img; ++i) {
-      for (const Observation& obs : observations[i]) point_of_keypoint[i].push_back(obs.point_idx);
+      for (const SyntheticObservation& obs : observations[i]) point_of_keypoint[i].push_back(obs.point_idx);
     }
     scene.descriptors = SynthesizeDescriptors(options.seed, points.size(), point_of_keypoint);
   }
