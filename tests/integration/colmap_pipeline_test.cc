@@ -75,29 +75,47 @@ TEST(ColmapPipeline, DatabaseCountsMatchTheExtractorAndGeometriesHold) {
   EXPECT_EQ(camera.model_id, CameraModelId::kSimpleRadial);
   EXPECT_TRUE(camera.has_prior_focal_length);
 
-  // Every verified pair: valid inlier indices; x2^T F x1 ~ 0 (distance to the epipolar line).
+  // Every verified pair: valid inlier indices; x2^T F x1 ~ 0 (distance to the epipolar line),
+  // or x2 ~ H x1 for the planar configurations.
   size_t verified = 0;
+  std::map<int, int> configs;
   for (const auto& [pair_id, geometry] : database.ReadTwoViewGeometries()) {
     if (geometry.inlier_matches.empty()) continue;
     ++verified;
     const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
     const FeatureKeypoints kp1 = database.ReadKeypoints(id1), kp2 = database.ReadKeypoints(id2);
-    std::vector<double> distances;
+    std::vector<double> f_distances, h_distances;
     for (const FeatureMatch& m : geometry.inlier_matches) {
       ASSERT_LT(m.point2D_idx1, num_keypoints[id1]);
       ASSERT_LT(m.point2D_idx2, num_keypoints[id2]);
       const Eigen::Vector3d x1(kp1[m.point2D_idx1].x, kp1[m.point2D_idx1].y, 1);
       const Eigen::Vector3d x2(kp2[m.point2D_idx2].x, kp2[m.point2D_idx2].y, 1);
       const Eigen::Vector3d line = geometry.F * x1;
-      distances.push_back(std::abs(x2.dot(line)) / line.head<2>().norm());
+      f_distances.push_back(std::abs(x2.dot(line)) / line.head<2>().norm());
+      h_distances.push_back(((geometry.H * x1).hnormalized() - x2.hnormalized()).norm());
     }
-    EXPECT_LT(Median(distances), 1.0) << "pair " << id1 << "-" << id2;
-    EXPECT_TRUE(geometry.config == TwoViewGeometryConfig::kCalibrated ||
-                geometry.config == TwoViewGeometryConfig::kUncalibrated ||
-                geometry.config == TwoViewGeometryConfig::kPlanarOrPanoramic ||
-                geometry.config == TwoViewGeometryConfig::kPlanar)
-        << "pair " << id1 << "-" << id2 << " config " << static_cast<int>(geometry.config);
+    const double f_median = Median(f_distances), h_median = Median(h_distances);
+    switch (geometry.config) {
+      case TwoViewGeometryConfig::kCalibrated:
+      case TwoViewGeometryConfig::kUncalibrated:
+        EXPECT_LT(f_median, 1.0) << "pair " << id1 << "-" << id2;
+        break;
+      case TwoViewGeometryConfig::kPlanar:
+      case TwoViewGeometryConfig::kPanoramic:
+      case TwoViewGeometryConfig::kPlanarOrPanoramic:
+        // The stored inliers may be the homography's (COLMAP keeps the model with most
+        // inliers), and F from a near-planar set is ill-conditioned: one of them must hold.
+        EXPECT_LT(std::min(f_median, h_median), 1.0) << "pair " << id1 << "-" << id2;
+        break;
+      default:
+        ADD_FAILURE() << "pair " << id1 << "-" << id2 << " has inliers with config "
+                      << static_cast<int>(geometry.config);
+    }
+    ++configs[static_cast<int>(geometry.config)];
   }
+  std::cout << "[ verified pairs ] " << verified << " pairs; by config:";
+  for (const auto& [config, count] : configs) std::cout << " " << config << ": " << count;
+  std::cout << std::endl;
   EXPECT_GE(verified, static_cast<size_t>(run->options.num_views));
 }
 
