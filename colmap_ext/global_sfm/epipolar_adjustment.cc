@@ -110,8 +110,8 @@ Vector9d CurrentF(const Parameters& x, const ViewGraph& graph, const ImagePair& 
 
 // W = sum w_k a_k a_k^T over the active matches, factored into B (W = B^T B).
 bool BuildForm(const EpipolarAdjustmentOptions& options, const std::vector<std::vector<Eigen::Vector3d>>& bearings,
-               const ImagePair& pair, const std::vector<char>& active, const Vector9d& f, Matrix9d* B,
-               size_t* num_active) {
+               const ImagePair& pair, const std::vector<char>& active, const Vector9d& f, bool least_squares,
+               Matrix9d* B, size_t* num_active) {
   Matrix9d W = Matrix9d::Zero();
   size_t count = 0;
   const auto& b1 = bearings[pair.image_idx1];
@@ -122,7 +122,7 @@ bool BuildForm(const EpipolarAdjustmentOptions& options, const std::vector<std::
     const Eigen::Vector3d& x2 = b2[pair.matches[k](1)];
     Vector9d a;
     a << x2(0) * x1, x2(1) * x1, x2(2) * x1;
-    const double w = 1.0 / (std::abs(a.dot(f)) + options.irls_epsilon);
+    const double w = least_squares ? 1.0 : 1.0 / (std::abs(a.dot(f)) + options.irls_epsilon);
     W.selfadjointView<Eigen::Lower>().rankUpdate(a, w);
     ++count;
   }
@@ -194,14 +194,16 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
   std::vector<Matrix9d> forms(pairs.size());
   std::vector<char> has_form(pairs.size());
   for (int round = 0; round < num_rounds; ++round) {
-    for (int step = 0; step < options.num_irls_steps; ++step) {
+    const bool least_squares = options.final_round_least_squares && round + 1 == num_rounds;
+    for (int step = 0; step < (least_squares ? 1 : options.num_irls_steps); ++step) {
       Timer build_timer;
       size_t total_active = 0;
 #pragma omp parallel for schedule(dynamic, 8) reduction(+ : total_active)
       for (int q = 0; q < static_cast<int>(pairs.size()); ++q) {
         const ImagePair& pair = graph->pairs[pairs[q]];
         size_t num_active = 0;
-        has_form[q] = BuildForm(options, bearings, pair, active[q], CurrentF(x, *graph, pair), &forms[q], &num_active);
+        has_form[q] = BuildForm(options, bearings, pair, active[q], CurrentF(x, *graph, pair), least_squares, &forms[q],
+                                &num_active);
         total_active += num_active;
       }
       s.num_active_matches = total_active;

@@ -21,6 +21,10 @@ struct EpipolarAdjustmentOptions {
   // (reference: 0.01, 0.0075, 0.005 with 3 IRLS steps per round)
   std::vector<double> prune_thresholds{0.01, 0.005};
   double irls_epsilon = 1e-4;  // w = 1 / (|e| + epsilon)
+  // The last round (after the final pruning) minimises plain squared errors.
+  // Off: measured on Strecha it lowers AUC@1 (entry-P10 61.6 -> 37.7; the
+  // pruned set still holds outliers), on synthetic data it barely helps.
+  bool final_round_least_squares = false;
   bool refine_focal_length = true;
   // Groups with a trusted prior keep their focal (unless use_prior is off upstream).
   bool refine_prior_focal_length = false;

@@ -11,7 +11,8 @@
 #   THREADS      threads for both mappers (default 2)
 #   RUN_COLMAP   1 = also run `colmap mapper` (default 1); COLMAP_MAX_IMAGES skips it above N images (default 300)
 #   MAX_IMAGE_SIZE  SIFT resolution for the real scenes (default 1536 = the prepared size)
-# Output: OUT_DIR/results.tsv (one line per scene and mapper) and the logs.
+# Output: OUT_DIR/results.tsv (one line per scene and mapper: wall seconds and the CPU seconds
+# user+sys of the mapper process, the less noisy number on a shared machine) and the logs.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
@@ -30,23 +31,29 @@ SCENES=("$@")
 [[ ${#SCENES[@]} -gt 0 ]] || SCENES=(synth80 synth300 fountain-P11 Herz-Jesus-P8 entry-P10)
 mkdir -p "$OUT_DIR"
 RESULTS="$OUT_DIR/results.tsv"
-[[ -f "$RESULTS" ]] || printf "scene\tmapper\timages\tregistered\tseconds\tmedian_rot_deg\tmedian_rel_center\tauc1\tauc3\tauc5\tpoints\tmachine\n" > "$RESULTS"
+[[ -f "$RESULTS" ]] || printf "scene\tmapper\timages\tregistered\tseconds\tcpu_seconds\tmedian_rot_deg\tmedian_rel_center\tauc1\tauc3\tauc5\tpoints\tmachine\n" > "$RESULTS"
 MACHINE="$(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores"
 
 # seconds of a command, its output to a log
-timed() { local log=$1; shift; local t0=$EPOCHREALTIME; "$@" > "$log" 2>&1 || echo "exit code $?" >> "$log"; python3 -c "print($EPOCHREALTIME - $t0)"; }
+# wall seconds of a command (its output to a log; user+sys CPU seconds to log.cpu)
+timed() {
+  local log=$1; shift; local t0=$EPOCHREALTIME
+  /usr/bin/time -o "$log.cpu" -f "%U %S" "$@" > "$log" 2>&1 || echo "exit code $?" >> "$log"
+  python3 -c "print($EPOCHREALTIME - $t0)"
+}
+cpu_of() { python3 -c "import sys; u, s = open('$1.cpu').read().split()[-2:]; print(round(float(u) + float(s), 1))" 2>/dev/null || echo nan; }
 json_field() { sed -n "s/.*\"$2\": \([-0-9.e+naif]*\).*/\1/p" <<< "$1"; }
 
-record() {  # scene mapper images seconds model_dir gt_dir
-  local scene=$1 mapper=$2 images=$3 seconds=$4 model=$5 gt=$6 ev points
+record() {  # scene mapper images seconds cpu_seconds model_dir gt_dir
+  local scene=$1 mapper=$2 images=$3 seconds=$4 cpu=$5 model=$6 gt=$7 ev points
   if [[ -f "$model/images.bin" ]]; then
     ev="$("$EVAL" --model_path "$model" --gt_path "$gt")"
     points=$(python3 -c "import struct;print(struct.unpack('<Q',open('$model/points3D.bin','rb').read(8))[0])")
   else
     ev='{"num_registered": 0}'; points=0
   fi
-  printf "%s\t%s\t%s\t%s\t%.1f\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n" "$scene" "$mapper" "$images" "$(json_field "$ev" num_registered)" \
-    "$seconds" "$(json_field "$ev" median_rotation_error_deg)" "$(json_field "$ev" median_relative_center_error)" \
+  printf "%s\t%s\t%s\t%s\t%.1f\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n" "$scene" "$mapper" "$images" "$(json_field "$ev" num_registered)" \
+    "$seconds" "$cpu" "$(json_field "$ev" median_rotation_error_deg)" "$(json_field "$ev" median_relative_center_error)" \
     "$(json_field "$ev" auc1)" "$(json_field "$ev" auc3)" "$(json_field "$ev" auc5)" "$points" "$MACHINE" | tee -a "$RESULTS"
 }
 
@@ -55,7 +62,7 @@ run_mappers() {  # scene work_dir images gt_dir
   rm -rf "$work/ours" "$work/colmap"; mkdir -p "$work/ours" "$work/colmap"
   s=$(timed "$work/ours.log" "$OURS" first_order_mapper --database_path "$work/database.db" \
         --image_path "$work/images" --output_path "$work/ours" --FirstOrderMapper.num_threads "$THREADS")
-  record "$scene" first_order_mapper "$images" "$s" "$work/ours/0" "$gt"
+  record "$scene" first_order_mapper "$images" "$s" "$(cpu_of "$work/ours.log")" "$work/ours/0" "$gt"
   if [[ "$RUN_COLMAP" == 1 && "$images" -le "$COLMAP_MAX_IMAGES" ]]; then
     cp "$work/database.db" "$work/colmap.db"  # COLMAP upgrades the file it opens
     s=$(timed "$work/colmap.log" "$REAL_COLMAP" mapper --database_path "$work/colmap.db" --image_path "$work/images" \
@@ -67,7 +74,7 @@ run_mappers() {  # scene work_dir images gt_dir
       local k; k=$(python3 -c "import struct;print(struct.unpack('<Q',open('$m/images.bin','rb').read(8))[0])")
       if (( k > n )); then n=$k; best=$m; fi
     done
-    record "$scene" colmap_mapper "$images" "$s" "${best:-$work/colmap/none}" "$gt"
+    record "$scene" colmap_mapper "$images" "$s" "$(cpu_of "$work/colmap.log")" "${best:-$work/colmap/none}" "$gt"
   fi
 }
 
