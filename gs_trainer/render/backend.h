@@ -123,6 +123,8 @@ struct PopulationUpdate {
   std::vector<int64_t> reset_moments;
 };
 
+struct ViewAccumulation;  // gs_trainer/strategy/importance_scores.h
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -185,6 +187,15 @@ class Backend {
   virtual void RenderBackward(const RenderCamera& camera, int sh_degree,
                               const std::array<float, 3>& background, const float* v_rgb,
                               const float* v_alpha) = 0;
+
+  // Importance guidance (issue 6): renders `camera` and returns, per Gaussian,
+  // the sums over the pixels it colours of its blend weight w = T*alpha times
+  // phi_hi / phi_lo [H*W], of w, and its projected footprint (see
+  // importance_scores.h). The CPU backend implements it; the default throws
+  // (the CUDA twin does not exist yet).
+  virtual void AccumulateImportance(const RenderCamera& camera, int sh_degree,
+                                    const std::array<float, 3>& background, const float* phi_hi,
+                                    const float* phi_lo, ViewAccumulation* out);
 
   // Peak device memory in bytes since Initialize (0 on the CPU).
   virtual int64_t PeakDeviceMemoryBytes() const = 0;

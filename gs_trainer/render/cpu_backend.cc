@@ -5,9 +5,11 @@
 #include "colmap_ext/util/logging.h"
 #include "gs_trainer/render/backend.h"
 #include "gs_trainer/render/cpu/adam.h"
+#include "gs_trainer/render/cpu/importance.h"
 #include "gs_trainer/render/cpu/noise.h"
 #include "gs_trainer/render/cpu/rasterize.h"
 #include "gs_trainer/render/cpu/ssim.h"
+#include "gs_trainer/strategy/importance_scores.h"
 
 namespace salientgs {
 namespace {
@@ -222,6 +224,19 @@ class CpuBackend final : public Backend {
     std::vector<T> vr(v_rgb, v_rgb + np * 3), va;
     if (v_alpha) va.assign(v_alpha, v_alpha + np);
     cpu::RenderBackward(params_, cam, state_, vr.data(), v_alpha ? va.data() : nullptr, &grads_, &v_viewmat_);
+  }
+
+  void AccumulateImportance(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
+                            const float* phi_hi, const float* phi_lo, ViewAccumulation* out) override {
+    const std::array<T, 3> bg = {T(background[0]), T(background[1]), T(background[2])};
+    cpu::RenderState<T> st;
+    cpu::RenderForward(params_, CameraT<T>::From(camera), sh_degree, bg, settings_, &st);
+    cpu::AccumulationSums sums;
+    cpu::AccumulateImportance(st, phi_hi, phi_lo, &sums);
+    out->sum_w_phi_hi = std::move(sums.w_phi_hi);
+    out->sum_w_phi_lo = std::move(sums.w_phi_lo);
+    out->sum_w = std::move(sums.w);
+    out->footprint = std::move(sums.footprint);
   }
 
   int64_t PeakDeviceMemoryBytes() const override { return 0; }

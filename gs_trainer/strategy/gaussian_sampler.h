@@ -11,6 +11,7 @@
 namespace salientgs {
 
 class Backend;
+struct PopulationUpdate;
 
 // What a sampler may look at when asked for weights.
 struct SamplerContext {
@@ -28,6 +29,9 @@ class GaussianSampler {
   virtual std::vector<double> RelocationWeights(const SamplerContext& ctx) = 0;
   // Non-negative weights [N] for birth parents.
   virtual std::vector<double> BirthWeights(const SamplerContext& ctx) = 0;
+  // Told of every population change the strategy applies, so per-Gaussian
+  // state a sampler keeps (importance scores) can follow copies and births.
+  virtual void OnPopulationUpdate(const PopulationUpdate& /*update*/) {}
 };
 
 // 3DGS-MCMC's default.

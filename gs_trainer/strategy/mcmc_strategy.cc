@@ -92,6 +92,7 @@ RefineStats McmcStrategy::Relocate(int iteration, Backend* backend, std::mt19937
     update.reset_moments.push_back(dead[j]);
   }
   backend->ApplyPopulationUpdate(update);
+  sampler_->OnPopulationUpdate(update);
   stats.relocated = static_cast<int64_t>(dead.size());
   return stats;
 }
@@ -119,6 +120,7 @@ RefineStats McmcStrategy::Birth(int iteration, Backend* backend, std::mt19937_64
     update.reset_moments.push_back(n + j);
   }
   backend->ApplyPopulationUpdate(update);
+  sampler_->OnPopulationUpdate(update);
   stats.born = n_new;
   return stats;
 }

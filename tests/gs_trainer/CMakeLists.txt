@@ -8,3 +8,5 @@ salientgs_add_test(NAME gs_trainer/io_test SRCS io_test.cc LINK gs_trainer)
 salientgs_add_test(NAME gs_trainer/synthetic_training_test SRCS synthetic_training_test.cc
   LINK gs_trainer colmap_ext_synthetic TIMEOUT 600)
 salientgs_add_test(NAME gs_trainer/scene_test SRCS scene_test.cc LINK gs_trainer)
+salientgs_add_test(NAME gs_trainer/importance_scores_test SRCS importance_scores_test.cc LINK gs_trainer)
+salientgs_add_test(NAME gs_trainer/importance_sampler_test SRCS importance_sampler_test.cc LINK gs_trainer)

@@ -1,0 +1,95 @@
+// CPU reference of the importance-score accumulation (issue 6,
+// gs_trainer/strategy/importance_scores.h): after RenderForward of a view,
+// walk every pixel's front-to-back list exactly as the forward compositing does
+// and add, for each Gaussian that colours the pixel, its blend weight
+// w = T * alpha times the pixel's phi_hi / phi_lo, and w itself. A GPU twin
+// does the same inside the forward kernel with per-Gaussian atomics.
+// Per-thread buffers reduced in thread order: deterministic for a thread count.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <omp.h>
+
+#include "gs_trainer/render/cpu/rasterize.h"
+
+namespace salientgs {
+namespace cpu {
+
+// Per-Gaussian sums of one view (double, whatever T): index-aligned with st.projected.
+struct AccumulationSums {
+  std::vector<double> w_phi_hi, w_phi_lo, w, footprint;
+};
+
+template <typename T>
+void AccumulateImportance(const RenderState<T>& st, const float* phi_hi, const float* phi_lo,
+                          AccumulationSums* out) {
+  const size_t n = st.projected.size();
+  const int W = st.width, H = st.height;
+  const int num_tiles = st.grid_x * st.grid_y;
+  const int num_threads = omp_get_max_threads();
+  // [thread][3*i + {hi, lo, w}]
+  std::vector<std::vector<double>> acc(num_threads);
+#pragma omp parallel num_threads(num_threads)
+  {
+    std::vector<double>& a = acc[omp_get_thread_num()];
+    a.assign(3 * n, 0.0);
+    std::vector<Splat<T>> splats;
+#pragma omp for schedule(static)
+    for (int tile = 0; tile < num_tiles; ++tile) {
+      const std::vector<int32_t>& list = st.tile_lists[tile];  // depth-sorted by RenderForward
+      PackTile(st.projected, list, &splats);
+      const int tx = tile % st.grid_x, ty = tile / st.grid_x;
+      for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
+        for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
+          const size_t pix = static_cast<size_t>(row) * W + col;
+          const T px = T(col) + T(0.5), py = T(row) + T(0.5);
+          const double hi = phi_hi[pix], lo = phi_lo[pix];
+          T Tr = T(1);
+          for (size_t j = 0; j < list.size(); ++j) {
+            const Splat<T>& g = splats[j];
+            const T dx = g.u - px, dy = g.v - py;
+            const T sigma = T(0.5) * (g.a * dx * dx + g.c * dy * dy) + g.b * dx * dy;
+            if (sigma < T(0) || sigma > g.sigma_cut) continue;
+            T alpha = g.opacity * std::exp(-sigma);
+            if (!st.settings.smooth) {
+              alpha = std::min(T(kAlphaMax), alpha);
+              if (alpha < T(kAlphaMin)) continue;
+            }
+            const T T_next = Tr * (T(1) - alpha);
+            if (!st.settings.smooth && T_next < T(kTransmittanceMin)) break;
+            const double w = static_cast<double>(alpha * Tr);
+            const size_t i = static_cast<size_t>(list[j]);
+            a[3 * i] += w * hi;
+            a[3 * i + 1] += w * lo;
+            a[3 * i + 2] += w;
+            Tr = T_next;
+          }
+        }
+      }
+    }
+  }
+  out->w_phi_hi.assign(n, 0.0);
+  out->w_phi_lo.assign(n, 0.0);
+  out->w.assign(n, 0.0);
+  out->footprint.assign(n, 0.0);
+  for (int t = 0; t < num_threads; ++t) {
+    const std::vector<double>& a = acc[t];
+    if (a.empty()) continue;
+    for (size_t i = 0; i < n; ++i) {
+      out->w_phi_hi[i] += a[3 * i];
+      out->w_phi_lo[i] += a[3 * i + 1];
+      out->w[i] += a[3 * i + 2];
+    }
+  }
+  // Footprint: the ellipse inscribed in the rasterizer's box of half-sides r_x, r_y.
+  for (size_t i = 0; i < n; ++i) {
+    const ProjectedGaussian<T>& g = st.projected[i];
+    if (g.valid) out->footprint[i] = M_PI * static_cast<double>(g.radius_x) * static_cast<double>(g.radius_y);
+  }
+}
+
+}  // namespace cpu
+}  // namespace salientgs
