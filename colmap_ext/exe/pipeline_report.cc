@@ -249,9 +249,10 @@ void WritePipelineReport(const PipelineOptions& options, const std::vector<Stage
   }
   const std::string gs = JoinPaths(ws, "gs");
   const auto loss = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "loss");
-  const auto psnr = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "psnr");
-  if (!loss.empty() || !psnr.empty()) {
-    html << "<h2>Training</h2>" << CurveSvg(loss, "loss") << " " << CurveSvg(psnr, "train PSNR (dB)");
+  const auto ssim = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "ssim");
+  if (!loss.empty() || !ssim.empty()) {
+    html << "<h2>Training (per logged iteration)</h2>" << CurveSvg(loss, "loss") << " "
+         << CurveSvg(ssim, "training-view SSIM");
   }
   // gs_train writes each held-out view as one PNG: render (left) | ground truth (right).
   const std::string renders = JoinPaths(gs, "renders");

@@ -55,6 +55,7 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
     report.views = trainer.Evaluate(held_out ? scene.test : scene.train, "");
   }
   WriteMetricsJson(JoinPaths(output_path, "metrics.json"), report);
+  WriteTrainingLogCsv(JoinPaths(output_path, "training_log.csv"), trainer.training_log());
   LOG(INFO) << "gs_train done in " << total.ElapsedSeconds() << " s: " << report.num_gaussians << " Gaussians, "
             << report.iterations << " iterations in " << report.train_seconds << " s ("
             << report.iterations_per_second << " it/s), " << report.split << " PSNR " << report.MeanPsnr()

@@ -76,4 +76,17 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
   });
 }
 
+void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp);
+    f << "iteration,loss,l1,ssim,num_gaussians,seconds\n";
+    f.precision(7);
+    for (const auto& r : rows) {
+      f << r.iteration << "," << r.loss << "," << r.l1 << "," << r.ssim << "," << r.num_gaussians << "," << r.seconds
+        << "\n";
+    }
+    if (!f) THROW_ERROR("Cannot write " << path);
+  });
+}
+
 }  // namespace salientgs

@@ -3,6 +3,7 @@
 // on renders clamped to [0,1], as gsplat's evaluation.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,17 @@ struct TrainingReport {
   double MeanSsim() const;
 };
 
+// One row of the training log, recorded every --GsTrain.log_every iterations.
+struct TrainingLogRow {
+  int iteration = 0;
+  double loss = 0, l1 = 0, ssim = 0;
+  int64_t num_gaussians = 0;
+  double seconds = 0;  // training time so far
+};
+
 // metrics.json, written atomically.
 void WriteMetricsJson(const std::string& path, const TrainingReport& report);
+// training_log.csv (iteration,loss,l1,ssim,num_gaussians,seconds), written atomically.
+void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows);
 
 }  // namespace salientgs

@@ -217,6 +217,8 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
       status << "loss " << stats.loss << " (L1 " << stats.l1 << ", SSIM " << stats.ssim << "), "
              << backend_->Count() << " Gaussians";
       progress.Update(iteration_, status.str());
+      training_log_.push_back({iteration_, stats.loss, stats.l1, stats.ssim, static_cast<int64_t>(backend_->Count()),
+                               train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds});
     }
     if (!checkpoint_path.empty() && options_.checkpoint_every > 0 && iteration_ % options_.checkpoint_every == 0 &&
         iteration_ < options_.iterations) {

@@ -45,6 +45,7 @@ class GsTrainer {
   // Iterations run by this trainer (not counting those before a resume).
   int iterations_trained() const { return iterations_trained_; }
   Backend* backend() { return backend_.get(); }
+  const std::vector<TrainingLogRow>& training_log() const { return training_log_; }
   // Means learning rate (extent included) at an iteration.
   double MeansLr(int iteration) const;
 
@@ -59,6 +60,7 @@ class GsTrainer {
   std::unique_ptr<Backend> backend_;
   McmcStrategy strategy_;
   std::mt19937_64 rng_;
+  std::vector<TrainingLogRow> training_log_;
   std::vector<int> order_;
   int order_position_ = 0;
   int iteration_ = 0;

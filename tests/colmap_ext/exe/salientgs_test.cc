@@ -41,7 +41,8 @@ class SalientGsPipeline : public ::testing::Test {
     ASSERT_EQ(scene.exit_code, 0) << scene.output;
     first_run_ = new FrontEndRun(RunFrontEnd(
         {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
-         "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu"},
+         "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu",
+         "--GsTrain.log_every", "10"},
         dir_->File("first.log")));
   }
   static void TearDownTestSuite() {
@@ -64,7 +65,7 @@ FrontEndRun* SalientGsPipeline::first_run_ = nullptr;
 
 TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
   for (const char* f : {"database.db", "project.ini", "report.html", "sparse/0/cameras.bin", "sparse/0/images.bin",
-                        "sparse/0/points3D.bin", "gs/point_cloud.ply", "gs/metrics.json"}) {
+                        "sparse/0/points3D.bin", "gs/point_cloud.ply", "gs/metrics.json", "gs/training_log.csv"}) {
     EXPECT_TRUE(ExistsFile(Ws(f))) << f;
   }
   const Reconstruction rec = ReadModel(Ws("sparse/0"));
@@ -79,7 +80,8 @@ TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
 TEST_F(SalientGsPipeline, SecondRunSkipsCurrentStagesAndOverwriteRedoesThem) {
   const FrontEndRun again = RunFrontEnd(
       {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
-       "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu"},
+       "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu",
+       "--GsTrain.log_every", "10"},
       dir_->File("second.log"));
   ASSERT_EQ(again.exit_code, 0) << again.output;
   const std::regex skipped("skipped; --overwrite 1 redoes it");
@@ -90,7 +92,7 @@ TEST_F(SalientGsPipeline, SecondRunSkipsCurrentStagesAndOverwriteRedoesThem) {
   const FrontEndRun changed = RunFrontEnd(
       {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
        "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "40", "--GsTrain.device", "cpu",
-       "--skip_training", "0"},
+       "--GsTrain.log_every", "10", "--skip_training", "0"},
       dir_->File("third.log"));
   ASSERT_EQ(changed.exit_code, 0) << changed.output;
   const auto count2 = std::distance(std::sregex_iterator(changed.output.begin(), changed.output.end(), skipped),
@@ -120,6 +122,7 @@ TEST_F(SalientGsPipeline, ReportRendersInChromium) {
   EXPECT_EQ(std::stoi(m[2]), 0);
   EXPECT_NE(dom.find("<svg"), std::string::npos) << "camera layout plot";
   EXPECT_NE(dom.find("first_order_mapper"), std::string::npos);
+  EXPECT_NE(dom.find("Training (per logged iteration)"), std::string::npos) << "loss curves from training_log.csv";
 }
 
 TEST(SalientGs, BadInputIsAClearErrorPerStage) {
