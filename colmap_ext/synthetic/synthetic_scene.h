@@ -30,10 +30,13 @@ struct SyntheticSceneOptions {
   // smooth wave along the ring), all looking at (0, 0, look_at_height) plus a
   // random offset of up to `look_at_jitter`.
   double arc_degrees = 360.0;
-  double ring_radius = 5.0;
-  // High enough (~40 degrees elevation) that the ground is not seen at a
-  // grazing angle: SIFT fails when a strong foreshortening changes direction.
-  double camera_height = 4.5;
+  // Close enough that the objects fill much of the view (with 5.0 the flat
+  // ground dominated and COLMAP labelled 59 of 63 pairs PLANAR_OR_PANORAMIC;
+  // with 3.6: 29 of 63), high enough (~42 degrees elevation) that the ground
+  // is not seen at a grazing angle (SIFT fails when strong foreshortening
+  // changes direction between views).
+  double ring_radius = 3.6;
+  double camera_height = 3.3;
   double height_variation = 0.4;
   double look_at_height = 0.5;
   double look_at_jitter = 0.15;

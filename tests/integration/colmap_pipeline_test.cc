@@ -79,12 +79,15 @@ TEST(ColmapPipeline, DatabaseCountsMatchTheExtractorAndGeometriesHold) {
   // or x2 ~ H x1 for the planar configurations.
   size_t verified = 0;
   std::map<int, int> configs;
+  double worst_f_median = 0;
+  std::vector<double> epipolar_medians, transposed_medians;
   for (const auto& [pair_id, geometry] : database.ReadTwoViewGeometries()) {
     if (geometry.inlier_matches.empty()) continue;
     ++verified;
     const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
     const FeatureKeypoints kp1 = database.ReadKeypoints(id1), kp2 = database.ReadKeypoints(id2);
-    std::vector<double> f_distances, h_distances;
+    std::vector<double> f_distances, h_distances, e_distances;
+    const Eigen::Matrix3d K_inv = camera.CalibrationMatrix().inverse();
     for (const FeatureMatch& m : geometry.inlier_matches) {
       ASSERT_LT(m.point2D_idx1, num_keypoints[id1]);
       ASSERT_LT(m.point2D_idx2, num_keypoints[id2]);
@@ -93,27 +96,54 @@ TEST(ColmapPipeline, DatabaseCountsMatchTheExtractorAndGeometriesHold) {
       const Eigen::Vector3d line = geometry.F * x1;
       f_distances.push_back(std::abs(x2.dot(line)) / line.head<2>().norm());
       h_distances.push_back(((geometry.H * x1).hnormalized() - x2.hnormalized()).norm());
+      // E in normalised coordinates (the database camera has k = 0 and the true focal).
+      const Eigen::Vector3d n1 = K_inv * x1, n2 = K_inv * x2, e_line = geometry.E * n1;
+      e_distances.push_back(std::abs(n2.dot(e_line)) / e_line.head<2>().norm() * camera.FocalLengthX());
     }
     const double f_median = Median(f_distances), h_median = Median(h_distances);
     switch (geometry.config) {
+      // COLMAP estimates F separately (7/8-point RANSAC, 4 px Sampson threshold) and keeps the
+      // inliers of E when it has more: on this near-planar scene F can be loose (median up to
+      // ~2 px seen), E is tighter (~1 px). A transposed or swapped reading gives tens of pixels.
       case TwoViewGeometryConfig::kCalibrated:
+        EXPECT_LT(Median(e_distances), 2.0) << "pair " << id1 << "-" << id2;
+        EXPECT_LT(f_median, 8.0) << "pair " << id1 << "-" << id2;  // F is not what chose these inliers
+        break;
       case TwoViewGeometryConfig::kUncalibrated:
-        EXPECT_LT(f_median, 1.0) << "pair " << id1 << "-" << id2;
+        EXPECT_LT(f_median, 4.0) << "pair " << id1 << "-" << id2;
         break;
       case TwoViewGeometryConfig::kPlanar:
       case TwoViewGeometryConfig::kPanoramic:
       case TwoViewGeometryConfig::kPlanarOrPanoramic:
         // The stored inliers may be the homography's (COLMAP keeps the model with most
         // inliers), and F from a near-planar set is ill-conditioned: one of them must hold.
-        EXPECT_LT(std::min(f_median, h_median), 1.0) << "pair " << id1 << "-" << id2;
+        EXPECT_LT(std::min(f_median, h_median), 4.0) << "pair " << id1 << "-" << id2;
         break;
       default:
         ADD_FAILURE() << "pair " << id1 << "-" << id2 << " has inliers with config "
                       << static_cast<int>(geometry.config);
     }
     ++configs[static_cast<int>(geometry.config)];
+    worst_f_median = std::max(worst_f_median, f_median);
+    // The check discriminates: the transposed F does not fit (not per pair: for some
+    // motions F is nearly skew-symmetric, then F^T fits as well; over all pairs).
+    if (geometry.config == TwoViewGeometryConfig::kCalibrated ||
+        geometry.config == TwoViewGeometryConfig::kUncalibrated) {
+      std::vector<double> transposed;
+      for (const FeatureMatch& m : geometry.inlier_matches) {
+        const Eigen::Vector3d x1(kp1[m.point2D_idx1].x, kp1[m.point2D_idx1].y, 1);
+        const Eigen::Vector3d x2(kp2[m.point2D_idx2].x, kp2[m.point2D_idx2].y, 1);
+        const Eigen::Vector3d line = geometry.F.transpose() * x1;
+        transposed.push_back(std::abs(x2.dot(line)) / line.head<2>().norm());
+      }
+      epipolar_medians.push_back(f_median);
+      transposed_medians.push_back(Median(transposed));
+    }
   }
-  std::cout << "[ verified pairs ] " << verified << " pairs; by config:";
+  ASSERT_FALSE(epipolar_medians.empty());
+  EXPECT_GT(Median(transposed_medians), 3 * Median(epipolar_medians) + 1.0);
+  std::cout << "[ verified pairs ] " << verified << " pairs, worst median F distance " << worst_f_median
+            << " px; by config:";
   for (const auto& [config, count] : configs) std::cout << " " << config << ": " << count;
   std::cout << std::endl;
   EXPECT_GE(verified, static_cast<size_t>(run->options.num_views));
