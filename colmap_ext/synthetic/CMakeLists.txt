@@ -5,4 +5,4 @@ salientgs_add_library(colmap_ext_synthetic
        synthetic_database.cc synthetic_database_writer.cc synthetic_descriptors.cc synthetic_pairs.cc
        procedural_texture.cc scene_geometry.cc ray_renderer.cc
        synthetic_scene.cc synthetic_scene_writer.cc
-  PUBLIC_LINK colmap_ext_io colmap_ext_util Eigen3::Eigen salientgs_stb OpenMP::OpenMP_CXX)
+  PUBLIC_LINK colmap_ext_io colmap_ext_util Eigen3::Eigen OpenMP::OpenMP_CXX)

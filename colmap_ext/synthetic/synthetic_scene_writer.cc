@@ -1,11 +1,10 @@
-// Writing a SyntheticScene: image files (stb) and the ground-truth text model.
-#include <stb_image_write.h>
+// Writing a SyntheticScene: image files (the product's Bitmap writer) and the ground-truth text model.
 
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/synthetic/synthetic_scene.h"
+#include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
-#include "colmap_ext/util/string.h"
 
 namespace salientgs {
 
@@ -13,16 +12,12 @@ void WriteRgbImage(const std::string& path, int width, int height, const std::ve
                    int jpeg_quality) {
   THROW_CHECK_MSG(width > 0 && height > 0 && rgb.size() == static_cast<size_t>(width) * height * 3,
                   "image " << path << ": " << rgb.size() << " bytes for " << width << "x" << height);
-  const std::string lower = ToLower(path);
-  int ok = 0;
-  if (EndsWith(lower, ".png")) {
-    ok = stbi_write_png(path.c_str(), width, height, 3, rgb.data(), width * 3);
-  } else if (EndsWith(lower, ".jpg") || EndsWith(lower, ".jpeg")) {
-    ok = stbi_write_jpg(path.c_str(), width, height, 3, rgb.data(), jpeg_quality);
-  } else {
-    THROW_ERROR("Cannot write image " << path << ": the extension must be .png, .jpg or .jpeg");
-  }
-  if (!ok) THROW_ERROR("Cannot write image " << path << " (stb_image_write failed: disk full or no permission?)");
+  Bitmap bitmap;
+  bitmap.width = width;
+  bitmap.height = height;
+  bitmap.channels = 3;
+  bitmap.data = rgb;
+  WriteBitmap(path, bitmap, jpeg_quality);
 }
 
 void WriteSyntheticScene(const SyntheticScene& scene, const std::string& output_dir,

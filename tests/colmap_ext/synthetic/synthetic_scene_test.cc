@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <stb_image.h>
 
 #include <cmath>
 #include <random>
@@ -10,6 +9,7 @@
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/synthetic/procedural_texture.h"
 #include "colmap_ext/synthetic/ray_renderer.h"
+#include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "tests/testing/testing.h"
@@ -185,14 +185,13 @@ TEST(SyntheticScene, WritesImagesAndTextModel) {
   const std::vector<std::string> names = ListFileNames(dir.File("images"));
   ASSERT_EQ(names.size(), 6u);
   EXPECT_EQ(names[0], "view_000.jpg");
-  int w = 0, h = 0, c = 0;
-  unsigned char* pixels = stbi_load(JoinPaths(dir.File("images"), names[2]).c_str(), &w, &h, &c, 3);
-  ASSERT_NE(pixels, nullptr);
+  const Bitmap bitmap = ReadBitmap(JoinPaths(dir.File("images"), names[2]), 3);
+  const int w = bitmap.width, h = bitmap.height;
   EXPECT_EQ(w, 64);
   EXPECT_EQ(h, 48);
+  ASSERT_EQ(bitmap.data.size(), scene.views[2].rgb.size());
   double diff = 0;
-  for (int k = 0; k < w * h * 3; ++k) diff += std::abs(pixels[k] - scene.views[2].rgb[k]);
-  stbi_image_free(pixels);
+  for (int k = 0; k < w * h * 3; ++k) diff += std::abs(int(bitmap.data[k]) - int(scene.views[2].rgb[k]));
   EXPECT_LT(diff / (w * h * 3), 12.0);  // JPEG at quality 95
   EXPECT_TRUE(ExistsFile(dir.File("gt/cameras.txt")));
   EXPECT_TRUE(ExistsFile(dir.File("gt/images.txt")));
