@@ -14,11 +14,13 @@ set(GS_TRAINER_SRCS
   scene/gaussian_init.cc
   scene/training_scene.cc
   strategy/gaussian_sampler.cc
+  strategy/importance_pass.cc
   strategy/importance_sampler.cc
   strategy/importance_scores.cc
   strategy/mcmc_strategy.cc
   train/gs_train.cc
   train/gs_train_options.cc
+  train/importance_guidance.cc
   train/metrics.cc
   train/trainer.cc
 )

@@ -196,6 +196,8 @@ class Backend {
   virtual void AccumulateImportance(const RenderCamera& camera, int sh_degree,
                                     const std::array<float, 3>& background, const float* phi_hi,
                                     const float* phi_lo, ViewAccumulation* out);
+  // Whether AccumulateImportance is implemented (checked before training starts).
+  virtual bool SupportsImportanceAccumulation() const { return false; }
 
   // Peak device memory in bytes since Initialize (0 on the CPU).
   virtual int64_t PeakDeviceMemoryBytes() const = 0;

@@ -239,6 +239,8 @@ class CpuBackend final : public Backend {
     out->footprint = std::move(sums.footprint);
   }
 
+  bool SupportsImportanceAccumulation() const override { return true; }
+
   int64_t PeakDeviceMemoryBytes() const override { return 0; }
 
  private:

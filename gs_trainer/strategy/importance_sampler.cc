@@ -59,6 +59,23 @@ void ImportanceSampler::SetScores(ImportanceScores scores) {
   has_scores_ = true;
 }
 
+void ImportanceSampler::SetRefresh(int start, int interval, ScoreRefresh refresh) {
+  THROW_CHECK_GE(start, 0);
+  THROW_CHECK_GE(interval, 1);
+  refresh_start_ = start;
+  refresh_interval_ = interval;
+  refresh_ = std::move(refresh);
+}
+
+void ImportanceSampler::MaybeRefresh(const SamplerContext& ctx) {
+  if (!refresh_ || ctx.backend == nullptr || ctx.iteration < refresh_start_) return;
+  if (last_refresh_ >= 0 && ctx.iteration - last_refresh_ < refresh_interval_) return;
+  SetScores(refresh_(ctx.iteration, ctx.backend));
+  CheckScoreCount(ctx.opacities->size());
+  last_refresh_ = ctx.iteration;
+  ++num_refreshes_;
+}
+
 void ImportanceSampler::CheckScoreCount(size_t n) const {
   THROW_CHECK_MSG(scores_.importance.size() == n,
                   "importance scores cover " << scores_.importance.size() << " Gaussians but the population has "
@@ -66,6 +83,7 @@ void ImportanceSampler::CheckScoreCount(size_t n) const {
 }
 
 std::vector<int64_t> ImportanceSampler::SelectDead(const SamplerContext& ctx, double min_opacity) {
+  MaybeRefresh(ctx);
   const std::vector<float>& o = *ctx.opacities;
   const bool use_redundancy = options_.guided_relocation && has_scores_;
   if (use_redundancy) CheckScoreCount(o.size());
@@ -84,11 +102,13 @@ std::vector<double> ImportanceSampler::GuidedWeights(const SamplerContext& ctx) 
 }
 
 std::vector<double> ImportanceSampler::RelocationWeights(const SamplerContext& ctx) {
+  MaybeRefresh(ctx);
   if (!options_.guided_relocation || !has_scores_) return OpacityWeights(ctx);
   return GuidedWeights(ctx);
 }
 
 std::vector<double> ImportanceSampler::BirthWeights(const SamplerContext& ctx) {
+  MaybeRefresh(ctx);
   if (!options_.guided_birth || !has_scores_) return OpacityWeights(ctx);
   return GuidedWeights(ctx);
 }

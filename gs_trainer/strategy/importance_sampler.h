@@ -10,6 +10,7 @@
 // birth inherit their source's scores (OnPopulationUpdate).
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "gs_trainer/strategy/gaussian_sampler.h"
@@ -39,6 +40,13 @@ class ImportanceSampler : public GaussianSampler {
   // Scores of the current population (size must equal the Gaussian count).
   void SetScores(ImportanceScores scores);
   bool HasScores() const { return has_scores_; }
+  // Schedule of fresh scores: at the first sampler call of an iteration
+  // >= start that is at least `interval` after the last refresh, the scores
+  // are replaced by refresh(iteration, ctx.backend) (the importance pass,
+  // importance_pass.h). Without it scores only come through SetScores.
+  using ScoreRefresh = std::function<ImportanceScores(int iteration, Backend* backend)>;
+  void SetRefresh(int start, int interval, ScoreRefresh refresh);
+  int num_refreshes() const { return num_refreshes_; }
   const ImportanceScores& scores() const { return scores_; }
 
   std::vector<int64_t> SelectDead(const SamplerContext& ctx, double min_opacity) override;
@@ -49,11 +57,14 @@ class ImportanceSampler : public GaussianSampler {
  private:
   // Throws when the scores no longer match the population.
   void CheckScoreCount(size_t n) const;
+  void MaybeRefresh(const SamplerContext& ctx);
   std::vector<double> GuidedWeights(const SamplerContext& ctx) const;
 
   ImportanceSamplerOptions options_;
   ImportanceScores scores_;
   bool has_scores_ = false;
+  ScoreRefresh refresh_;
+  int refresh_start_ = 0, refresh_interval_ = 1, last_refresh_ = -1, num_refreshes_ = 0;
 };
 
 }  // namespace salientgs

@@ -7,6 +7,7 @@
 #include "gs_trainer/io/checkpoint.h"
 #include "gs_trainer/io/ply_io.h"
 #include "gs_trainer/render/backend.h"
+#include "gs_trainer/train/importance_guidance.h"
 #include "gs_trainer/train/trainer.h"
 
 namespace salientgs {
@@ -26,7 +27,12 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
 
   CreateDirIfNotExists(output_path);
   const std::string checkpoint_path = JoinPaths(output_path, "checkpoint");
-  GsTrainer trainer(options, &scene, CreateBackend(options.device));
+  std::unique_ptr<Backend> backend = CreateBackend(options.device);
+  if (options.importance_guidance && !backend->SupportsImportanceAccumulation()) {
+    THROW_ERROR("--GsTrain.importance_guidance needs importance accumulation, which the "
+                << backend->Name() << " backend does not implement yet; use --GsTrain.device cpu");
+  }
+  GsTrainer trainer(options, &scene, std::move(backend), MakeGuidedSampler(options, &scene));
   if (options.resume) {
     trainer.Restore(ReadCheckpoint(checkpoint_path));
   } else {

@@ -78,6 +78,14 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_LT(min_opacity, 1.0);
   CHECK_OPTION_GE(growth_rate, 0.0);
   CHECK_OPTION_GE(noise_lr, 0.0);
+  CHECK_OPTION_GE(importance_interval, 1);
+  CHECK_OPTION_GE(pose_warmup, 0);
+  CHECK_OPTION_GE(importance_views, 1);
+  CHECK_OPTION_GT(tau_imp, 0.0);
+  CHECK_OPTION_GE(lambda_mix, 0.0);
+  CHECK_OPTION_LE(lambda_mix, 1.0);
+  CHECK_OPTION_GE(tau_red, 0.0);
+  CHECK_OPTION_LE(tau_red, 1.0);
   CHECK_OPTION_GE(checkpoint_every, 0);
   CHECK_OPTION_GE(log_every, 1);
   return true;
@@ -117,6 +125,19 @@ void GsTrainOptions::Register(OptionManager* om) {
   om->AddDefaultOption("GsTrain.min_opacity", &min_opacity, "opacity at or below which a Gaussian is relocated");
   om->AddDefaultOption("GsTrain.growth_rate", &growth_rate, "births per refine event (fraction of the count)");
   om->AddDefaultOption("GsTrain.noise_lr", &noise_lr, "SGLD noise scale (times the means learning rate)");
+  om->AddDefaultOption("GsTrain.importance_guidance", &importance_guidance,
+                       "importance-guided MCMC birth/relocation (CPU backend only for now)");
+  om->AddDefaultOption("GsTrain.guided_birth", &guided_birth, "draw birth parents from the importance weights");
+  om->AddDefaultOption("GsTrain.guided_relocation", &guided_relocation,
+                       "importance-weighted relocation targets; relocate redundancy > tau_red");
+  om->AddDefaultOption("GsTrain.footprint_normalization", &footprint_normalization,
+                       "normalise per-Gaussian error sums by the projected footprint");
+  om->AddDefaultOption("GsTrain.importance_interval", &importance_interval, "iterations between importance passes");
+  om->AddDefaultOption("GsTrain.pose_warmup", &pose_warmup, "iteration of the first importance pass");
+  om->AddDefaultOption("GsTrain.importance_views", &importance_views, "training views rendered per importance pass");
+  om->AddDefaultOption("GsTrain.tau_imp", &tau_imp, "softplus knee of the importance weight (0-100 scale)");
+  om->AddDefaultOption("GsTrain.lambda_mix", &lambda_mix, "opacity-independent share of the sampling weight");
+  om->AddDefaultOption("GsTrain.tau_red", &tau_red, "redundancy above which a Gaussian is relocated");
   om->AddDefaultOption("GsTrain.checkpoint_every", &checkpoint_every, "iterations between checkpoints (0: end only)");
   om->AddDefaultOption("GsTrain.resume", &resume, "resume from <output_path>/checkpoint");
   om->AddDefaultOption("GsTrain.save_renders", &save_renders, "write held-out renders beside ground truth");

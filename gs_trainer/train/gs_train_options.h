@@ -54,6 +54,20 @@ struct GsTrainOptions {
   double growth_rate = 0.05;      // births per refine event, as a fraction of the count
   double noise_lr = 5e5;          // SGLD noise scale (times the current means lr)
 
+  // --- Importance-guided MCMC (issue 6; paper section 3.3) ----------------
+  // Master switch, off until the CUDA twin of Backend::AccumulateImportance
+  // exists (CPU backend only); the three ablation switches act under it.
+  bool importance_guidance = false;
+  bool guided_birth = true;            // birth parents drawn from the importance weights
+  bool guided_relocation = true;       // importance-weighted targets + redundancy > tau_red is dead
+  bool footprint_normalization = true; // divide per-Gaussian sums by the projected footprint
+  int importance_interval = 500;       // iterations between importance passes
+  int pose_warmup = 3000;              // first importance pass (the paper's pose warm-up)
+  int importance_views = 10;           // K training views rendered per pass
+  double tau_imp = 5.0;                // softplus knee on the 0-100 importance scale
+  double lambda_mix = 0.05;            // opacity-independent share of the sampling weight
+  double tau_red = 0.9;                // redundancy above which a Gaussian is relocated
+
   // --- Output ------------------------------------------------------------
   int checkpoint_every = 5000;    // iterations between checkpoints (0: only at the end)
   bool resume = false;            // continue from <output_path>/checkpoint

@@ -10,3 +10,4 @@ salientgs_add_test(NAME gs_trainer/synthetic_training_test SRCS synthetic_traini
 salientgs_add_test(NAME gs_trainer/scene_test SRCS scene_test.cc LINK gs_trainer)
 salientgs_add_test(NAME gs_trainer/importance_scores_test SRCS importance_scores_test.cc LINK gs_trainer)
 salientgs_add_test(NAME gs_trainer/importance_sampler_test SRCS importance_sampler_test.cc LINK gs_trainer)
+salientgs_add_test(NAME gs_trainer/importance_training_test SRCS importance_training_test.cc LINK gs_trainer_test_scene TIMEOUT 300)
