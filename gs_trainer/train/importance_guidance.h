@@ -15,6 +15,8 @@ namespace salientgs {
 // Null when --GsTrain.importance_guidance is off (GsTrainer then uses the
 // opacity sampler). `scene` must outlive the sampler. Scores are not part of
 // checkpoints: after a resume the opacity weights apply until the next pass.
+// The pass renders the scene's cameras: once pose refinement updates the
+// backend's training cameras (SetTrainingCamera), it must pass those instead.
 std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& options, const TrainingScene* scene);
 
 }  // namespace salientgs
