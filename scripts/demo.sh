@@ -3,7 +3,7 @@
 # whole pipeline (`colmap salientgs`) on it, then compares the recovered poses
 # with the ground truth. With a folder argument, runs on that folder instead.
 #   scripts/demo.sh [IMAGE_FOLDER]      (output in demo_out/, override with DEMO_OUT)
-# DEMO_ITERATIONS sets the training iterations (default 2000; CPU training is slow).
+# DEMO_ITERATIONS sets the training iterations (default 1000; CPU training is slow, the GPU is used when present).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -29,7 +29,7 @@ echo "images: $IMAGES ($(ls "$IMAGES" | wc -l) files)"
 
 step "the whole pipeline: colmap salientgs (feature_extractor, fv_mst_matcher, first_order_mapper, gs_train)"
 "$COLMAP" salientgs --image_path "$IMAGES" --workspace_path "$OUT/workspace" \
-  --SiftExtraction.num_threads 2 --GsTrain.iterations "${DEMO_ITERATIONS:-2000}" --GsTrain.downscale 2
+  --SiftExtraction.num_threads 2 --GsTrain.iterations "${DEMO_ITERATIONS:-1000}" --GsTrain.downscale 2
 
 if [ -n "$GT" ]; then
   step "recovered poses vs the ground truth (colmap evaluate_poses: Sim3 alignment, errors in degrees)"
