@@ -33,6 +33,4 @@ salientgs_add_library(colmap_ext_global_sfm
               colmap_ext_global_sfm_tracks colmap_ext_global_sfm_translation colmap_ext_global_sfm_epipolar
               colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_evaluation)
 
-# Pose accuracy of a model against a ground-truth model (benchmarks).
-add_executable(first_order_evaluate evaluate_poses_main.cc)
-target_link_libraries(first_order_evaluate PRIVATE colmap_ext_global_sfm_evaluation colmap_ext_controllers)
+# Pose accuracy of a model against a ground truth: the front-end's `colmap evaluate_poses`.

@@ -6,7 +6,7 @@
 #   SCENE: synth80 synth300 synth1000 fountain-P11 Herz-Jesus-P8 entry-P10
 #          (default: synth80 synth300 fountain-P11 Herz-Jesus-P8 entry-P10)
 # Environment:
-#   BUILD_DIR    our build folder (default build); needs bin/colmap and bin/first_order_evaluate
+#   BUILD_DIR    our build folder (default build); needs bin/colmap (its evaluate_poses command scores the poses)
 #   OUT_DIR      results and work folders (default bench_out/first_order_mapper)
 #   THREADS      threads for both mappers (default 2)
 #   RUN_COLMAP   1 = also run `colmap mapper` (default 1); COLMAP_MAX_IMAGES skips it above N images (default 300)
@@ -23,9 +23,9 @@ COLMAP_MAX_IMAGES="${COLMAP_MAX_IMAGES:-300}"
 MAX_IMAGE_SIZE="${MAX_IMAGE_SIZE:-1536}"
 SHARED_DATA="${SALIENTGS_SHARED_DATA:-$ROOT/../shared/data}"
 OURS="$BUILD_DIR/bin/colmap"
-EVAL="$BUILD_DIR/bin/first_order_evaluate"
+EVAL="$OURS evaluate_poses"
 REAL_COLMAP="${SALIENTGS_COLMAP_EXE:-/usr/bin/colmap}"
-[[ -x "$OURS" && -x "$EVAL" ]] || { echo "build bin/colmap and bin/first_order_evaluate in $BUILD_DIR first" >&2; exit 2; }
+[[ -x "$OURS" ]] || { echo "build bin/colmap in $BUILD_DIR first" >&2; exit 2; }
 [[ -x "$REAL_COLMAP" ]] || { echo "COLMAP not found at $REAL_COLMAP" >&2; exit 2; }
 SCENES=("$@")
 [[ ${#SCENES[@]} -gt 0 ]] || SCENES=(synth80 synth300 fountain-P11 Herz-Jesus-P8 entry-P10)
@@ -47,7 +47,7 @@ json_field() { sed -n "s/.*\"$2\": \([-0-9.e+naif]*\).*/\1/p" <<< "$1"; }
 record() {  # scene mapper images seconds cpu_seconds model_dir gt_dir
   local scene=$1 mapper=$2 images=$3 seconds=$4 cpu=$5 model=$6 gt=$7 ev points
   if [[ -f "$model/images.bin" ]]; then
-    ev="$("$EVAL" --model_path "$model" --gt_path "$gt")"
+    ev="$($EVAL --model_path "$model" --gt_path "$gt")"
     points=$(python3 -c "import struct;print(struct.unpack('<Q',open('$model/points3D.bin','rb').read(8))[0])")
   else
     ev='{"num_registered": 0}'; points=0
