@@ -95,7 +95,7 @@ int RunFirstOrderMapper(int argc, char** argv) {
   om.AddDefaultOption("image_path", &image_path, "image folder (point colours); optional");
   om.AddRequiredOption("output_path", &output_path, "sparse folder; the model is written to output_path/0");
   AddMapperOptions(&om, &options, &prune_thresholds);
-  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 2;
+  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
   try {
     options.epipolar_adjustment.prune_thresholds.clear();
     for (const std::string& field : Split(prune_thresholds, ",", /*skip_empty=*/true)) {
@@ -107,7 +107,7 @@ int RunFirstOrderMapper(int argc, char** argv) {
     }
     if (!options.Check()) {
       std::cerr << "first_order_mapper: invalid options (see the message above)" << std::endl;
-      return 2;
+      return 1;
     }
     RequireFile(database_path, "--database_path");
     FirstOrderMapperSummary summary;
