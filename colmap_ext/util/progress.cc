@@ -40,9 +40,11 @@ void ProgressBar::Print(bool final_line, const std::string& status) {
   const int filled = total_ > 0 ? static_cast<int>(width * double(done_) / double(total_)) : 0;
   for (int i = 0; i < width; ++i) bar[i] = i < filled ? '#' : '.';
   char line[512];
-  std::snprintf(line, sizeof(line), "%s [%s] %lld/%lld %.1f %s/s ETA %s %s", label_.c_str(), bar,
+  // The last line reports the total time; the others the estimated time left.
+  std::snprintf(line, sizeof(line), "%s [%s] %lld/%lld %.1f %s/s %s %s %s", label_.c_str(), bar,
                 static_cast<long long>(done_), static_cast<long long>(total_), rate, unit_.c_str(),
-                final_line ? FormatDuration(elapsed).c_str() : FormatDuration(eta).c_str(), status.c_str());
+                final_line ? "in" : "ETA", final_line ? FormatDuration(elapsed).c_str() : FormatDuration(eta).c_str(),
+                status.c_str());
   if (tty_) {
     std::fprintf(stderr, "\r\033[K%s%s", line, final_line ? "\n" : "");
   } else {
