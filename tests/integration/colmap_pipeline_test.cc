@@ -104,9 +104,11 @@ TEST(ColmapPipeline, DatabaseCountsMatchTheExtractorAndGeometriesHold) {
     switch (geometry.config) {
       // COLMAP estimates F separately (7/8-point RANSAC, 4 px Sampson threshold) and keeps the
       // inliers of E when it has more: on this near-planar scene F can be loose (median up to
-      // ~2 px seen), E is tighter (~1 px). A transposed or swapped reading gives tens of pixels.
+      // ~4 px seen), E is tighter (~1 px, once 2.3 px between runs: extraction order varies). The
+      // bound is COLMAP's own 4 px verification threshold; a transposed or swapped reading gives
+      // tens of pixels.
       case TwoViewGeometryConfig::kCalibrated:
-        EXPECT_LT(Median(e_distances), 2.0) << "pair " << id1 << "-" << id2;
+        EXPECT_LT(Median(e_distances), 4.0) << "pair " << id1 << "-" << id2;
         EXPECT_LT(f_median, 8.0) << "pair " << id1 << "-" << id2;  // F is not what chose these inliers
         break;
       case TwoViewGeometryConfig::kUncalibrated:
