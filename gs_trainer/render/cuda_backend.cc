@@ -205,6 +205,22 @@ void CudaBackend::EnsurePixelBuffers(int width, int height) {
   ssim_partials_.Resize(np * 9);
 }
 
+// The rasterizer's inputs from the projected buffers of the current view (forward and backward share them).
+cuda::RasterizeInputs CudaBackend::RasterizeInputsFor(int width, int height,
+                                                      const std::array<float, 3>& background) const {
+  cuda::RasterizeInputs in;
+  in.means2d = means2d_.data();
+  in.conics = conics_.data();
+  in.opacities = opacities_.data();
+  in.colors = colors_.data();
+  in.tile_ranges = binner_.tile_ranges();
+  in.gaussian_ids = binner_.gaussian_ids();
+  in.width = width;
+  in.height = height;
+  for (int c = 0; c < 3; ++c) in.background[c] = background[c];
+  return in;
+}
+
 void CudaBackend::RenderForwardInternal(const RenderCamera& camera, int sh_degree,
                                         const std::array<float, 3>& background) {
   CheckCamera(camera);
@@ -227,16 +243,7 @@ void CudaBackend::RenderForwardInternal(const RenderCamera& camera, int sh_degre
   cuda::ShForward(g, last_camera_, sh_degree, radii_.data(), colors_.data(), stream_);
   binner_.Bin(g.num_gaussians, radii_.data(), means2d_.data(), depths_.data(), camera.width, camera.height,
               stream_);
-  cuda::RasterizeInputs in;
-  in.means2d = means2d_.data();
-  in.conics = conics_.data();
-  in.opacities = opacities_.data();
-  in.colors = colors_.data();
-  in.tile_ranges = binner_.tile_ranges();
-  in.gaussian_ids = binner_.gaussian_ids();
-  in.width = camera.width;
-  in.height = camera.height;
-  for (int c = 0; c < 3; ++c) in.background[c] = background[c];
+  const cuda::RasterizeInputs in = RasterizeInputsFor(camera.width, camera.height, background);
   cuda::RasterizeOutputs out;
   out.image = image_.data();
   out.alpha = alpha_.data();
@@ -255,16 +262,7 @@ void CudaBackend::RenderBackwardInternal(const float* v_alpha_device) {
     CUDA_CHECK(cudaMemsetAsync(v_opacities_.data(), 0, n * sizeof(float), stream_));
     CUDA_CHECK(cudaMemsetAsync(v_colors_.data(), 0, n * 3 * sizeof(float), stream_));
   }
-  cuda::RasterizeInputs in;
-  in.means2d = means2d_.data();
-  in.conics = conics_.data();
-  in.opacities = opacities_.data();
-  in.colors = colors_.data();
-  in.tile_ranges = binner_.tile_ranges();
-  in.gaussian_ids = binner_.gaussian_ids();
-  in.width = last_camera_.width;
-  in.height = last_camera_.height;
-  for (int c = 0; c < 3; ++c) in.background[c] = last_background_[c];
+  const cuda::RasterizeInputs in = RasterizeInputsFor(last_camera_.width, last_camera_.height, last_background_);
   cuda::RasterizeGradients rg;
   rg.v_means2d = v_means2d_.data();
   rg.v_conics = v_conics_.data();

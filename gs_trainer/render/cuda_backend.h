@@ -13,6 +13,7 @@
 
 #include "cuda/include/gs_cuda/device_buffer.h"
 #include "cuda/include/gs_cuda/raster_types.h"
+#include "cuda/include/gs_cuda/rasterize.h"
 #include "cuda/include/gs_cuda/tile_binning.h"
 #include "gs_trainer/render/backend.h"
 
@@ -63,6 +64,7 @@ class CudaBackend final : public Backend {
   // Projection, SH, binning and compositing of `camera` into the per-pixel buffers.
   void RenderForwardInternal(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background);
   // Back-propagates v_image_ (and v_alpha, device, may be null) into grads_ and v_viewmat_.
+  cuda::RasterizeInputs RasterizeInputsFor(int width, int height, const std::array<float, 3>& background) const;
   void RenderBackwardInternal(const float* v_alpha_device);
   void EnsurePixelBuffers(int width, int height);
   void UpdatePeakMemory();
