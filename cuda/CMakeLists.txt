@@ -12,9 +12,10 @@ if(SALIENTGS_CUDA_ENABLED)
   salientgs_add_library(gs_cuda_raster
     SRCS raster/projection_fwd.cu raster/projection_bwd.cu raster/sh_fwd.cu raster/sh_bwd.cu
          raster/tile_binning.cu raster/rasterize_fwd.cu raster/rasterize_bwd.cu
+         raster/rasterize_importance.cu
     PUBLIC_LINK gs_cuda_common)
   salientgs_add_library(gs_cuda_loss
-    SRCS loss/l1_loss.cu loss/ssim_fwd.cu loss/ssim_bwd.cu
+    SRCS loss/l1_loss.cu loss/ssim_fwd.cu loss/ssim_bwd.cu loss/reprojection_loss.cu
     PUBLIC_LINK gs_cuda_common)
   salientgs_add_library(gs_cuda_optim
     SRCS optim/adam.cu optim/numeric_guard.cu

@@ -4,11 +4,14 @@
 #   render/   the Backend interface, its CPU reference (render/cpu/*.h math) and the CUDA backend
 #   strategy/ 3DGS-MCMC population management behind a GaussianSampler
 #   optim/    learning-rate schedules
+#   pose/     joint pose refinement: SE(3) tangent corrections and their Adam
 #   io/       PLY and checkpoint files
 #   train/    options, training loop, evaluation
 set(GS_TRAINER_SRCS
   io/checkpoint.cc
   io/ply_io.cc
+  pose/pose_refiner.cc
+  pose/se3.cc
   render/backend.cc
   render/cpu_backend.cc
   scene/gaussian_init.cc

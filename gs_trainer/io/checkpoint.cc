@@ -8,7 +8,8 @@
 namespace salientgs {
 namespace {
 
-constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '1'};
+// Version 2 added the pose state.
+constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '2'};
 
 class Writer {
  public:
@@ -84,6 +85,7 @@ void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
     w.String(c.rng_state);
     w.Vector(c.image_order);
     w.Pod<int32_t>(c.order_position);
+    w.Vector(c.pose_state);
     out.flush();
     if (!out) THROW_ERROR("Failed writing checkpoint " << path << " (disk full?)");
   });
@@ -107,6 +109,7 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   c.rng_state = r.String();
   c.image_order = r.Vector<int>();
   c.order_position = r.Pod<int32_t>();
+  c.pose_state = r.Vector<double>();
   THROW_CHECK_MSG(c.optimizer.m.Size() == c.params.Size() && c.optimizer.v.Size() == c.params.Size(),
                   "Checkpoint " << path << " is inconsistent (moments vs parameters)");
   return c;

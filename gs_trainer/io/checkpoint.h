@@ -19,6 +19,7 @@ struct TrainingCheckpoint {
   std::string rng_state;        // std::mt19937_64 as written by operator<<
   std::vector<int> image_order; // the current epoch's permutation
   int order_position = 0;       // next entry of image_order
+  std::vector<double> pose_state;  // PoseRefiner::State() (empty without pose refinement)
 };
 
 void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& checkpoint);

@@ -22,12 +22,6 @@ void GaussianParams::CheckShapes() const {
                   "Gaussian parameter blocks disagree in size (N = " << n << ")");
 }
 
-void Backend::AccumulateImportance(const RenderCamera&, int, const std::array<float, 3>&, const float*,
-                                   const float*, ViewAccumulation*) {
-  THROW_ERROR("importance accumulation (--GsTrain.guided_birth / guided_relocation) is not implemented on the "
-              << Name() << " backend yet; use --GsTrain.device cpu or turn the switches off");
-}
-
 std::unique_ptr<Backend> CreateBackend(const std::string& device) {
   if (device == "cpu") return CreateCpuBackend(false);
   if (device == "cuda" || device == "auto") {

@@ -79,6 +79,16 @@ struct OptimizerState {
   std::array<int64_t, kNumParamGroups> steps = {0, 0, 0, 0, 0, 0};
 };
 
+// One fixed SfM observation of a training view for the BA term of pose
+// refinement: a keypoint (pixels of the training image, COLMAP's 0.5-centred
+// convention, downscale applied) and its triangulated world point.
+struct ReprojectionObservation {
+  float x = 0, y = 0;
+  float X = 0, Y = 0, Z = 0;
+};
+// d = sqrt(|r|^2 + eps^2) keeps the distance differentiable at 0 (pixels).
+constexpr float kReprojectionEpsilon = 1e-2f;
+
 // Everything one training iteration needs besides the camera index.
 struct TrainStepConfig {
   int image_index = 0;      // a training image given to SetTrainingImages (and its camera)
@@ -87,12 +97,16 @@ struct TrainStepConfig {
   float ssim_lambda = 0.2f; // L = (1-l) L1 + l (1 - SSIM) + regularisers
   float opacity_reg = 0.01f;// + opacity_reg * mean_i sigmoid(logit_i)
   float scale_reg = 0.01f;  // + scale_reg * mean_{i,axis} exp(log_scale)
+  // + reprojection_weight * mean reprojection distance of the view's observations
+  // (SetTrainingObservations): only the view matrix gradient sees it (lambda_BA).
+  float reprojection_weight = 0.f;
 };
 
 struct StepStats {
   double loss = 0;  // total loss including the regularisers
   double l1 = 0;    // mean absolute error
   double ssim = 0;  // mean SSIM ("valid" windows)
+  double reprojection_error = 0;  // mean reprojection distance in pixels (0: weight 0 or no observations)
 };
 
 // SGLD position noise (3DGS-MCMC): mu += Sigma (w eps), eps ~ N(0, I),
@@ -145,6 +159,9 @@ class Backend {
                                  const std::vector<const float*>& images) = 0;
   // Replaces the pose/intrinsics of training camera `index` (pose refinement).
   virtual void SetTrainingCamera(int index, const RenderCamera& camera) = 0;
+  // The fixed SfM observations per training image (index-aligned with
+  // SetTrainingImages; an empty list is allowed) for the BA term.
+  virtual void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) = 0;
 
   // --- Per iteration (no host synchronisation required) ------------------
   // Render training view cfg.image_index, evaluate the loss against its
@@ -191,13 +208,11 @@ class Backend {
   // Importance guidance (issue 6): renders `camera` and returns, per Gaussian,
   // the sums over the pixels it colours of its blend weight w = T*alpha times
   // phi_hi / phi_lo [H*W], of w, and its projected footprint (see
-  // importance_scores.h). The CPU backend implements it; the default throws
-  // (the CUDA twin does not exist yet).
+  // importance_scores.h). CPU: gs_trainer/render/cpu/importance.h; CUDA:
+  // cuda/raster/rasterize_importance.cu.
   virtual void AccumulateImportance(const RenderCamera& camera, int sh_degree,
                                     const std::array<float, 3>& background, const float* phi_hi,
-                                    const float* phi_lo, ViewAccumulation* out);
-  // Whether AccumulateImportance is implemented (checked before training starts).
-  virtual bool SupportsImportanceAccumulation() const { return false; }
+                                    const float* phi_lo, ViewAccumulation* out) = 0;
 
   // Peak device memory in bytes since Initialize (0 on the CPU).
   virtual int64_t PeakDeviceMemoryBytes() const = 0;

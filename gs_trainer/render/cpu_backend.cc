@@ -8,6 +8,7 @@
 #include "gs_trainer/render/cpu/importance.h"
 #include "gs_trainer/render/cpu/noise.h"
 #include "gs_trainer/render/cpu/rasterize.h"
+#include "gs_trainer/render/cpu/reprojection.h"
 #include "gs_trainer/render/cpu/ssim.h"
 #include "gs_trainer/strategy/importance_scores.h"
 
@@ -49,6 +50,11 @@ class CpuBackend final : public Backend {
     cameras_[index] = camera;
   }
 
+  void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) override {
+    THROW_CHECK_EQ(observations.size(), cameras_.size());
+    observations_ = observations;
+  }
+
   void TrainStep(const TrainStepConfig& cfg) override {
     THROW_CHECK_MSG(cfg.image_index >= 0 && cfg.image_index < static_cast<int>(cameras_.size()),
                     "training image index " << cfg.image_index);
@@ -83,6 +89,12 @@ class CpuBackend final : public Backend {
     stats_.ssim = loss.ssim;
     stats_.loss = loss.loss;
     if (n > 0) stats_.loss += cfg.opacity_reg * opacity_sum / n + cfg.scale_reg * scale_sum / (3.0 * n);
+    stats_.reprojection_error = 0;
+    if (cfg.reprojection_weight > 0.f && cfg.image_index < static_cast<int>(observations_.size())) {
+      stats_.reprojection_error = cpu::ReprojectionLoss<T>(cam, observations_[cfg.image_index],
+                                                           T(cfg.reprojection_weight), &v_viewmat_);
+      stats_.loss += cfg.reprojection_weight * stats_.reprojection_error;
+    }
   }
 
   void AdamStep(const AdamConfig& cfg) override {
@@ -239,8 +251,6 @@ class CpuBackend final : public Backend {
     out->footprint = std::move(sums.footprint);
   }
 
-  bool SupportsImportanceAccumulation() const override { return true; }
-
   int64_t PeakDeviceMemoryBytes() const override { return 0; }
 
  private:
@@ -276,6 +286,7 @@ class CpuBackend final : public Backend {
   cpu::RasterSettings settings_;
   cpu::RenderState<T> state_;
   std::array<T, 16> v_viewmat_{};
+  std::vector<std::vector<ReprojectionObservation>> observations_;
   StepStats stats_;
 };
 

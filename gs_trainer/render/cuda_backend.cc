@@ -13,6 +13,7 @@
 #include "cuda/include/gs_cuda/projection.h"
 #include "cuda/include/gs_cuda/rasterize.h"
 #include "cuda/include/gs_cuda/sh.h"
+#include "gs_trainer/strategy/importance_scores.h"
 
 namespace salientgs {
 namespace {
@@ -108,7 +109,7 @@ CudaBackend::CudaBackend() {
   if (!cuda::DeviceAvailable()) THROW_ERROR("CUDA backend: " << cuda::DeviceDescription());
   CUDA_CHECK(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking));
   num_visible_.Resize(1);
-  loss_sums_.Resize(4);
+  loss_sums_.Resize(5);
   v_viewmat_.Resize(16);
   v_viewmat_.ZeroAsync(stream_);
   loss_sums_.ZeroAsync(stream_);
@@ -160,6 +161,19 @@ void CudaBackend::SetTrainingImages(const std::vector<RenderCamera>& cameras, co
   for (size_t i = 0; i < images.size(); ++i) {
     CheckCamera(cameras[i]);
     images_[i].CopyFromHost(images[i], static_cast<size_t>(cameras[i].width) * cameras[i].height * 3, stream_);
+  }
+  UpdatePeakMemory();
+}
+
+void CudaBackend::SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) {
+  THROW_CHECK_EQ(observations.size(), cameras_.size());
+  static_assert(sizeof(ReprojectionObservation) == 5 * sizeof(float), "observations are uploaded as [M, 5] floats");
+  observations_.resize(observations.size());
+  observation_counts_.resize(observations.size());
+  for (size_t i = 0; i < observations.size(); ++i) {
+    observation_counts_[i] = static_cast<int>(observations[i].size());
+    observations_[i].CopyFromHost(reinterpret_cast<const float*>(observations[i].data()),
+                                  observations[i].size() * 5, stream_);
   }
   UpdatePeakMemory();
 }
@@ -311,6 +325,37 @@ void CudaBackend::RenderBackward(const RenderCamera& camera, int sh_degree, cons
   UpdatePeakMemory();
 }
 
+void CudaBackend::AccumulateImportance(const RenderCamera& camera, int sh_degree,
+                                       const std::array<float, 3>& background, const float* phi_hi,
+                                       const float* phi_lo, ViewAccumulation* out) {
+  RenderForwardInternal(camera, sh_degree, background);
+  const size_t np = static_cast<size_t>(camera.width) * camera.height;
+  const int64_t n = count_;
+  // phi maps ride in the (idle outside TrainStep) v_image_ buffer: [0, np) hi, [np, 2 np) lo.
+  CUDA_CHECK(cudaMemcpyAsync(v_image_.data(), phi_hi, np * sizeof(float), cudaMemcpyHostToDevice, stream_));
+  CUDA_CHECK(cudaMemcpyAsync(v_image_.data() + np, phi_lo, np * sizeof(float), cudaMemcpyHostToDevice, stream_));
+  importance_sums_.Resize(static_cast<size_t>(std::max<int64_t>(n, 1)) * 3);
+  importance_sums_.ZeroAsync(stream_);
+  cuda::AccumulateImportance(RasterizeInputsFor(camera.width, camera.height, background), v_image_.data(),
+                             v_image_.data() + np, importance_sums_.data(), stream_);
+  std::vector<float> sums(static_cast<size_t>(n) * 3);
+  std::vector<int> radii(static_cast<size_t>(n) * 2);
+  if (n > 0) {
+    importance_sums_.CopyToHost(sums.data(), sums.size(), stream_);
+    radii_.CopyToHost(radii.data(), radii.size(), stream_);
+  }
+  CUDA_CHECK(cudaStreamSynchronize(stream_));  // the phi maps are the caller's host memory
+  out->Resize(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    out->sum_w_phi_hi[i] = sums[3 * i];
+    out->sum_w_phi_lo[i] = sums[3 * i + 1];
+    out->sum_w[i] = sums[3 * i + 2];
+    // As the CPU twin: the ellipse inscribed in the rasterizer's box (0 when culled).
+    out->footprint[i] = M_PI * static_cast<double>(radii[2 * i]) * static_cast<double>(radii[2 * i + 1]);
+  }
+  UpdatePeakMemory();
+}
+
 // ---- Training -------------------------------------------------------------------------------
 
 void CudaBackend::TrainStep(const TrainStepConfig& cfg) {
@@ -336,6 +381,13 @@ void CudaBackend::TrainStep(const TrainStepConfig& cfg) {
                           static_cast<float>(cfg.scale_reg / (3.0 * count_)), loss_sums_.data() + 2,
                           loss_sums_.data() + 3, grads_.opacity_logits.data(), grads_.log_scales.data(), stream_);
   }
+  last_observations_ = 0;
+  if (cfg.reprojection_weight > 0.f && cfg.image_index < static_cast<int>(observations_.size())) {
+    last_observations_ = observation_counts_[cfg.image_index];
+    cuda::ReprojectionLoss(observations_[cfg.image_index].data(), last_observations_, last_camera_,
+                           cfg.reprojection_weight, kReprojectionEpsilon, loss_sums_.data() + 4, v_viewmat_.data(),
+                           stream_);
+  }
   last_cfg_ = cfg;
   last_pixels_ = values;
   last_ssim_windows_ = windows;
@@ -344,8 +396,8 @@ void CudaBackend::TrainStep(const TrainStepConfig& cfg) {
 }
 
 StepStats CudaBackend::LastStepStats() const {
-  double sums[4] = {0, 0, 0, 0};
-  loss_sums_.CopyToHost(sums, 4, stream_);
+  double sums[5] = {0, 0, 0, 0, 0};
+  loss_sums_.CopyToHost(sums, 5, stream_);
   StepStats s;
   if (last_pixels_ == 0) return s;
   s.l1 = sums[0] / last_pixels_;
@@ -353,6 +405,10 @@ StepStats CudaBackend::LastStepStats() const {
   s.loss = (1.0 - last_cfg_.ssim_lambda) * s.l1 + last_cfg_.ssim_lambda * (1.0 - s.ssim);
   if (last_count_ > 0) {
     s.loss += last_cfg_.opacity_reg * sums[2] / last_count_ + last_cfg_.scale_reg * sums[3] / (3.0 * last_count_);
+  }
+  if (last_observations_ > 0) {
+    s.reprojection_error = sums[4] / last_observations_;
+    s.loss += last_cfg_.reprojection_weight * s.reprojection_error;
   }
   return s;
 }
@@ -504,6 +560,8 @@ void CudaBackend::UpdatePeakMemory() {
     bytes += b->capacity() * sizeof(float);
   }
   for (const auto& img : images_) bytes += img.capacity() * sizeof(float);
+  for (const auto& obs : observations_) bytes += obs.capacity() * sizeof(float);
+  bytes += importance_sums_.capacity() * sizeof(float);
   peak_bytes_ = std::max<int64_t>(peak_bytes_, static_cast<int64_t>(bytes));
 }
 

@@ -28,6 +28,7 @@ class CudaBackend final : public Backend {
   void Initialize(const GaussianParams& params, int64_t capacity) override;
   void SetTrainingImages(const std::vector<RenderCamera>& cameras, const std::vector<const float*>& images) override;
   void SetTrainingCamera(int index, const RenderCamera& camera) override;
+  void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) override;
   void TrainStep(const TrainStepConfig& cfg) override;
   void AdamStep(const AdamConfig& cfg) override;
   void AddPositionNoise(const NoiseConfig& cfg) override;
@@ -46,6 +47,8 @@ class CudaBackend final : public Backend {
               RenderOutput* out) override;
   void RenderBackward(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
                       const float* v_rgb, const float* v_alpha) override;
+  void AccumulateImportance(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
+                            const float* phi_hi, const float* phi_lo, ViewAccumulation* out) override;
   int64_t PeakDeviceMemoryBytes() const override { return peak_bytes_; }
 
  private:
@@ -91,12 +94,16 @@ class CudaBackend final : public Backend {
   cuda::DeviceBuffer<float> image_, alpha_, final_t_, v_image_, v_alpha_, ssim_partials_;
   cuda::DeviceBuffer<int> last_contributor_;
   cuda::DeviceBuffer<int> num_visible_;   // [1]
-  cuda::DeviceBuffer<double> loss_sums_;  // [4]: sum |d|, sum SSIM, sum o, sum s
+  cuda::DeviceBuffer<double> loss_sums_;  // [5]: sum |d|, sum SSIM, sum o, sum s, sum reprojection distance
   cuda::DeviceBuffer<float> v_viewmat_;   // [16]
+  cuda::DeviceBuffer<float> importance_sums_;  // [N, 3], importance passes only (allocated on first use)
 
   // Training views.
   std::vector<RenderCamera> cameras_;
   std::vector<cuda::DeviceBuffer<float>> images_;
+  std::vector<cuda::DeviceBuffer<float>> observations_;  // per training image [M, 5]
+  std::vector<int> observation_counts_;
+  int last_observations_ = 0;
 
   // What LastStepStats needs to turn the device sums into means.
   TrainStepConfig last_cfg_;

@@ -77,6 +77,24 @@ TrainingScene AssembleTrainingScene(const Reconstruction& reconstruction, std::v
   std::sort(views.begin(), views.end(),
             [](const TrainingView& a, const TrainingView& b) { return a.name < b.name; });
   TrainingScene scene;
+  // The SfM observations of each view, for the BA term of pose refinement.
+  for (TrainingView& v : views) {
+    v.observations.clear();
+    if (!reconstruction.ExistsImage(v.image_id)) continue;
+    const double f = options.downscale;
+    for (const Point2D& p2 : reconstruction.GetImage(v.image_id).points2D) {
+      if (!p2.HasPoint3D() || !reconstruction.ExistsPoint3D(p2.point3D_id)) continue;
+      const Eigen::Vector3d& X = reconstruction.GetPoint3D(p2.point3D_id).xyz;
+      if (!X.allFinite() || !p2.xy.allFinite()) continue;
+      ReprojectionObservation o;
+      o.x = static_cast<float>(p2.xy.x() / f);
+      o.y = static_cast<float>(p2.xy.y() / f);
+      o.X = static_cast<float>(X.x());
+      o.Y = static_cast<float>(X.y());
+      o.Z = static_cast<float>(X.z());
+      v.observations.push_back(o);
+    }
+  }
   for (size_t i = 0; i < views.size(); ++i) {
     const bool is_test = options.eval && i % options.test_every == 0;
     (is_test ? scene.test : scene.train).push_back(std::move(views[i]));

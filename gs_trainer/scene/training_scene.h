@@ -19,6 +19,8 @@ struct TrainingView {
   std::string name;
   RenderCamera camera;
   std::vector<float> rgb;  // [H*W*3] in [0,1], alpha composited on the background
+  // Its keypoints with a triangulated point (pixels at the training resolution).
+  std::vector<ReprojectionObservation> observations;
 };
 
 struct TrainingScene {

@@ -8,11 +8,6 @@
 
 namespace salientgs {
 
-bool ImportancePassOptions::Check() const {
-  CHECK_OPTION_GE(num_views, 1);
-  return scores.Check();
-}
-
 std::vector<int> SampleImportanceViews(int num_train, int num_views, std::mt19937_64* rng) {
   THROW_CHECK_GE(num_train, 1);
   std::vector<int> all(num_train);
@@ -28,16 +23,17 @@ std::vector<int> SampleImportanceViews(int num_train, int num_views, std::mt1993
   return all;
 }
 
-ImportanceScores RunImportancePass(Backend* backend, const std::vector<const TrainingView*>& views, int sh_degree,
+ImportanceScores RunImportancePass(Backend* backend, const std::vector<ImportanceView>& views, int sh_degree,
                                    const std::array<float, 3>& background, const ImportanceOptions& options) {
   THROW_CHECK_MSG(!views.empty(), "an importance pass needs at least one view");
   Timer timer;
   std::vector<ViewAccumulation> acc(views.size());
   RenderOutput render;
   for (size_t k = 0; k < views.size(); ++k) {
-    const TrainingView& v = *views[k];
+    const ImportanceView& v = views[k];
+    THROW_CHECK(v.rgb != nullptr);
     backend->Render(v.camera, sh_degree, background, &render);
-    const std::vector<float> m = NormalizeErrorMap(ErrorMap(render.rgb, v.rgb), options);
+    const std::vector<float> m = NormalizeErrorMap(ErrorMap(render.rgb, *v.rgb), options);
     const PixelWeightMaps maps = ComputePixelWeightMaps(m, options);
     backend->AccumulateImportance(v.camera, sh_degree, background, maps.phi_hi.data(), maps.phi_lo.data(), &acc[k]);
   }

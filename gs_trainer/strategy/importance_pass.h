@@ -2,7 +2,7 @@
 // per-pixel error into phi_hi / phi_lo maps, let the backend accumulate them
 // per Gaussian with the blend weights, and combine the views into scores
 // (importance_scores.h). Runs on whatever backend implements
-// Backend::AccumulateImportance (today: the CPU reference).
+// Backend::AccumulateImportance (CPU reference and CUDA).
 #pragma once
 
 #include <array>
@@ -15,10 +15,10 @@
 
 namespace salientgs {
 
-struct ImportancePassOptions {
-  int num_views = 10;  // K; all training views when there are fewer
-  ImportanceOptions scores;
-  bool Check() const;
+// One view of a pass: the camera to render (the live, pose-refined one) and its target image.
+struct ImportanceView {
+  RenderCamera camera;
+  const std::vector<float>* rgb = nullptr;  // [H*W*3]
 };
 
 // K distinct indices in [0, num_train), uniformly without replacement, ascending.
@@ -26,7 +26,7 @@ std::vector<int> SampleImportanceViews(int num_train, int num_views, std::mt1993
 
 // Scores of the backend's current Gaussians from `views` (rendered with
 // `sh_degree` on `background`, against their target rgb).
-ImportanceScores RunImportancePass(Backend* backend, const std::vector<const TrainingView*>& views, int sh_degree,
+ImportanceScores RunImportancePass(Backend* backend, const std::vector<ImportanceView>& views, int sh_degree,
                                    const std::array<float, 3>& background, const ImportanceOptions& options);
 
 }  // namespace salientgs

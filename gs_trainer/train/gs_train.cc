@@ -1,5 +1,8 @@
 #include "gs_trainer/train/gs_train.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -7,10 +10,63 @@
 #include "gs_trainer/io/checkpoint.h"
 #include "gs_trainer/io/ply_io.h"
 #include "gs_trainer/render/backend.h"
-#include "gs_trainer/train/importance_guidance.h"
 #include "gs_trainer/train/trainer.h"
 
 namespace salientgs {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+PoseRefinementSummary SummarizePoseRefinement(const GsTrainer& trainer, const TrainingScene& scene) {
+  PoseRefinementSummary s;
+  const PoseRefiner* poses = trainer.pose_refiner();
+  if (poses == nullptr) return s;
+  s.enabled = true;
+  s.num_views = poses->NumViews();
+  std::vector<double> rot, center;
+  for (int i = 0; i < poses->NumViews(); ++i) {
+    rot.push_back(poses->RotationChangeDeg(i));
+    center.push_back(poses->CenterChange(i));
+  }
+  s.median_rotation_change_deg = Median(rot);
+  s.max_rotation_change_deg = *std::max_element(rot.begin(), rot.end());
+  s.median_center_change = Median(center);
+  s.max_center_change = *std::max_element(center.begin(), center.end());
+  // Mean reprojection distance through the final poses (the BA term's value, CPU twin).
+  double sum = 0;
+  size_t count = 0;
+  for (size_t i = 0; i < scene.train.size(); ++i) {
+    const Rigid3d pose = trainer.TrainingPose(static_cast<int>(i));
+    const RenderCamera& cam = trainer.training_cameras()[i];
+    for (const ReprojectionObservation& o : scene.train[i].observations) {
+      const Eigen::Vector3d p = pose * Eigen::Vector3d(o.X, o.Y, o.Z);
+      if (p.z() <= cam.near_plane) continue;
+      sum += std::hypot(cam.fx * p.x() / p.z() + cam.cx - o.x, cam.fy * p.y() / p.z() + cam.cy - o.y);
+      ++count;
+    }
+  }
+  s.final_reprojection_error = count > 0 ? sum / count : 0;
+  return s;
+}
+
+// <output>/sparse/0: the input model with every trained view's refined pose
+// and every held-out view's fitted pose (cameras and points unchanged).
+void WriteRefinedModel(const std::string& sparse_dir, const Reconstruction& input, const TrainingScene& scene,
+                       const GsTrainer& trainer) {
+  Reconstruction refined = input;
+  for (size_t i = 0; i < scene.train.size(); ++i)
+    refined.GetImage(scene.train[i].image_id).cam_from_world = trainer.TrainingPose(static_cast<int>(i));
+  for (size_t k = 0; k < scene.test.size(); ++k)
+    refined.GetImage(scene.test[k].image_id).cam_from_world = trainer.HeldOutPose(static_cast<int>(k));
+  CreateDirIfNotExists(sparse_dir);
+  WriteModelAtomically(JoinPaths(sparse_dir, "0"), refined);
+}
+
+}  // namespace
 
 TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& input_path,
                               const std::string& output_path, const GsTrainOptions& options) {
@@ -28,11 +84,7 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
   CreateDirIfNotExists(output_path);
   const std::string checkpoint_path = JoinPaths(output_path, "checkpoint");
   std::unique_ptr<Backend> backend = CreateBackend(options.device);
-  if (options.importance_guidance && !backend->SupportsImportanceAccumulation()) {
-    THROW_ERROR("--GsTrain.importance_guidance needs importance accumulation, which the "
-                << backend->Name() << " backend does not implement yet; use --GsTrain.device cpu");
-  }
-  GsTrainer trainer(options, &scene, std::move(backend), MakeGuidedSampler(options, &scene));
+  GsTrainer trainer(options, &scene, std::move(backend));
   if (options.resume) {
     trainer.Restore(ReadCheckpoint(checkpoint_path));
   } else {
@@ -56,16 +108,23 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
   report.split = held_out ? "test" : "train";
   const std::string render_dir = JoinPaths(output_path, "renders");
   if (held_out && options.save_renders) {
-    WriteDirAtomically(render_dir, [&](const std::string& tmp) { report.views = trainer.Evaluate(scene.test, tmp); });
+    WriteDirAtomically(render_dir, [&](const std::string& tmp) { report.views = trainer.EvaluateHeldOut(tmp); });
+  } else if (held_out) {
+    report.views = trainer.EvaluateHeldOut("");
   } else {
-    report.views = trainer.Evaluate(held_out ? scene.test : scene.train, "");
+    report.views = trainer.Evaluate(scene.train, "");
   }
+  report.poses = SummarizePoseRefinement(trainer, scene);
+  WriteRefinedModel(JoinPaths(output_path, "sparse"), reconstruction, scene, trainer);
   WriteMetricsJson(JoinPaths(output_path, "metrics.json"), report);
   WriteTrainingLogCsv(JoinPaths(output_path, "training_log.csv"), trainer.training_log());
   LOG(INFO) << "gs_train done in " << total.ElapsedSeconds() << " s: " << report.num_gaussians << " Gaussians, "
             << report.iterations << " iterations in " << report.train_seconds << " s ("
             << report.iterations_per_second << " it/s), " << report.split << " PSNR " << report.MeanPsnr()
             << " dB, SSIM " << report.MeanSsim() << " over " << report.views.size() << " views"
+            << (std::isfinite(report.MeanPsnrPoseFit())
+                    ? " (after the held-out pose fit: " + std::to_string(report.MeanPsnrPoseFit()) + " dB)"
+                    : std::string())
             << (report.peak_gpu_memory_bytes > 0
                     ? ", peak GPU memory " + std::to_string(report.peak_gpu_memory_bytes / (1 << 20)) + " MiB"
                     : std::string());

@@ -86,6 +86,13 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_LE(lambda_mix, 1.0);
   CHECK_OPTION_GE(tau_red, 0.0);
   CHECK_OPTION_LE(tau_red, 1.0);
+  CHECK_OPTION_GE(ba_lambda, 0.0);
+  CHECK_OPTION_GE(pose_lr, 0.0);
+  CHECK_OPTION_GE(pose_lr_final, 0.0);
+  CHECK_OPTION_LE(pose_lr_final, pose_lr);
+  CHECK_OPTION_GE(pose_opt_start, 0);
+  CHECK_OPTION_GE(test_pose_steps, 0);
+  CHECK_OPTION_GE(test_pose_lr, 0.0);
   CHECK_OPTION_GE(checkpoint_every, 0);
   CHECK_OPTION_GE(log_every, 1);
   return true;
@@ -126,7 +133,7 @@ void GsTrainOptions::Register(OptionManager* om) {
   om->AddDefaultOption("GsTrain.growth_rate", &growth_rate, "births per refine event (fraction of the count)");
   om->AddDefaultOption("GsTrain.noise_lr", &noise_lr, "SGLD noise scale (times the means learning rate)");
   om->AddDefaultOption("GsTrain.importance_guidance", &importance_guidance,
-                       "importance-guided MCMC birth/relocation (CPU backend only for now)");
+                       "importance-guided MCMC birth/relocation (paper section 3.3)");
   om->AddDefaultOption("GsTrain.guided_birth", &guided_birth, "draw birth parents from the importance weights");
   om->AddDefaultOption("GsTrain.guided_relocation", &guided_relocation,
                        "importance-weighted relocation targets; relocate redundancy > tau_red");
@@ -138,6 +145,15 @@ void GsTrainOptions::Register(OptionManager* om) {
   om->AddDefaultOption("GsTrain.tau_imp", &tau_imp, "softplus knee of the importance weight (0-100 scale)");
   om->AddDefaultOption("GsTrain.lambda_mix", &lambda_mix, "opacity-independent share of the sampling weight");
   om->AddDefaultOption("GsTrain.tau_red", &tau_red, "redundancy above which a Gaussian is relocated");
+  om->AddDefaultOption("GsTrain.pose_opt", &pose_opt, "refine the training poses jointly (first view fixed)");
+  om->AddDefaultOption("GsTrain.ba_loss", &ba_loss, "add the reprojection BA loss of the SfM tracks to pose refinement");
+  om->AddDefaultOption("GsTrain.ba_lambda", &ba_lambda, "weight of the BA loss (mean reprojection distance, px)");
+  om->AddDefaultOption("GsTrain.pose_lr", &pose_lr, "pose Adam lr: radians / times the scene extent");
+  om->AddDefaultOption("GsTrain.pose_lr_final", &pose_lr_final, "pose lr at the last iteration");
+  om->AddDefaultOption("GsTrain.pose_opt_start", &pose_opt_start, "first iteration with pose updates");
+  om->AddDefaultOption("GsTrain.test_pose_steps", &test_pose_steps,
+                       "steps of the held-out pose fit on frozen Gaussians before metrics (0: off)");
+  om->AddDefaultOption("GsTrain.test_pose_lr", &test_pose_lr, "lr of the held-out pose fit");
   om->AddDefaultOption("GsTrain.checkpoint_every", &checkpoint_every, "iterations between checkpoints (0: end only)");
   om->AddDefaultOption("GsTrain.resume", &resume, "resume from <output_path>/checkpoint");
   om->AddDefaultOption("GsTrain.save_renders", &save_renders, "write held-out renders beside ground truth");

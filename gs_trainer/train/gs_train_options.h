@@ -55,9 +55,8 @@ struct GsTrainOptions {
   double noise_lr = 5e5;          // SGLD noise scale (times the current means lr)
 
   // --- Importance-guided MCMC (issue 6; paper section 3.3) ----------------
-  // Master switch, off until the CUDA twin of Backend::AccumulateImportance
-  // exists (CPU backend only); the three ablation switches act under it.
-  bool importance_guidance = false;
+  // Master switch (CPU and CUDA backends); the three ablation switches act under it.
+  bool importance_guidance = true;
   bool guided_birth = true;            // birth parents drawn from the importance weights
   bool guided_relocation = true;       // importance-weighted targets + redundancy > tau_red is dead
   bool footprint_normalization = true; // divide per-Gaussian sums by the projected footprint
@@ -67,6 +66,17 @@ struct GsTrainOptions {
   double tau_imp = 5.0;                // softplus knee on the 0-100 importance scale
   double lambda_mix = 0.05;            // opacity-independent share of the sampling weight
   double tau_red = 0.9;                // redundancy above which a Gaussian is relocated
+
+  // --- Joint pose refinement (issue 6; paper section 3.4) -----------------
+  bool pose_opt = true;            // refine training poses (first training view fixed: the gauge)
+  bool ba_loss = true;             // + ba_lambda * mean reprojection distance of the SfM tracks
+  double ba_lambda = 0.01;
+  double pose_lr = 2e-4;           // Adam lr: radians (rotation), times the scene extent (translation)
+  double pose_lr_final = 2e-6;     // decays log-linearly to this at the last iteration
+  int pose_opt_start = 500;        // first iteration with pose updates (Gaussians first fit coarsely;
+                                   // Adam's early unit-size steps would follow noise)
+  int test_pose_steps = 200;       // held-out views: photometric pose fit with frozen Gaussians (0: off)
+  double test_pose_lr = 2e-4;      // its lr, decaying 100x over the steps
 
   // --- Output ------------------------------------------------------------
   int checkpoint_every = 5000;    // iterations between checkpoints (0: only at the end)

@@ -8,10 +8,12 @@
 
 namespace salientgs {
 
-std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& options, const TrainingScene* scene) {
+std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& options, const TrainingScene* scene,
+                                                     const std::vector<RenderCamera>* cameras) {
   if (!options.importance_guidance) return nullptr;
   THROW_CHECK_MSG(options.Check(), "invalid --GsTrain options (see the log above)");
   THROW_CHECK(scene != nullptr && !scene->train.empty());
+  THROW_CHECK(cameras == nullptr || cameras->size() == scene->train.size());
   ImportanceSamplerOptions sampler_options;
   sampler_options.tau_imp = options.tau_imp;
   sampler_options.lambda_mix = options.lambda_mix;
@@ -28,9 +30,9 @@ std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& optio
   const int max_sh = options.sh_degree, sh_interval = options.sh_degree_interval, k = options.importance_views;
   sampler->SetRefresh(options.pose_warmup, options.importance_interval,
                       [=](int iteration, Backend* backend) {
-                        std::vector<const TrainingView*> views;
+                        std::vector<ImportanceView> views;
                         for (int i : SampleImportanceViews(static_cast<int>(scene->train.size()), k, rng.get()))
-                          views.push_back(&scene->train[i]);
+                          views.push_back({cameras ? (*cameras)[i] : scene->train[i].camera, &scene->train[i].rgb});
                         const int sh_degree = std::min(iteration / sh_interval, max_sh);  // as the loop's
                         return RunImportancePass(backend, views, sh_degree, background, score_options);
                       });

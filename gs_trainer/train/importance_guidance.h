@@ -15,8 +15,10 @@ namespace salientgs {
 // Null when --GsTrain.importance_guidance is off (GsTrainer then uses the
 // opacity sampler). `scene` must outlive the sampler. Scores are not part of
 // checkpoints: after a resume the opacity weights apply until the next pass.
-// The pass renders the scene's cameras: once pose refinement updates the
-// backend's training cameras (SetTrainingCamera), it must pass those instead.
-std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& options, const TrainingScene* scene);
+// The pass renders `cameras` (the trainer's live, pose-refined training
+// cameras, index-aligned with scene->train; null: the scene's own), so its
+// error maps are those of the poses being trained.
+std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& options, const TrainingScene* scene,
+                                                     const std::vector<RenderCamera>* cameras = nullptr);
 
 }  // namespace salientgs

@@ -56,6 +56,25 @@ double TrainingReport::MeanSsim() const {
   return views.empty() ? 0 : s / views.size();
 }
 
+namespace {
+double MeanOf(const std::vector<ViewMetrics>& views, double ViewMetrics::*field) {
+  if (views.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0;
+  for (const auto& v : views) s += v.*field;
+  return s / views.size();
+}
+// JSON has no NaN: null instead.
+std::string JsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(8) << v;
+  return s.str();
+}
+}  // namespace
+
+double TrainingReport::MeanPsnrPoseFit() const { return MeanOf(views, &ViewMetrics::psnr_pose_fit); }
+double TrainingReport::MeanSsimPoseFit() const { return MeanOf(views, &ViewMetrics::ssim_pose_fit); }
+
 void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
   std::ostringstream js;
   js << std::setprecision(8);
@@ -63,10 +82,23 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
      << ",\n  \"iterations\": " << r.iterations << ",\n  \"num_gaussians\": " << r.num_gaussians
      << ",\n  \"train_seconds\": " << r.train_seconds << ",\n  \"iterations_per_second\": "
      << r.iterations_per_second << ",\n  \"peak_gpu_memory_bytes\": " << r.peak_gpu_memory_bytes
-     << ",\n  \"mean_psnr\": " << r.MeanPsnr() << ",\n  \"mean_ssim\": " << r.MeanSsim() << ",\n  \"views\": [";
+     << ",\n  \"mean_psnr\": " << r.MeanPsnr() << ",\n  \"mean_ssim\": " << r.MeanSsim()
+     << ",\n  \"mean_psnr_pose_fit\": " << JsonNumber(r.MeanPsnrPoseFit())
+     << ",\n  \"mean_ssim_pose_fit\": " << JsonNumber(r.MeanSsimPoseFit());
+  const PoseRefinementSummary& p = r.poses;
+  js << ",\n  \"pose_refinement\": {\"enabled\": " << (p.enabled ? "true" : "false")
+     << ", \"num_views\": " << p.num_views << ", \"median_rotation_change_deg\": " << p.median_rotation_change_deg
+     << ", \"max_rotation_change_deg\": " << p.max_rotation_change_deg
+     << ", \"median_center_change\": " << p.median_center_change << ", \"max_center_change\": " << p.max_center_change
+     << ", \"final_reprojection_error_px\": " << p.final_reprojection_error << "}";
+  js << ",\n  \"views\": [";
   for (size_t i = 0; i < r.views.size(); ++i) {
-    js << (i ? "," : "") << "\n    {\"name\": " << JsonString(r.views[i].name) << ", \"psnr\": " << r.views[i].psnr
-       << ", \"ssim\": " << r.views[i].ssim << "}";
+    const ViewMetrics& v = r.views[i];
+    js << (i ? "," : "") << "\n    {\"name\": " << JsonString(v.name) << ", \"psnr\": " << v.psnr
+       << ", \"ssim\": " << v.ssim << ", \"psnr_pose_fit\": " << JsonNumber(v.psnr_pose_fit)
+       << ", \"ssim_pose_fit\": " << JsonNumber(v.ssim_pose_fit)
+       << ", \"pose_fit_rotation_deg\": " << v.pose_fit_rotation_deg
+       << ", \"pose_fit_center_change\": " << v.pose_fit_center_change << "}";
   }
   js << "\n  ]\n}\n";
   WriteFileAtomically(path, [&](const std::string& tmp) {

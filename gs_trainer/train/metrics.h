@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,22 @@ double ComputeSsim(const std::vector<float>& render, const std::vector<float>& t
 
 struct ViewMetrics {
   std::string name;
-  double psnr = 0;
+  double psnr = 0;  // at the input (SfM) pose
   double ssim = 0;
+  // After the held-out pose fit on frozen Gaussians (--GsTrain.test_pose_steps; NaN: not run).
+  double psnr_pose_fit = std::numeric_limits<double>::quiet_NaN();
+  double ssim_pose_fit = std::numeric_limits<double>::quiet_NaN();
+  double pose_fit_rotation_deg = 0;   // how far the fit turned the pose
+  double pose_fit_center_change = 0;  // and moved its centre (world units)
+};
+
+// What joint pose refinement did to the training poses.
+struct PoseRefinementSummary {
+  bool enabled = false;
+  int num_views = 0;
+  double median_rotation_change_deg = 0, max_rotation_change_deg = 0;
+  double median_center_change = 0, max_center_change = 0;  // world units
+  double final_reprojection_error = 0;  // px, mean over the training views' observations (0: no BA)
 };
 
 struct TrainingReport {
@@ -27,8 +42,12 @@ struct TrainingReport {
   double iterations_per_second = 0;
   int64_t peak_gpu_memory_bytes = 0;  // 0 on the CPU
   std::vector<ViewMetrics> views;
+  PoseRefinementSummary poses;
   double MeanPsnr() const;
   double MeanSsim() const;
+  // Means after the held-out pose fit (NaN when it did not run).
+  double MeanPsnrPoseFit() const;
+  double MeanSsimPoseFit() const;
 };
 
 // One row of the training log, recorded every --GsTrain.log_every iterations.

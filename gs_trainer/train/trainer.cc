@@ -12,6 +12,7 @@
 #include "colmap_ext/util/timer.h"
 #include "gs_trainer/optim/lr_schedule.h"
 #include "gs_trainer/scene/gaussian_init.h"
+#include "gs_trainer/train/importance_guidance.h"
 
 namespace salientgs {
 namespace {
@@ -27,9 +28,29 @@ McmcOptions MakeMcmcOptions(const GsTrainOptions& o) {
   return m;
 }
 
-std::unique_ptr<GaussianSampler> DefaultSampler(std::unique_ptr<GaussianSampler> s) {
+std::unique_ptr<GaussianSampler> DefaultSampler(std::unique_ptr<GaussianSampler> s, const GsTrainOptions& options,
+                                                const TrainingScene* scene, const std::vector<RenderCamera>* cameras) {
   if (s) return s;
+  if (options.importance_guidance) return MakeGuidedSampler(options, scene, cameras);
   return std::make_unique<OpacitySampler>();
+}
+
+// The RenderCamera of `camera` with its pose replaced.
+RenderCamera WithPose(RenderCamera camera, const Rigid3d& cam_from_world) {
+  const Eigen::Matrix<double, 3, 4> m = cam_from_world.ToMatrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) camera.cam_from_world[r * 4 + c] = static_cast<float>(m(r, c));
+  return camera;
+}
+
+Rigid3d PoseOf(const RenderCamera& camera) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = camera.cam_from_world[r * 4 + c];
+    t(r) = camera.cam_from_world[r * 4 + 3];
+  }
+  return Rigid3d(Eigen::Quaterniond(R).normalized(), t);
 }
 
 uint8_t ToByte(float v) { return static_cast<uint8_t>(std::lround(std::min(1.f, std::max(0.f, v)) * 255.f)); }
@@ -50,10 +71,62 @@ GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, 
     : options_(options),
       scene_(scene),
       backend_(std::move(backend)),
-      strategy_(MakeMcmcOptions(options), DefaultSampler(std::move(sampler))),
+      cameras_(CamerasOf(scene)),
+      strategy_(MakeMcmcOptions(options), DefaultSampler(std::move(sampler), options, scene, &cameras_)),
       rng_(static_cast<uint64_t>(options.seed)) {
   if (!options_.Check()) THROW_ERROR("invalid --GsTrain options (see the log above)");
   THROW_CHECK(scene_ != nullptr && backend_ != nullptr);
+  for (const TrainingView& v : scene_->test) held_out_poses_.push_back(PoseOf(v.camera));
+  if (options_.pose_opt) {
+    std::vector<Rigid3d> initial;
+    for (const TrainingView& v : scene_->train) initial.push_back(PoseOf(v.camera));
+    PoseRefinerOptions po;
+    po.rotation_lr = options_.pose_lr;
+    po.translation_lr = options_.pose_lr * scene_->extent;
+    po.fixed_view = 0;  // the gauge: the first training view (by name) never moves
+    poses_ = std::make_unique<PoseRefiner>(std::move(initial), po);
+  }
+}
+
+std::vector<RenderCamera> GsTrainer::CamerasOf(const TrainingScene* scene) {
+  THROW_CHECK(scene != nullptr);
+  std::vector<RenderCamera> cameras;
+  for (const TrainingView& v : scene->train) cameras.push_back(v.camera);
+  return cameras;
+}
+
+void GsTrainer::UploadViews() {
+  std::vector<RenderCamera> cameras = cameras_;
+  std::vector<const float*> images;
+  std::vector<std::vector<ReprojectionObservation>> observations;
+  for (const TrainingView& v : scene_->train) {
+    images.push_back(v.rgb.data());
+    observations.push_back(v.observations);
+  }
+  for (size_t k = 0; k < scene_->test.size(); ++k) {
+    cameras.push_back(WithPose(scene_->test[k].camera, held_out_poses_[k]));
+    images.push_back(scene_->test[k].rgb.data());
+    observations.emplace_back();  // the held-out fit is photometric only
+  }
+  backend_->SetTrainingImages(cameras, images);
+  backend_->SetTrainingObservations(observations);
+}
+
+double GsTrainer::PoseLrScale(int iteration) const {
+  if (!poses_ || iteration < options_.pose_opt_start || options_.pose_lr <= 0) return 0;
+  return ExponentialDecayLr(options_.pose_lr, std::max(options_.pose_lr_final, 1e-30), iteration,
+                            options_.iterations) /
+         options_.pose_lr;
+}
+
+Rigid3d GsTrainer::TrainingPose(int view) const {
+  THROW_CHECK_MSG(view >= 0 && view < static_cast<int>(cameras_.size()), "training view " << view);
+  return poses_ ? poses_->Pose(view) : PoseOf(cameras_[view]);
+}
+
+Rigid3d GsTrainer::HeldOutPose(int view) const {
+  THROW_CHECK_MSG(view >= 0 && view < static_cast<int>(held_out_poses_.size()), "held-out view " << view);
+  return held_out_poses_[view];
 }
 
 void GsTrainer::Initialize() {
@@ -68,13 +141,7 @@ void GsTrainer::Initialize() {
   init.seed = static_cast<uint64_t>(options_.seed);
   const GaussianParams params = InitializeGaussians(*scene_, init);
   backend_->Initialize(params, options_.cap_max);
-  std::vector<RenderCamera> cameras;
-  std::vector<const float*> images;
-  for (const TrainingView& v : scene_->train) {
-    cameras.push_back(v.camera);
-    images.push_back(v.rgb.data());
-  }
-  backend_->SetTrainingImages(cameras, images);
+  UploadViews();
   iteration_ = 0;
   order_.clear();
   order_position_ = 0;
@@ -93,13 +160,18 @@ void GsTrainer::Restore(const TrainingCheckpoint& c) {
                                                           << options_.iterations);
   backend_->Initialize(c.params, std::max<int64_t>(options_.cap_max, c.params.Size()));
   backend_->WriteOptimizerState(c.optimizer);
-  std::vector<RenderCamera> cameras;
-  std::vector<const float*> images;
-  for (const TrainingView& v : scene_->train) {
-    cameras.push_back(v.camera);
-    images.push_back(v.rgb.data());
+  if (poses_) {
+    if (c.pose_state.empty()) {
+      LOG(WARNING) << "The checkpoint has no pose state (written with --GsTrain.pose_opt 0); poses restart "
+                      "from the input model";
+    } else {
+      poses_->RestoreState(c.pose_state);
+      // Only moved views: a float -> double -> float round trip of an untouched pose could flip last bits.
+      for (int i = 0; i < poses_->NumViews(); ++i)
+        if (poses_->Moved(i)) cameras_[i] = WithPose(cameras_[i], poses_->Pose(i));
+    }
   }
-  backend_->SetTrainingImages(cameras, images);
+  UploadViews();
   std::istringstream rs(c.rng_state);
   rs >> rng_;
   THROW_CHECK_MSG(!rs.fail(), "the checkpoint's random state is corrupt");
@@ -121,6 +193,7 @@ TrainingCheckpoint GsTrainer::MakeCheckpoint() const {
   c.rng_state = rs.str();
   c.image_order = order_;
   c.order_position = order_position_;
+  if (poses_) c.pose_state = poses_->State();
   return c;
 }
 
@@ -187,7 +260,14 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
     step.opacity_reg = static_cast<float>(options_.opacity_reg);
     step.scale_reg = static_cast<float>(options_.scale_reg);
+    const double pose_lr_scale = PoseLrScale(it);
+    if (pose_lr_scale > 0 && options_.ba_loss) step.reprojection_weight = static_cast<float>(options_.ba_lambda);
     backend_->TrainStep(step);
+    if (pose_lr_scale > 0 &&
+        poses_->Step(step.image_index, backend_->ReadViewMatrixGradient(), pose_lr_scale)) {
+      cameras_[step.image_index] = WithPose(cameras_[step.image_index], poses_->Pose(step.image_index));
+      backend_->SetTrainingCamera(step.image_index, cameras_[step.image_index]);
+    }
 
     AdamConfig adam;
     adam.lr[static_cast<int>(ParamGroup::kMeans)] = static_cast<float>(MeansLr(it));
@@ -214,8 +294,9 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
       GuardFinite(stats.loss);
       std::ostringstream status;
       status.precision(4);
-      status << "loss " << stats.loss << " (L1 " << stats.l1 << ", SSIM " << stats.ssim << "), "
-             << backend_->Count() << " Gaussians";
+      status << "loss " << stats.loss << " (L1 " << stats.l1 << ", SSIM " << stats.ssim;
+      if (stats.reprojection_error > 0) status << ", reproj " << stats.reprojection_error << " px";
+      status << "), " << backend_->Count() << " Gaussians";
       progress.Update(iteration_, status.str());
       training_log_.push_back({iteration_, stats.loss, stats.l1, stats.ssim, static_cast<int64_t>(backend_->Count()),
                                train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds});
@@ -244,9 +325,11 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
 std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& views, const std::string& render_dir) {
   const std::array<float, 3> bg = options_.BackgroundColor();
   std::vector<ViewMetrics> out;
-  for (const TrainingView& v : views) {
+  const bool live = &views == &scene_->train;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const TrainingView& v = views[i];
     RenderOutput r;
-    backend_->Render(v.camera, options_.sh_degree, bg, &r);
+    backend_->Render(live ? cameras_[i] : v.camera, options_.sh_degree, bg, &r);
     ViewMetrics m;
     m.name = v.name;
     m.psnr = ComputePsnr(r.rgb, v.rgb);
@@ -268,6 +351,55 @@ std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& vi
       WriteBitmap(JoinPaths(render_dir, RenderFileName(v.name)), side);
     }
   }
+  return out;
+}
+
+std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_dir) {
+  const std::vector<TrainingView>& test = scene_->test;
+  const int steps = options_.test_pose_steps;
+  std::vector<ViewMetrics> out = Evaluate(test, steps > 0 ? "" : render_dir);
+  if (steps == 0 || test.empty()) return out;
+  Timer timer;
+  const int n_train = static_cast<int>(scene_->train.size());
+  std::vector<Rigid3d> initial;
+  for (const TrainingView& v : test) initial.push_back(PoseOf(v.camera));
+  PoseRefinerOptions po;
+  po.rotation_lr = options_.test_pose_lr;
+  po.translation_lr = options_.test_pose_lr * scene_->extent;
+  po.fixed_view = -1;
+  PoseRefiner fit(initial, po);
+  TrainStepConfig step;
+  step.sh_degree = options_.sh_degree;
+  step.background = options_.BackgroundColor();
+  step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
+  step.opacity_reg = step.scale_reg = 0.f;  // only the view gradient is used; Gaussians stay frozen
+  std::vector<TrainingView> fitted_views;
+  for (size_t k = 0; k < test.size(); ++k) {
+    step.image_index = n_train + static_cast<int>(k);
+    RenderCamera camera = test[k].camera;
+    for (int s = 0; s < steps; ++s) {
+      backend_->TrainStep(step);
+      if (fit.Step(static_cast<int>(k), backend_->ReadViewMatrixGradient(), ExponentialDecayLr(1.0, 0.01, s, steps))) {
+        camera = WithPose(camera, fit.Pose(static_cast<int>(k)));
+        backend_->SetTrainingCamera(step.image_index, camera);
+      }
+    }
+    held_out_poses_[k] = fit.Pose(static_cast<int>(k));
+    TrainingView fitted;
+    fitted.name = test[k].name;
+    fitted.camera = camera;
+    fitted.rgb = test[k].rgb;
+    fitted_views.push_back(std::move(fitted));
+  }
+  const std::vector<ViewMetrics> after = Evaluate(fitted_views, render_dir);
+  for (size_t k = 0; k < out.size(); ++k) {
+    out[k].psnr_pose_fit = after[k].psnr;
+    out[k].ssim_pose_fit = after[k].ssim;
+    out[k].pose_fit_rotation_deg = fit.RotationChangeDeg(static_cast<int>(k));
+    out[k].pose_fit_center_change = fit.CenterChange(static_cast<int>(k));
+  }
+  LOG(INFO) << "Fitted " << test.size() << " held-out poses (" << steps << " steps each, Gaussians frozen) in "
+            << timer.ElapsedSeconds() << " s";
   return out;
 }
 

@@ -1,6 +1,7 @@
 // The training loop of gs_train (gsplat order, gaussian_splatting.md §14.1):
-// pick an image, set the SH degree, TrainStep (render + loss + backward),
-// Adam, MCMC refine when due, SGLD noise. Checkpoints, the NaN/Inf guard and
+// pick an image, set the SH degree, TrainStep (render + loss + backward, with
+// the BA term when poses are refined), Adam, the pose step of that view, MCMC
+// refine when due, SGLD noise. Checkpoints, the NaN/Inf guard and
 // the progress line live here; the math lives in the backend.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "gs_trainer/io/checkpoint.h"
+#include "gs_trainer/pose/pose_refiner.h"
 #include "gs_trainer/render/backend.h"
 #include "gs_trainer/scene/training_scene.h"
 #include "gs_trainer/strategy/mcmc_strategy.h"
@@ -20,7 +22,8 @@ namespace salientgs {
 
 class GsTrainer {
  public:
-  // `scene` must outlive the trainer. `sampler` null = the opacity sampler.
+  // `scene` must outlive the trainer. `sampler` null = the importance-guided
+  // sampler when --GsTrain.importance_guidance is on, else the opacity sampler.
   GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, std::unique_ptr<Backend> backend,
             std::unique_ptr<GaussianSampler> sampler = nullptr);
 
@@ -38,8 +41,22 @@ class GsTrainer {
 
   // Renders `views` with the full SH degree and scores them; when
   // `render_dir` is set, writes <stem>.png = render beside ground truth.
+  // scene->train is rendered with the live (refined) training cameras.
   std::vector<ViewMetrics> Evaluate(const std::vector<TrainingView>& views, const std::string& render_dir);
+  // The held-out views (scene->test): metrics at their SfM poses and, when
+  // test_pose_steps > 0, again after fitting each pose to its photo with the
+  // Gaussians frozen (photometric loss only; ViewMetrics::*_pose_fit). Renders
+  // (at the fitted poses when fitted) go to render_dir when set.
+  std::vector<ViewMetrics> EvaluateHeldOut(const std::string& render_dir);
 
+  // Live training cameras, index-aligned with scene->train.
+  const std::vector<RenderCamera>& training_cameras() const { return cameras_; }
+  // Current pose of a training view (refined when --GsTrain.pose_opt is on).
+  Rigid3d TrainingPose(int view) const;
+  // Poses of the held-out views after EvaluateHeldOut's fit (their SfM poses before, or without it).
+  Rigid3d HeldOutPose(int view) const;
+  // Null when --GsTrain.pose_opt is off.
+  const PoseRefiner* pose_refiner() const { return poses_.get(); }
   int iteration() const { return iteration_; }
   double train_seconds() const { return train_seconds_; }
   // Iterations run by this trainer (not counting those before a resume).
@@ -54,10 +71,20 @@ class GsTrainer {
   // Throws (naming the last good checkpoint) when the loss or a parameter is not finite.
   void GuardFinite(double loss) const;
   void WriteGoodCheckpoint(const std::string& path);
+  // Uploads the training and held-out images (held-out view k at index
+  // train.size() + k, for the test-time pose fit) and the BA observations.
+  void UploadViews();
+  static std::vector<RenderCamera> CamerasOf(const TrainingScene* scene);
+  // Pose learning-rate factor at an iteration (0 before pose_opt_start).
+  double PoseLrScale(int iteration) const;
 
   GsTrainOptions options_;
   const TrainingScene* scene_;
   std::unique_ptr<Backend> backend_;
+  std::vector<RenderCamera> cameras_;       // live training cameras (declared before strategy_: the
+                                            // guided sampler keeps a pointer to it)
+  std::vector<Rigid3d> held_out_poses_;     // scene->test poses (fitted by EvaluateHeldOut)
+  std::unique_ptr<PoseRefiner> poses_;
   McmcStrategy strategy_;
   std::mt19937_64 rng_;
   std::vector<TrainingLogRow> training_log_;

@@ -10,6 +10,7 @@
 #include "cuda/include/gs_cuda/device.h"
 #include "gs_trainer/render/backend.h"
 #include "gs_trainer/render/cpu/adam.h"
+#include "gs_trainer/strategy/importance_scores.h"
 #include "tests/cuda/parity_scene.h"
 
 namespace salientgs {
@@ -322,6 +323,42 @@ TEST(CudaBackendParity, EmptyModelRendersBackground) {
   ASSERT_EQ(out.rgb.size(), 40u * 30u * 3u);
   for (size_t i = 0; i < out.rgb.size(); ++i) ASSERT_FLOAT_EQ(out.rgb[i], 0.2f * (1 + i % 3));
   EXPECT_EQ(out.num_visible, 0);
+}
+
+TEST(CudaBackendParity, ImportanceAccumulationMatchesCpu) {
+  SKIP_WITHOUT_GPU();
+  BackendPair b;
+  const GaussianParams scene = MakeParityScene(400, 1, 71);
+  b.Initialize(scene, 400);
+  const RenderCamera cam = MakeParityCamera();
+  const size_t np = static_cast<size_t>(cam.width) * cam.height;
+  // phi maps in [0, 1] with structure (a ramp) plus noise, as the pass produces them.
+  std::vector<float> hi = RandomVector(np, 0.5f, 5), lo = RandomVector(np, 0.5f, 6);
+  for (size_t p = 0; p < np; ++p) {
+    hi[p] = std::min(1.f, std::max(0.f, 0.5f + hi[p] * static_cast<float>(p % cam.width) / cam.width));
+    lo[p] = std::min(1.f, std::max(0.f, 0.5f - lo[p]));
+  }
+  ViewAccumulation ref, out;
+  b.cpu->AccumulateImportance(cam, 1, {0, 0, 0}, hi.data(), lo.data(), &ref);
+  b.gpu->AccumulateImportance(cam, 1, {0, 0, 0}, hi.data(), lo.data(), &out);
+  ASSERT_EQ(out.Size(), ref.Size());
+  auto as_float = [](const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); };
+  double total_w = 0;
+  for (double w : ref.sum_w) total_w += w;
+  ASSERT_GT(total_w, 0.2 * np);  // the scene covers a good part of the view
+  // fp32 atomics vs fp64 sums; a Gaussian on the 1/255 skip may flip for a few pixels.
+  EXPECT_LE(RelL2(as_float(out.sum_w), as_float(ref.sum_w)), 1e-3);
+  EXPECT_LE(RelL2(as_float(out.sum_w_phi_hi), as_float(ref.sum_w_phi_hi)), 1e-3);
+  EXPECT_LE(RelL2(as_float(out.sum_w_phi_lo), as_float(ref.sum_w_phi_lo)), 1e-3);
+  // Integer radii: a box on a rounding boundary may differ by a pixel between fp32 and fp64.
+  int footprint_mismatches = 0;
+  for (size_t i = 0; i < ref.Size(); ++i) footprint_mismatches += out.footprint[i] != ref.footprint[i];
+  EXPECT_LE(footprint_mismatches, static_cast<int>(ref.Size() / 50));
+  // The scores built from them agree as well (what the sampler consumes).
+  const ImportanceOptions options;
+  const ImportanceScores a = ComputeImportanceScores({ref}, options), g = ComputeImportanceScores({out}, options);
+  EXPECT_LE(RelL2(g.importance, a.importance), 2e-3);
+  EXPECT_LE(RelL2(g.redundancy, a.redundancy), 2e-3);
 }
 
 }  // namespace

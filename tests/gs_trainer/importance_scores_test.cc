@@ -156,7 +156,6 @@ TEST(CpuImportanceAccumulation, BlendWeightsOfOneGaussianByHand) {
   const RenderCamera cam = Camera(64, 64, 80);
   const size_t np = 64 * 64;
   std::vector<float> ones(np, 1.f), half(np, 0.5f), zero(np, 0.f);
-  EXPECT_TRUE(backend->SupportsImportanceAccumulation());
   ViewAccumulation acc;
   backend->AccumulateImportance(cam, 0, {0, 0, 0}, ones.data(), half.data(), &acc);
   ASSERT_EQ(acc.Size(), 1u);

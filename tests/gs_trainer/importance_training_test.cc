@@ -37,6 +37,7 @@ TEST(ImportanceGuidance, OffMeansNoSampler) {
   const testing::TinyScene tiny = testing::MakeTinyScene(6, 32, 24, 10);
   const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, false);
   GsTrainOptions o;
+  o.importance_guidance = false;
   EXPECT_EQ(MakeGuidedSampler(o, &scene), nullptr);
   o.importance_views = 0;
   o.importance_guidance = true;

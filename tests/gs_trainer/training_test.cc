@@ -3,6 +3,7 @@
 // entry point must write its outputs and reject bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -11,6 +12,7 @@
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/subprocess.h"
 #include "gs_trainer/io/ply_io.h"
 #include "gs_trainer/train/gs_train.h"
 #include "gs_trainer/train/trainer.h"
@@ -31,6 +33,8 @@ GsTrainOptions TinyOptions(int iterations) {
   o.sh_degree_interval = 100;
   o.log_every = 50;
   o.checkpoint_every = 0;
+  o.pose_opt_start = 20;  // short runs: let pose refinement (and its checkpoint state) take part
+  o.test_pose_steps = 20;
   return o;
 }
 
@@ -103,6 +107,9 @@ class PoisoningBackend : public Backend {
     inner_->SetTrainingImages(c, i);
   }
   void SetTrainingCamera(int i, const RenderCamera& c) override { inner_->SetTrainingCamera(i, c); }
+  void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& o) override {
+    inner_->SetTrainingObservations(o);
+  }
   void TrainStep(const TrainStepConfig& c) override { inner_->TrainStep(c); }
   void AdamStep(const AdamConfig& c) override {
     inner_->AdamStep(c);
@@ -134,6 +141,10 @@ class PoisoningBackend : public Backend {
   void RenderBackward(const RenderCamera& c, int d, const std::array<float, 3>& b, const float* vr,
                       const float* va) override {
     inner_->RenderBackward(c, d, b, vr, va);
+  }
+  void AccumulateImportance(const RenderCamera& c, int d, const std::array<float, 3>& b, const float* hi,
+                            const float* lo, ViewAccumulation* out) override {
+    inner_->AccumulateImportance(c, d, b, hi, lo, out);
   }
   int64_t PeakDeviceMemoryBytes() const override { return 0; }
 
@@ -190,6 +201,34 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
   const std::string json = ReadTextFile(JoinPaths(out, "metrics.json"));
   EXPECT_NE(json.find("\"mean_psnr\""), std::string::npos);
   EXPECT_NE(json.find("\"view_08.png\""), std::string::npos);
+  EXPECT_NE(json.find("\"mean_psnr_pose_fit\""), std::string::npos);
+  EXPECT_TRUE(std::isfinite(report.MeanPsnrPoseFit()));
+  EXPECT_TRUE(report.poses.enabled);
+  EXPECT_GT(report.poses.max_rotation_change_deg, 0.0);  // training views moved ...
+
+  // ... and were written back: the input model with the refined poses.
+  const Reconstruction refined = ReadModel(JoinPaths(out, "sparse/0"));
+  ASSERT_EQ(refined.NumImages(), tiny.reconstruction.NumImages());
+  EXPECT_EQ(refined.NumPoints3D(), tiny.reconstruction.NumPoints3D());
+  int moved = 0;
+  for (image_t id : tiny.reconstruction.ImageIds()) {
+    const Image& a = tiny.reconstruction.GetImage(id);
+    const Image& b = refined.GetImage(id);
+    EXPECT_EQ(a.name, b.name);
+    const double angle = a.cam_from_world.rotation.angularDistance(b.cam_from_world.rotation);
+    if (a.name == "view_01.png") EXPECT_LT(angle, 1e-6);  // the first training view is the gauge
+    moved += angle > 1e-7;
+  }
+  EXPECT_GE(moved, 5);
+  if (!testing::RealColmapExecutable().empty()) {
+    const std::string log = dir.File("analyzer.log");
+    SubprocessOptions so;
+    so.log_path = log;
+    const SubprocessResult r =
+        RunSubprocess({testing::RealColmapExecutable(), "model_analyzer", "--path", JoinPaths(out, "sparse/0")}, so);
+    EXPECT_EQ(r.exit_code, 0) << r.Tail();
+    EXPECT_NE(ReadTextFile(log).find("Registered images: 9"), std::string::npos) << ReadTextFile(log);
+  }
 
   // Resume to more iterations continues from the checkpoint.
   options.iterations = 90;

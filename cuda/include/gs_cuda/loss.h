@@ -6,6 +6,8 @@
 
 #include <cuda_runtime_api.h>
 
+#include "cuda/include/gs_cuda/raster_types.h"
+
 namespace salientgs {
 namespace cuda {
 
@@ -37,6 +39,12 @@ void RegularizerLoss(int n, const float* opacity_logits /*[N]*/, const float* lo
                      float opacity_weight, float scale_weight, double* sum_opacity /*[1]*/,
                      double* sum_scale /*[1]*/, float* v_opacity_logits /*[N]*/, float* v_log_scales /*[N, 3]*/,
                      cudaStream_t stream);
+
+// BA term of pose refinement over `count` observations [M, 5] = (x, y, X, Y, Z) of one view:
+// *sum_distance += sum_j sqrt(|pi(W X_j) - x_j|^2 + epsilon^2) (0 for points with z <= near);
+// v_viewmat [16] (row-major 4x4) += weight / count * d(sum)/dW.
+void ReprojectionLoss(const float* observations, int count, const RasterCamera& camera, float weight, float epsilon,
+                      double* sum_distance, float* v_viewmat, cudaStream_t stream);
 
 }  // namespace cuda
 }  // namespace salientgs

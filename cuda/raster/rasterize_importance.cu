@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Error attribution for importance-guided MCMC (issue 6): the forward compositing loop of
+// rasterize_fwd.cu again, adding per Gaussian its blend weight w = T * alpha times the pixel's
+// phi_hi / phi_lo and w itself. The CPU twin is gs_trainer/render/cpu/importance.h.
+// Runs for K views every few hundred iterations, so it re-walks the lists rather than burdening
+// the training forward pass; per-Gaussian sums are warp-reduced before one atomic per value.
+#include "cuda/common/cuda_check.cuh"
+#include "cuda/common/warp_reduce.cuh"
+#include "cuda/include/gs_cuda/raster_config.h"
+#include "cuda/include/gs_cuda/rasterize.h"
+
+namespace salientgs {
+namespace cuda {
+namespace {
+
+__global__ void __launch_bounds__(kTileThreads)
+    AccumulateImportanceKernel(int width, int height, int grid_x,
+                               const float* __restrict__ means2d,     // [N, 2]
+                               const float* __restrict__ conics,      // [N, 3]
+                               const float* __restrict__ opacities,   // [N]
+                               const int* __restrict__ tile_ranges,   // [T, 2]
+                               const int* __restrict__ gaussian_ids,  // [P]
+                               const float* __restrict__ phi_hi,      // [H, W]
+                               const float* __restrict__ phi_lo,      // [H, W]
+                               float* __restrict__ sums) {            // [N, 3] added: (w phi_hi, w phi_lo, w)
+  const int tile = blockIdx.y * grid_x + blockIdx.x;
+  const int tid = threadIdx.y * kTileSize + threadIdx.x;
+  const int px = blockIdx.x * kTileSize + threadIdx.x;
+  const int py = blockIdx.y * kTileSize + threadIdx.y;
+  const bool inside = px < width && py < height;
+  const float pfx = px + 0.5f, pfy = py + 0.5f;
+  const int start = tile_ranges[2 * tile], end = tile_ranges[2 * tile + 1];
+  const float hi = inside ? phi_hi[py * width + px] : 0.f;
+  const float lo = inside ? phi_lo[py * width + px] : 0.f;
+
+  __shared__ int s_id[kTileThreads];
+  __shared__ float2 s_mean[kTileThreads];
+  __shared__ float4 s_conic_opacity[kTileThreads];
+
+  float t = 1.f;
+  bool done = !inside;
+  for (int batch = start; batch < end; batch += kTileThreads) {
+    if (__syncthreads_count(done) == kTileThreads) break;
+    const int idx = batch + tid;
+    if (idx < end) {
+      const int g = gaussian_ids[idx];
+      s_id[tid] = g;
+      s_mean[tid] = make_float2(means2d[2 * g], means2d[2 * g + 1]);
+      s_conic_opacity[tid] = make_float4(conics[3 * g], conics[3 * g + 1], conics[3 * g + 2], opacities[g]);
+    }
+    __syncthreads();
+    const int count = min(kTileThreads, end - batch);
+    // Every lane walks the whole batch (finished pixels add 0) so the warp sums stay converged.
+    for (int j = 0; j < count; ++j) {
+      float w = 0.f;
+      if (!done) {
+        const float4 co = s_conic_opacity[j];
+        const float dx = s_mean[j].x - pfx, dy = s_mean[j].y - pfy;
+        const float sigma = 0.5f * (co.x * dx * dx + co.z * dy * dy) + co.y * dx * dy;
+        const float alpha = sigma < 0.f ? 0.f : fminf(kAlphaMax, co.w * __expf(-sigma));
+        if (alpha >= kAlphaMin) {
+          const float t_next = t * (1.f - alpha);
+          if (t_next < kTransmittanceMin) {
+            done = true;  // as the forward pass: this Gaussian is not composited
+          } else {
+            w = alpha * t;
+            t = t_next;
+          }
+        }
+      }
+      float vals[3] = {w * hi, w * lo, w};
+      WarpSumAtomicAdd<3>(vals, sums + 3 * s_id[j]);
+    }
+  }
+}
+
+}  // namespace
+
+void AccumulateImportance(const RasterizeInputs& in, const float* phi_hi, const float* phi_lo, float* sums,
+                          cudaStream_t stream) {
+  if (in.width <= 0 || in.height <= 0) return;
+  const dim3 grid(CeilDiv(in.width, kTileSize), CeilDiv(in.height, kTileSize));
+  const dim3 block(kTileSize, kTileSize);
+  AccumulateImportanceKernel<<<grid, block, 0, stream>>>(in.width, in.height, grid.x, in.means2d, in.conics,
+                                                         in.opacities, in.tile_ranges, in.gaussian_ids, phi_hi,
+                                                         phi_lo, sums);
+  CUDA_CHECK_LAUNCH();
+}
+
+}  // namespace cuda
+}  // namespace salientgs

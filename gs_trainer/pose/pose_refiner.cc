@@ -1,0 +1,99 @@
+#include "gs_trainer/pose/pose_refiner.h"
+
+#include <cmath>
+
+#include "colmap_ext/util/logging.h"
+
+namespace salientgs {
+
+bool PoseRefinerOptions::Check() const {
+  CHECK_OPTION_GE(rotation_lr, 0.0);
+  CHECK_OPTION_GE(translation_lr, 0.0);
+  CHECK_OPTION_GE(fixed_view, -1);
+  CHECK_OPTION_GT(beta1, 0.0);
+  CHECK_OPTION_LT(beta1, 1.0);
+  CHECK_OPTION_GT(beta2, 0.0);
+  CHECK_OPTION_LT(beta2, 1.0);
+  CHECK_OPTION_GT(eps, 0.0);
+  return true;
+}
+
+PoseRefiner::PoseRefiner(std::vector<Rigid3d> initial_poses, const PoseRefinerOptions& options)
+    : options_(options), initial_(std::move(initial_poses)) {
+  THROW_CHECK_MSG(options_.Check(), "invalid pose refinement options");
+  poses_ = initial_;
+  m_.assign(poses_.size(), Vector6d::Zero());
+  v_.assign(poses_.size(), Vector6d::Zero());
+  steps_.assign(poses_.size(), 0);
+}
+
+const Rigid3d& PoseRefiner::Pose(int view) const {
+  THROW_CHECK_MSG(view >= 0 && view < NumViews(), "pose index " << view);
+  return poses_[view];
+}
+
+const Rigid3d& PoseRefiner::InitialPose(int view) const {
+  THROW_CHECK_MSG(view >= 0 && view < NumViews(), "pose index " << view);
+  return initial_[view];
+}
+
+bool PoseRefiner::Step(int view, const std::array<float, 16>& v_viewmat, double lr_scale) {
+  THROW_CHECK_MSG(view >= 0 && view < NumViews(), "pose index " << view);
+  if (view == options_.fixed_view || lr_scale <= 0) return false;
+  const Vector6d g = ViewMatrixGradientToTangent(v_viewmat, poses_[view]);
+  if (!g.allFinite()) return false;  // a degenerate render (nothing visible) must not poison the pose
+  const int64_t t = ++steps_[view];
+  m_[view] = options_.beta1 * m_[view] + (1 - options_.beta1) * g;
+  v_[view] = options_.beta2 * v_[view] + (1 - options_.beta2) * g.cwiseProduct(g);
+  const double c1 = 1 - std::pow(options_.beta1, static_cast<double>(t));
+  const double c2 = 1 - std::pow(options_.beta2, static_cast<double>(t));
+  Vector6d step;
+  for (int k = 0; k < 6; ++k) {
+    const double lr = (k < 3 ? options_.translation_lr : options_.rotation_lr) * lr_scale;
+    step(k) = -lr * (m_[view](k) / c1) / (std::sqrt(v_[view](k) / c2) + options_.eps);
+  }
+  // Compose on the left, where the gradient was taken: no drift of the tangent frame.
+  poses_[view] = ExpSe3(step) * poses_[view];
+  poses_[view].rotation.normalize();
+  return true;
+}
+
+double PoseRefiner::RotationChangeDeg(int view) const {
+  const Eigen::Quaterniond d = Pose(view).rotation * initial_[view].rotation.conjugate();
+  return Eigen::AngleAxisd(d).angle() * 180.0 / M_PI;
+}
+
+double PoseRefiner::CenterChange(int view) const { return (Pose(view).Center() - initial_[view].Center()).norm(); }
+
+// Layout per view: qw qx qy qz tx ty tz, m[6], v[6], steps.
+std::vector<double> PoseRefiner::State() const {
+  std::vector<double> s;
+  s.reserve(poses_.size() * 20 + 1);
+  s.push_back(static_cast<double>(poses_.size()));
+  for (size_t i = 0; i < poses_.size(); ++i) {
+    const Eigen::Quaterniond& q = poses_[i].rotation;
+    s.insert(s.end(), {q.w(), q.x(), q.y(), q.z()});
+    for (int k = 0; k < 3; ++k) s.push_back(poses_[i].translation(k));
+    for (int k = 0; k < 6; ++k) s.push_back(m_[i](k));
+    for (int k = 0; k < 6; ++k) s.push_back(v_[i](k));
+    s.push_back(static_cast<double>(steps_[i]));
+  }
+  return s;
+}
+
+void PoseRefiner::RestoreState(const std::vector<double>& s) {
+  THROW_CHECK_MSG(!s.empty() && s[0] == static_cast<double>(poses_.size()) && s.size() == poses_.size() * 20 + 1,
+                  "the checkpoint's pose state is for " << (s.empty() ? 0.0 : s[0]) << " views, this run has "
+                                                        << poses_.size());
+  size_t o = 1;
+  for (size_t i = 0; i < poses_.size(); ++i) {
+    poses_[i].rotation = Eigen::Quaterniond(s[o], s[o + 1], s[o + 2], s[o + 3]);  // stored normalised: bit-exact
+    for (int k = 0; k < 3; ++k) poses_[i].translation(k) = s[o + 4 + k];
+    for (int k = 0; k < 6; ++k) m_[i](k) = s[o + 7 + k];
+    for (int k = 0; k < 6; ++k) v_[i](k) = s[o + 13 + k];
+    steps_[i] = static_cast<int64_t>(s[o + 19]);
+    o += 20;
+  }
+}
+
+}  // namespace salientgs

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# GPU-machine side of the gs_train benchmarks (ablation, pose accuracy, end to end): runs the
+# CUDA tests of the bundle, then every line of a runs file through `colmap gs_train`, each under
+# a wall-clock guard, and leaves per run in $OUT/<name>/: metrics.json, the log's tail and the
+# refined model's cameras.bin + images.bin (poses; points are the input's).
+# Runs file lines:  NAME|IMAGES (relative to the bundle's data/)|MODEL (same)|TIMEOUT_S|FLAGS...
+# Usage (device tool, .device_bundle carried):
+#   scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
+# A run is started only while the call's elapsed time plus its own limit stays within DEADLINE_S
+# (the device tool stops a call at 600 s); skipped runs are listed.
+set -uo pipefail
+runs="$1"
+skip_tests="${2:-0}"
+deadline="${3:-560}"
+start=$(date +%s)
+out="${OUT:-/tmp/gs_runs_out}"
+mkdir -p "$out"
+bundle="$(pwd)/.device_bundle"
+# shellcheck source=/dev/null
+source "$bundle/env.sh"
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$out/device.txt"
+if [[ "$skip_tests" != 1 ]]; then
+  for t in "$bundle"/bin/test_*; do
+    [[ -x "$t" ]] || continue
+    name="$(basename "$t")"
+    "$t" --gtest_brief=1 >"$out/$name.log" 2>&1
+    echo "$name: rc=$? $(grep -cE '^\[       OK \]' "$out/$name.log") ok, $(grep -cE 'SKIPPED \]' "$out/$name.log") skipped"
+    grep -E "FAILED|Failure" "$out/$name.log" | head -5
+  done
+fi
+while IFS='|' read -r name images model limit flags; do
+  [[ -z "$name" || "$name" == \#* ]] && continue
+  if (($(date +%s) - start + limit > deadline)); then
+    echo "$name: skipped (deadline)"
+    continue
+  fi
+  dst="/tmp/gs_run_$name"
+  rm -rf "$dst"
+  mkdir -p "$out/$name"
+  t0=$(date +%s.%N)
+  # shellcheck disable=SC2086
+  timeout "$limit" colmap gs_train --image_path "$bundle/data/$images" --input_path "$bundle/data/$model" \
+    --output_path "$dst" --GsTrain.device cuda --GsTrain.checkpoint_every 0 --GsTrain.save_renders 0 \
+    $flags >"$dst.log" 2>&1
+  rc=$?
+  t1=$(date +%s.%N)
+  tr '\r' '\n' <"$dst.log" | grep -vE "^training \[" | tail -n 30 >"$out/$name/log_tail.txt"
+  for f in metrics.json sparse/0/cameras.bin sparse/0/images.bin; do
+    [[ -f "$dst/$f" ]] && cp "$dst/$f" "$out/$name/"
+  done
+  echo "$name: rc=$rc wall=$(awk "BEGIN {printf \"%.1f\", $t1 - $t0}") s $(grep -oE '"(mean_psnr|mean_psnr_pose_fit|train_seconds)": [0-9.a-z]+' "$dst/metrics.json" 2>/dev/null | tr '\n' ' ')"
+done <"$bundle/$runs"
+exit 0

@@ -1,0 +1,258 @@
+// Joint pose refinement (issue 6): the se(3) tangent gradient and the BA term
+// against finite differences, the per-view Adam (fixed view, state round
+// trip), and pose recovery while training: poses of the ray-cast synthetic
+// scene perturbed by ~1 deg / 2 % of the scene scale must come back at least
+// 3x closer to the truth, with camera 0 untouched.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include "colmap_ext/synthetic/synthetic_scene.h"
+#include "colmap_ext/util/logging.h"
+#include "gs_trainer/pose/pose_refiner.h"
+#include "gs_trainer/pose/se3.h"
+#include "gs_trainer/render/cpu/reprojection.h"
+#include "gs_trainer/train/trainer.h"
+
+namespace salientgs {
+namespace {
+
+Rigid3d RandomPose(std::mt19937* rng) {
+  std::normal_distribution<double> g(0, 1);
+  Eigen::Quaterniond q(g(*rng), g(*rng), g(*rng), g(*rng));
+  return Rigid3d(q.normalized(), Eigen::Vector3d(g(*rng), g(*rng), g(*rng)));
+}
+
+// L(W) = <C, W> + 0.5 |W|^2 on the 3x4 view matrix: a smooth test function with known dL/dW.
+double TestLoss(const Rigid3d& pose, const Eigen::Matrix<double, 3, 4>& C) {
+  const Eigen::Matrix<double, 3, 4> W = pose.ToMatrix();
+  return (C.cwiseProduct(W)).sum() + 0.5 * W.squaredNorm() + std::pow(W(2, 3), 3);
+}
+
+TEST(Se3, TangentGradientMatchesFiniteDifferences) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Rigid3d pose = RandomPose(&rng);
+    const Eigen::Matrix<double, 3, 4> C = Eigen::Matrix<double, 3, 4>::Random();
+    const Eigen::Matrix<double, 3, 4> W = pose.ToMatrix();
+    std::array<float, 16> v_viewmat{};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) v_viewmat[r * 4 + c] = static_cast<float>(C(r, c) + W(r, c) + (r == 2 && c == 3 ? 3 * W(2, 3) * W(2, 3) : 0));
+    const Vector6d g = ViewMatrixGradientToTangent(v_viewmat, pose);
+    for (int k = 0; k < 6; ++k) {
+      Vector6d xi = Vector6d::Zero();
+      const double h = 1e-6;
+      xi(k) = h;
+      const double plus = TestLoss(ExpSe3(xi) * pose, C);
+      xi(k) = -h;
+      const double minus = TestLoss(ExpSe3(xi) * pose, C);
+      EXPECT_NEAR(g(k), (plus - minus) / (2 * h), 1e-4 * std::max(1.0, std::abs(g(k)))) << "component " << k;
+    }
+  }
+}
+
+TEST(Se3, ExpIsARigidMotionWithTheGivenTangent) {
+  Vector6d xi;
+  xi << 0.1, -0.2, 0.3, 0.02, -0.01, 0.03;
+  const Rigid3d T = ExpSe3(xi);
+  EXPECT_NEAR(Eigen::AngleAxisd(T.rotation).angle(), xi.tail<3>().norm(), 1e-12);
+  EXPECT_TRUE(ExpSe3(Vector6d::Zero()).ToMatrix().isApprox(Rigid3d().ToMatrix()));
+  // First order: exp(h xi) x ~ x + h (rho + omega x x).
+  const Eigen::Vector3d x(0.5, -1, 2);
+  const double h = 1e-5;
+  const Eigen::Vector3d moved = ExpSe3(h * xi) * x;
+  EXPECT_TRUE(((moved - x) / h).isApprox(xi.head<3>() + xi.tail<3>().cross(x), 1e-4));
+}
+
+TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Rigid3d truth(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0).normalized())),
+                      Eigen::Vector3d(0.1, -0.2, 4));
+  RenderCamera cam;
+  cam.fx = 300; cam.fy = 310; cam.cx = 160; cam.cy = 120; cam.width = 320; cam.height = 240;
+  std::vector<ReprojectionObservation> obs;
+  for (int j = 0; j < 50; ++j) {
+    const Eigen::Vector3d X(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d p = truth * X;
+    ReprojectionObservation o;
+    o.x = static_cast<float>(cam.fx * p.x() / p.z() + cam.cx);
+    o.y = static_cast<float>(cam.fy * p.y() / p.z() + cam.cy);
+    o.X = static_cast<float>(X.x()); o.Y = static_cast<float>(X.y()); o.Z = static_cast<float>(X.z());
+    obs.push_back(o);
+  }
+  auto loss_at = [&](const Rigid3d& pose, std::array<double, 16>* grad) {
+    RenderCamera c = cam;
+    const Eigen::Matrix<double, 3, 4> m = pose.ToMatrix();
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 4; ++k) c.cam_from_world[r * 4 + k] = static_cast<float>(m(r, k));
+    cpu::CameraT<double> ct = cpu::CameraT<double>::From(c);
+    ct.R = m.leftCols<3>();  // full double precision for the finite differences
+    ct.t = m.col(3);
+    std::array<double, 16> g{};
+    const double l = cpu::ReprojectionLoss<double>(ct, obs, 1.0, &g);
+    if (grad) *grad = g;
+    return l;
+  };
+  EXPECT_LT(loss_at(truth, nullptr), 0.02);  // float observations + the 1e-2 px smoothing
+  Vector6d off;
+  off << 0.02, -0.01, 0.03, 0.01, 0.005, -0.008;
+  const Rigid3d pose = ExpSe3(off) * truth;
+  std::array<double, 16> g;
+  const double l0 = loss_at(pose, &g);
+  EXPECT_GT(l0, 1.0);
+  std::array<float, 16> gf;
+  for (int i = 0; i < 16; ++i) gf[i] = static_cast<float>(g[i]);
+  const Vector6d tangent = ViewMatrixGradientToTangent(gf, pose);
+  for (int k = 0; k < 6; ++k) {
+    Vector6d xi = Vector6d::Zero();
+    const double h = 1e-6;
+    xi(k) = h;
+    const double plus = loss_at(ExpSe3(xi) * pose, nullptr);
+    xi(k) = -h;
+    const double minus = loss_at(ExpSe3(xi) * pose, nullptr);
+    EXPECT_NEAR(tangent(k), (plus - minus) / (2 * h), 1e-3 * std::max(1.0, std::abs(tangent(k)))) << k;
+  }
+}
+
+TEST(PoseRefiner, FixedViewNeverMovesAndStateRoundTrips) {
+  std::mt19937 rng(7);
+  std::vector<Rigid3d> poses = {RandomPose(&rng), RandomPose(&rng), RandomPose(&rng)};
+  PoseRefinerOptions o;
+  o.fixed_view = 0;
+  PoseRefiner refiner(poses, o);
+  // A linear loss L(W) = <C, W>: one step must lower it, and move by about the lr (Adam's first step).
+  std::array<float, 16> g{};
+  Eigen::Matrix<double, 3, 4> C = Eigen::Matrix<double, 3, 4>::Random();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) g[r * 4 + c] = static_cast<float>(C(r, c));
+  EXPECT_FALSE(refiner.Step(0, g, 1.0));
+  EXPECT_TRUE(refiner.Step(1, g, 1.0));
+  EXPECT_TRUE(refiner.Pose(0).ToMatrix() == poses[0].ToMatrix());
+  EXPECT_LT(C.cwiseProduct(refiner.Pose(1).ToMatrix()).sum(), C.cwiseProduct(poses[1].ToMatrix()).sum());
+  EXPECT_NEAR(refiner.RotationChangeDeg(1), std::sqrt(3.0) * o.rotation_lr * 180 / M_PI, 1e-6);
+  EXPECT_FALSE(refiner.Moved(2));
+  EXPECT_TRUE(refiner.Moved(1));
+  const std::vector<double> state = refiner.State();
+  PoseRefiner other(poses, o);
+  other.RestoreState(state);
+  EXPECT_TRUE(other.Pose(1).ToMatrix().isApprox(refiner.Pose(1).ToMatrix(), 1e-15));
+  refiner.Step(1, g, 0.5);
+  other.Step(1, g, 0.5);
+  EXPECT_EQ(other.State(), refiner.State());
+  PoseRefiner fewer({poses[0]}, o);
+  EXPECT_THROW(fewer.RestoreState(state), Error);
+}
+
+// --- Pose recovery on the ray-cast scene -----------------------------------------------------
+
+struct PoseErrors {
+  double median_rotation_deg = 0, median_center = 0;
+};
+
+PoseErrors Errors(const std::vector<Rigid3d>& poses, const std::vector<Rigid3d>& truth) {
+  std::vector<double> rot, center;
+  for (size_t i = 1; i < poses.size(); ++i) {  // view 0 is the fixed gauge
+    rot.push_back(Eigen::AngleAxisd(poses[i].rotation * truth[i].rotation.conjugate()).angle() * 180 / M_PI);
+    center.push_back((poses[i].Center() - truth[i].Center()).norm());
+  }
+  std::nth_element(rot.begin(), rot.begin() + rot.size() / 2, rot.end());
+  std::nth_element(center.begin(), center.begin() + center.size() / 2, center.end());
+  return {rot[rot.size() / 2], center[center.size() / 2]};
+}
+
+class PoseRecovery : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
+  const bool ba_loss = GetParam();
+  SyntheticSceneOptions so;
+  so.num_views = 12;
+  so.width = 96;
+  so.height = 72;
+  so.num_points = 1500;
+  so.ring_radius = 3.0;
+  so.camera_height = 5.0;
+  so.height_variation = 0.2;
+  so.seed = 4;
+  const SyntheticScene synth = SynthesizeScene(so);
+
+  // Perturb every pose but the first by 1 deg about a random axis and 2 % of the scene scale.
+  Reconstruction perturbed = synth.ground_truth;
+  std::vector<Rigid3d> truth;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0, 1);
+  double scale = 0;
+  for (size_t i = 0; i < synth.views.size(); ++i)
+    scale = std::max(scale, synth.ground_truth.GetImage(static_cast<image_t>(i + 1)).ProjectionCenter().norm());
+  for (size_t i = 0; i < synth.views.size(); ++i) {
+    Image& image = perturbed.GetImage(static_cast<image_t>(i + 1));
+    truth.push_back(image.cam_from_world);
+    if (i == 0) continue;
+    const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3d shift = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * 0.02 * scale;
+    const Eigen::Vector3d center = image.ProjectionCenter() + shift;
+    image.cam_from_world.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 180, axis)) * image.cam_from_world.rotation;
+    image.cam_from_world.translation = -(image.cam_from_world.rotation * center);
+  }
+  SceneLoadOptions load;
+  std::vector<TrainingView> views;
+  for (size_t i = 0; i < synth.views.size(); ++i) {
+    const Image& image = perturbed.GetImage(static_cast<image_t>(i + 1));
+    Bitmap bmp;
+    bmp.width = synth.views[i].width;
+    bmp.height = synth.views[i].height;
+    bmp.channels = 3;
+    bmp.data = synth.views[i].rgb;
+    views.push_back(MakeTrainingView(perturbed.GetCamera(image.camera_id), image, bmp, load));
+  }
+  const TrainingScene scene = AssembleTrainingScene(perturbed, views, load);
+  ASSERT_EQ(scene.train[0].name, synth.views[0].name);  // view 0 (by name) is the gauge
+  ASSERT_GT(scene.train[1].observations.size(), 100u);
+
+  GsTrainOptions options;
+  options.device = "cpu";
+  options.iterations = 600;
+  options.cap_max = 4000;
+  options.refine_start = 50;
+  options.refine_every = 50;
+  options.refine_stop = 500;
+  options.sh_degree = 1;
+  options.sh_degree_interval = 200;
+  options.log_every = 100;
+  options.checkpoint_every = 0;
+  options.importance_guidance = false;  // not under test here
+  // A short run (50 steps per view) from a large error: a large pose lr from iteration 0.
+  options.pose_opt_start = 0;
+  options.pose_lr = 1e-2;
+  options.pose_lr_final = 1e-3;
+  options.ba_loss = ba_loss;
+  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  trainer.Initialize();
+  std::vector<Rigid3d> before;
+  for (size_t i = 0; i < scene.train.size(); ++i) before.push_back(trainer.TrainingPose(static_cast<int>(i)));
+  trainer.TrainUntil(options.iterations);
+  std::vector<Rigid3d> after;
+  for (size_t i = 0; i < scene.train.size(); ++i) after.push_back(trainer.TrainingPose(static_cast<int>(i)));
+
+  const PoseErrors e0 = Errors(before, truth), e1 = Errors(after, truth);
+  std::cout << (ba_loss ? "photometric + BA" : "photometric only") << ": median rotation error "
+            << e0.median_rotation_deg << " -> " << e1.median_rotation_deg << " deg, centre " << e0.median_center
+            << " -> " << e1.median_center << " (scene scale " << scale << ")" << std::endl;
+  EXPECT_NEAR(e0.median_rotation_deg, 1.0, 0.01);
+  // The issue's bar (3x) for the full method; photometric only must still clearly help
+  // (measured here: 5.7x / 5.9x with BA, 4.5x / 3.1x without).
+  const double factor = ba_loss ? 3.0 : 2.0;
+  EXPECT_LT(e1.median_rotation_deg, e0.median_rotation_deg / factor);
+  EXPECT_LT(e1.median_center, e0.median_center / factor);
+  // Camera 0 is the gauge: bit-identical.
+  EXPECT_TRUE(trainer.training_cameras()[0].cam_from_world == scene.train[0].camera.cam_from_world);
+}
+
+INSTANTIATE_TEST_SUITE_P(Losses, PoseRecovery, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "WithBa" : "PhotometricOnly"; });
+
+}  // namespace
+}  // namespace salientgs
