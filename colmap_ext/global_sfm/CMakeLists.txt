@@ -24,6 +24,9 @@ salientgs_add_library(colmap_ext_global_sfm_epipolar
 salientgs_add_library(colmap_ext_global_sfm_triangulation
   SRCS triangulation.cc
   PUBLIC_LINK colmap_ext_global_sfm_tracks colmap_ext_io)
+salientgs_add_library(colmap_ext_global_sfm_bundle
+  SRCS bundle_adjustment.cc
+  PUBLIC_LINK colmap_ext_io colmap_ext_util Ceres::ceres OpenMP::OpenMP_CXX)
 salientgs_add_library(colmap_ext_global_sfm_evaluation
   SRCS pose_evaluation.cc
   PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
@@ -31,6 +34,6 @@ salientgs_add_library(colmap_ext_global_sfm
   SRCS first_order_mapper.cc point_colors.cc
   PUBLIC_LINK colmap_ext_global_sfm_view_graph colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_rotation
               colmap_ext_global_sfm_tracks colmap_ext_global_sfm_translation colmap_ext_global_sfm_epipolar
-              colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_evaluation)
+              colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_bundle colmap_ext_global_sfm_evaluation)
 
 # Pose accuracy of a model against a ground truth: the front-end's `colmap evaluate_poses`.

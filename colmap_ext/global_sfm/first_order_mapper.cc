@@ -10,7 +10,7 @@ namespace salientgs {
 bool FirstOrderMapperOptions::Check() const {
   if (!read.Check() || !intrinsics.Check() || !relative_pose.Check() || !rotation_averaging.Check() ||
       !tracks.Check() || !relative_translation.Check() || !translation_averaging.Check() ||
-      !epipolar_adjustment.Check() || !triangulation.Check()) {
+      !epipolar_adjustment.Check() || !triangulation.Check() || !bundle_adjustment.Check()) {
     return false;
   }
   CHECK_OPTION_GE(min_num_registered_images, 2);
@@ -144,6 +144,21 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
     s.num_tracks = tri.num_tracks;
     s.num_points = tri.num_points;
     s.mean_reprojection_error = tri.mean_reprojection_error;
+  }
+  if (!options.skip_bundle_adjustment) {
+    StageTimer t("bundle adjustment", &s);
+    BundleAdjustmentSummary ba;
+    RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
+    LOG(INFO) << "Bundle adjustment: mean reprojection error " << ba.initial_mean_error << " -> " << ba.final_mean_error
+              << " px, " << ba.num_solves << " solves, " << ba.num_iterations << " iterations, "
+              << ba.num_points_in_solve << " of " << ba.num_points << " points in the joint solve, "
+              << ba.num_filtered_observations << " observations filtered, " << ba.num_deleted_points
+              << " points deleted";
+    for (const auto& [id, camera] : reconstruction.Cameras()) {
+      LOG(INFO) << "Camera " << id << " (" << camera.ModelName() << "): focal length " << camera.params[0] << " px";
+    }
+    s.num_points = ba.num_points;
+    s.mean_reprojection_error = ba.final_mean_error;
   }
   s.num_registered_images = static_cast<int>(reconstruction.NumImages());
   s.total_seconds = total.ElapsedSeconds();

@@ -1,11 +1,12 @@
 // The first-order global mapper (paper section 3.2, FastMap-style): database ->
 // intrinsics -> rotations -> tracks -> translations -> epipolar adjustment ->
-// triangulation -> COLMAP reconstruction. Each stage is timed and logged.
+// triangulation -> bundle adjustment -> COLMAP reconstruction. Each stage is timed and logged.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "colmap_ext/global_sfm/bundle_adjustment.h"
 #include "colmap_ext/global_sfm/epipolar_adjustment.h"
 #include "colmap_ext/global_sfm/intrinsics.h"
 #include "colmap_ext/global_sfm/relative_pose.h"
@@ -29,7 +30,9 @@ struct FirstOrderMapperOptions {
   TranslationAveragingOptions translation_averaging;
   EpipolarAdjustmentOptions epipolar_adjustment;
   TriangulationOptions triangulation;
+  BundleAdjustmentOptions bundle_adjustment;
   bool skip_epipolar_adjustment = false;
+  bool skip_bundle_adjustment = false;
   // Fewer registered images than this is a failure (nothing is written).
   int min_num_registered_images = 2;
   int num_threads = -1;  // -1 = all cores (OpenMP default)

@@ -1,0 +1,89 @@
+// Stage 10 (beyond the reference, which has no bundle adjustment): a final
+// bundle adjustment of the written model on the reprojection error in pixels,
+// under the exact COLMAP camera model that is written (SIMPLE_PINHOLE,
+// SIMPLE_RADIAL or RADIAL). The epipolar stages leave a rotation error about
+// twice COLMAP's (they minimise a structureless algebraic error under the
+// division model); a few Levenberg-Marquardt iterations from their already
+// good start close that gap. Poses, points and the focal + radial parameters
+// of each camera (shared by its images) are refined with a robust loss; the
+// principal point only when the data demand it (see principal_point).
+// Observations beyond max_reprojection_error are then removed and the problem
+// solved once more.
+#pragma once
+
+#include <string>
+
+#include "colmap_ext/io/reconstruction.h"
+
+namespace salientgs {
+
+struct BundleAdjustmentOptions {
+  int max_num_iterations = 10;  // LM iterations per solve (the start is already close)
+  // Robust loss on the pixel residual: "cauchy", "huber" or "trivial" (squared).
+  std::string loss = "cauchy";
+  // Measured: Cauchy at 2 px keeps synthetic Gaussian noise (0.5 px) nearly
+  // least squares (rotation error 0.0103 deg at N = 80; 1 px: 0.0106) and is
+  // robust on Strecha (AUC@1 91.0-92.8; least squares: 79.6-91.7).
+  double loss_scale = 2.0;  // pixels
+  bool refine_focal_length = true;
+  bool refine_extra_params = true;  // radial distortion
+  bool refine_prior_focal_length = false;  // cameras with a trusted prior keep their focal
+  // "fixed" (COLMAP's default: the DB value, usually the image centre),
+  // "refine", or "auto": after the fixed solve converged, one more solve with
+  // the principal point free, kept only when the likelihood-ratio statistic
+  // 2 (cost_fixed - cost_free) / sigma^2 exceeds principal_point_min_statistic
+  // per camera (chi-square with 2 dof per camera under the null: 18 is p = 1e-4).
+  // Measured: Strecha's principal points are ~8 px off centre, which alone
+  // costs ~0.3 deg of rotation; a centred synthetic camera loses accuracy when
+  // it is freed.
+  std::string principal_point = "auto";
+  double principal_point_min_statistic = 50;
+  // The "auto" test solve uses a point subset of at most this many observations.
+  size_t principal_point_test_observations = 200000;
+  // After the first solve observations with a larger error (or behind their
+  // camera) are removed, points left with fewer than two go, and a second solve runs.
+  double max_reprojection_error = 4.0;  // pixels; 0 = no filtering, one solve
+  // Cost bound for large scenes: when the model holds more observations, only a
+  // deterministic subset of the points (strided, at least this many
+  // observations) enters the solve; the other points are then refined with the
+  // poses and cameras fixed.
+  size_t max_num_observations = 1500000;
+  // Above this many images the reduced camera system is solved iteratively
+  // (ITERATIVE_SCHUR), below by dense Cholesky (DENSE_SCHUR: the shared
+  // intrinsics couple all cameras).
+  // Measured on synth300 (890k observations, tracks of 30): DENSE_SCHUR 7.5 s
+  // per iteration vs 1.4 s for ITERATIVE_SCHUR; on synth80 dense is faster.
+  int max_num_images_direct_solver = 150;
+  double function_tolerance = 1e-6;
+  int num_threads = -1;  // -1 = all OpenMP threads
+
+  bool Check() const;
+};
+
+struct BundleAdjustmentSummary {
+  size_t num_points = 0;              // points in the final model
+  size_t num_points_in_solve = 0;     // of them in the joint solve (the rest refined alone)
+  size_t num_observations = 0;        // final observations
+  size_t num_filtered_observations = 0;
+  size_t num_deleted_points = 0;
+  int num_solves = 0;
+  bool principal_point_refined = false;
+  double principal_point_statistic = 0;  // the "auto" test's statistic
+  int num_iterations = 0;
+  double initial_mean_error = 0;  // pixels, before any change
+  double final_mean_error = 0;
+  double seconds = 0;
+};
+
+// Refines the model in place. Throws salientgs::Error for unsupported camera
+// models or invalid options; leaves the model unchanged when it has no points.
+void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction* reconstruction,
+                         BundleAdjustmentSummary* summary = nullptr);
+
+// The pixel residual of one observation (exposed for tests): projection of the
+// world point by the pose (quaternion w, x, y, z and translation of cam_from_world)
+// and the camera model's parameters. Returns false for an unsupported model.
+bool BundleAdjustmentResidual(const Camera& camera, const Rigid3d& cam_from_world, const Eigen::Vector3d& xyz,
+                              const Eigen::Vector2d& observed, Eigen::Vector2d* residual);
+
+}  // namespace salientgs
