@@ -52,13 +52,14 @@ scene_setup() {  # sets IMAGES GT SIFT_ARGS for $1
     lego) IMAGES="$SHARED_DATA/nerf-synthetic-lego/images"; GT="$SHARED_DATA/nerf-synthetic-lego/gt"
           SIFT_ARGS=(--SiftExtraction.max_image_size "$LEGO_MAX_IMAGE_SIZE") ;;
     mixed40)
-      # One unordered folder of the four scenes' photos (symbolic links, names keep the scene folder).
+      # One flat, unordered folder of the four scenes' photos (symbolic links named SCENE__NAME: salientgs
+      # reads the photos of one folder, not of sub-folders).
       IMAGES="$OUT_DIR/mixed40/images"; GT=""
       if [[ ! -d "$IMAGES" ]]; then
         local s f
+        mkdir -p "$IMAGES"
         for s in "${MIXED_SCENES[@]}"; do
-          mkdir -p "$IMAGES/$s"
-          for f in "$SHARED_DATA/$s/images/"*; do ln -s "$f" "$IMAGES/$s/$(basename "$f")"; done
+          for f in "$SHARED_DATA/$s/images/"*; do ln -s "$f" "$IMAGES/${s}__$(basename "$f")"; done
         done
       fi
       SIFT_ARGS=(--SiftExtraction.max_image_size "$MIXED_MAX_IMAGE_SIZE"
@@ -150,7 +151,10 @@ report() {
 import json, os, subprocess, sys, tempfile
 out_dir, ours, data, results, root = sys.argv[1:]
 sys.path.insert(0, os.path.join(root, "scripts", "benchmark"))
-from fv_mst_real import db_stats, read_registered_names, scene_of
+import fv_mst_real
+from fv_mst_real import db_stats, read_registered_names
+scene_of = lambda name: name.split("__")[0] if "__" in name else "lego"
+fv_mst_real.scene_of = scene_of  # db_stats counts cross-scene pairs by the same names
 machine = subprocess.run("lscpu | sed -n 's/^Model name: *//p' | head -1", shell=True, capture_output=True,
                          text=True).stdout.strip() + ", %d cores" % os.cpu_count()
 gts = {"fountain-P11": "fountain-P11", "Herz-Jesus-P8": "Herz-Jesus-P8", "entry-P10": "entry-P10",
@@ -185,7 +189,7 @@ def evaluate(model, gt):
     except Exception:
         return {}
 def prefixed_gt(scene):
-    # the scene's gt/ with names as in the mixed40 folder ("scene/name")
+    # the scene's gt/ with names as in the mixed40 folder ("scene__name")
     d = os.path.join(out_dir, "mixed40", "gt_" + scene)
     if not os.path.isdir(d):
         os.makedirs(d)
@@ -198,7 +202,7 @@ def prefixed_gt(scene):
                 lines.append(l); continue
             if k % 2 == 0 and l.strip():
                 p = l.split()
-                p[9] = scene + "/" + p[9]
+                p[9] = scene + "__" + p[9]
                 l = " ".join(p) + "\n"
             lines.append(l); k += 1
         open(os.path.join(d, "images.txt"), "w").writelines(lines)

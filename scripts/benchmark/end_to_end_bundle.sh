@@ -8,7 +8,9 @@
 # (the trainer initialises from them). Both columns keep the photos' names.
 # Usage: scripts/benchmark/end_to_end_bundle.sh [SCENE:WIDTH ...]
 #        (default fountain-P11:768 Herz-Jesus-P8:768 entry-P10:768 lego:400)
-# Environment: OUT_DIR (end_to_end.sh's, default bench_out/end_to_end), BUNDLE (default .device_bundle_e2e)
+# Environment: OUT_DIR (end_to_end.sh's, default bench_out/end_to_end), BUNDLE (default .device_bundle_e2e),
+#   COLUMNS (default "colmap ours"; ours_gt_focal = our poses from a mapper run given the GT focal length,
+#   a diagnostic made by hand: see docs/benchmarks.md "End to end")
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 OUT_DIR="${OUT_DIR:-$ROOT/bench_out/end_to_end}"
@@ -21,7 +23,7 @@ mkdir -p "$BUNDLE"
 manifest="$BUNDLE/MANIFEST.txt"
 for spec in "${SPECS[@]}"; do
   scene=${spec%%:*}; width=${spec#*:}
-  for column in colmap ours; do
+  for column in ${COLUMNS:-colmap ours}; do
     src="$OUT_DIR/$scene/$column/undistorted"
     [[ -d "$src/sparse" ]] || { echo "skipping $scene/$column: no $src/sparse" >&2; continue; }
     dst="$BUNDLE/$scene/$column"
@@ -45,22 +47,34 @@ for l in open(d + "/cameras.txt"):
     scale[p[0]] = (sx, sy)
     out.append("%s PINHOLE %d %d %.10g %.10g %.10g %.10g\n" % (p[0], W, H, fx * sx, fy * sy, cx * sx, cy * sy))
 open(d + "/cameras.txt", "w").writelines(out)
-out, k, cam = [], 0, None
+# Keep only the 2D observations of 3D points (the rest is most of the file and unused by the trainer),
+# re-indexed so the tracks in points3D.txt still point at them.
+out, k, cam, img, index = [], 0, None, None, {}
 for l in open(d + "/images.txt"):
     if l.startswith("#"):
         out.append(l); continue
     if k % 2 == 0:
-        cam = l.split()[8]
+        img, cam = l.split()[0], l.split()[8]
         out.append(l)
     else:
         sx, sy = scale[cam]
-        p = l.split()
+        p, q = l.split(), []
         for i in range(0, len(p), 3):
-            p[i] = "%.4f" % (float(p[i]) * sx)
-            p[i + 1] = "%.4f" % (float(p[i + 1]) * sy)
-        out.append(" ".join(p) + "\n")
+            if p[i + 2] == "-1":
+                continue
+            index[(img, str(i // 3))] = str(len(q) // 3)
+            q += ["%.4f" % (float(p[i]) * sx), "%.4f" % (float(p[i + 1]) * sy), p[i + 2]]
+        out.append(" ".join(q) + "\n")
     k += 1
 open(d + "/images.txt", "w").writelines(out)
+out = []
+for l in open(d + "/points3D.txt"):
+    if l.startswith("#") or not l.strip():
+        out.append(l); continue
+    p = l.split()
+    track = [x for j in range(8, len(p), 2) for x in (p[j], index[(p[j], p[j + 1])])]
+    out.append(" ".join(p[:8] + track) + "\n")
+open(d + "/points3D.txt", "w").writelines(out)
 # the resize jobs: image name and target size
 with open(d + "/resize.txt", "w") as f:
     k = 0
@@ -91,6 +105,7 @@ done
     case "${rel#*/}" in
       colmap) what="COLMAP 3.8 feature_extractor + exhaustive_matcher + mapper (largest model), image_undistorter" ;;
       ours)   what="colmap salientgs --skip_training 1 (fv_mst_matcher + first_order_mapper), image_undistorter" ;;
+      ours_gt_focal) what="DIAGNOSTIC: salientgs's matched database with the GT focal length set as a trusted prior, first_order_mapper, image_undistorter" ;;
     esac
     n=$(find "$d/images" -type f | wc -l)
     tmp=$(mktemp -d)
