@@ -1,6 +1,7 @@
 #include "colmap_ext/exe/pipeline_report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -221,6 +222,8 @@ std::string SummarizeTraining(const std::string& gs_path) {
   ss << std::setprecision(4) << JsonNumber(json, "num_gaussians") << " Gaussians, "
      << (held_out ? "held-out" : "training-view") << " PSNR " << JsonNumber(json, "mean_psnr") << " dB, SSIM "
      << JsonNumber(json, "mean_ssim") << ", " << JsonNumber(json, "iterations_per_second") << " it/s";
+  const double fitted = JsonNumber(json, "mean_psnr_pose_fit");
+  if (std::isfinite(fitted)) ss << ", PSNR after the held-out pose fit " << fitted << " dB";
   return ss.str();
 }
 

@@ -6,6 +6,7 @@
 #   runs_ablation.txt  fountain-P11: full vs vanilla MCMC at caps 0.25M / 0.5M / 1M
 #   runs_switches.txt  fountain-P11 at 0.5M: each switch off in turn (+ frozen poses, photometric only)
 #   runs_poses.txt     the full method at 0.5M on the other scenes given (pose accuracy vs gt/)
+#   runs_fountain.txt  runs_ablation.txt then runs_switches.txt (one device call, deadline-guarded)
 # Reduced schedule (GPU minutes are rationed): 10K iterations, refine_stop 8K, first importance
 # pass at 1K, images undistorted at 768 px wide (COLMAP scales cameras and keypoints with them);
 # every run uses the same schedule.
@@ -54,4 +55,5 @@ f=fountain-P11
     echo "full_${scene}_500000|$scene/images|$scene/sparse|170|$sched --GsTrain.cap_max 500000"
   done
 } >"$root/.device_bundle/runs_poses.txt"
+cat "$root/.device_bundle/runs_ablation.txt" "$root/.device_bundle/runs_switches.txt" >"$root/.device_bundle/runs_fountain.txt"
 du -sh "$root/.device_bundle"
