@@ -34,3 +34,16 @@ else()
     SRCS common/device_stub.cc
     PUBLIC_LINK colmap_ext_util)
 endif()
+
+# Per-pair reductions of the first-order mapper (colmap_ext/global_sfm/pair_reductions.h);
+# without CUDA a stub with the same API that throws (never called: the mapper checks first).
+if(SALIENTGS_CUDA_ENABLED)
+  salientgs_add_library(gs_cuda_sfm
+    SRCS sfm/pair_reducer.cu sfm/epipolar_forms.cu sfm/translation_forms.cu
+    PUBLIC_LINK gs_cuda_common)
+  target_compile_options(gs_cuda_sfm PRIVATE ${GS_CUDA_FLAGS})
+else()
+  salientgs_add_library(gs_cuda_sfm
+    SRCS sfm/sfm_stub.cc
+    PUBLIC_LINK colmap_ext_util)
+endif()

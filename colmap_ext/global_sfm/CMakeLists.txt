@@ -15,12 +15,17 @@ salientgs_add_library(colmap_ext_global_sfm_rotation
 salientgs_add_library(colmap_ext_global_sfm_tracks
   SRCS tracks.cc
   PUBLIC_LINK colmap_ext_global_sfm_geometry)
+# Per-pair reductions over matches: CPU (OpenMP) or cuda/sfm (gs_cuda_sfm is a
+# throwing stub without CUDA).
+salientgs_add_library(colmap_ext_global_sfm_reductions
+  SRCS pair_reductions.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry gs_cuda_sfm gs_cuda_common)
 salientgs_add_library(colmap_ext_global_sfm_translation
   SRCS relative_translation.cc translation_averaging.cc
-  PUBLIC_LINK colmap_ext_global_sfm_geometry Ceres::ceres)
+  PUBLIC_LINK colmap_ext_global_sfm_reductions Ceres::ceres)
 salientgs_add_library(colmap_ext_global_sfm_epipolar
   SRCS epipolar_adjustment.cc
-  PUBLIC_LINK colmap_ext_global_sfm_geometry Ceres::ceres)
+  PUBLIC_LINK colmap_ext_global_sfm_reductions Ceres::ceres)
 salientgs_add_library(colmap_ext_global_sfm_triangulation
   SRCS triangulation.cc
   PUBLIC_LINK colmap_ext_global_sfm_tracks colmap_ext_io)

@@ -368,8 +368,9 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
               << ": " << solver_summary.num_residual_blocks << " observations, cost " << solver_summary.initial_cost
               << " -> " << solver_summary.final_cost << " in " << solver_summary.iterations.size() << " iterations ("
               << solver_summary.total_time_in_seconds << " s, " << solver_summary.message << ")";
-    s.num_points_in_solve = static_cast<size_t>(std::count(x.in_solve.begin(), x.in_solve.end(), 1));
-    if (s.num_points_in_solve < x.point_ids.size()) {
+    const size_t num_in_solve = static_cast<size_t>(std::count(x.in_solve.begin(), x.in_solve.end(), 1));
+    if (max_num_observations == options.max_num_observations) s.num_points_in_solve = num_in_solve;
+    if (num_in_solve < x.point_ids.size()) {
 #pragma omp parallel for schedule(dynamic, 64)
       for (int k = 0; k < static_cast<int>(x.point_ids.size()); ++k) {
         if (!x.in_solve[k]) {
@@ -394,10 +395,14 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     // principal point stays free only when freeing it lowers the cost far
     // beyond what 2 extra parameters per camera fit out of pure noise (the
     // noise variance is estimated from the residuals themselves).
-    // The test solve runs on a point subset (cheap on large scenes); the full
-    // solve with the principal point free follows only when it is kept.
+    // On large scenes the test runs on a point subset, first re-converged with
+    // the centre fixed (a subset alone fits the poses a little better than the
+    // whole, which must not count for the principal point); the full solve
+    // with the principal point free follows only when it is kept.
     const Reconstruction fixed = *reconstruction;
     const size_t test_observations = std::min(options.max_num_observations, options.principal_point_test_observations);
+    const bool subset = reconstruction->ComputeNumObservations() > test_observations;
+    if (subset) solve(false, test_observations);
     const ceres::Solver::Summary free = solve(true, test_observations);
     const double sigma2 = 2.0 * free.final_cost / std::max(1, free.num_residuals);
     const double statistic = sigma2 > 0 ? 2.0 * (free.initial_cost - free.final_cost) / sigma2 : 0.0;
@@ -408,7 +413,7 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
               << "): " << (s.principal_point_refined ? "kept" : "reverted to the fixed centre");
     if (!s.principal_point_refined) {
       *reconstruction = fixed;
-    } else if (reconstruction->ComputeNumObservations() > test_observations) {
+    } else if (subset) {
       solve(true, options.max_num_observations);
     }
   } else {

@@ -39,7 +39,7 @@ struct BundleAdjustmentOptions {
   std::string principal_point = "auto";
   double principal_point_min_statistic = 50;
   // The "auto" test solve uses a point subset of at most this many observations.
-  size_t principal_point_test_observations = 200000;
+  size_t principal_point_test_observations = 100000;
   // After the first solve observations with a larger error (or behind their
   // camera) are removed, points left with fewer than two go, and a second solve runs.
   double max_reprojection_error = 4.0;  // pixels; 0 = no filtering, one solve

@@ -11,8 +11,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/timer.h"
+#include "cuda/include/gs_cuda/sfm_math.h"
 
 namespace salientgs {
 
@@ -23,6 +25,7 @@ bool EpipolarAdjustmentOptions::Check() const {
   CHECK_OPTION_GE(max_num_iterations, 1);
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
+  if (!CheckSfmDevice(device)) return false;
   return true;
 }
 
@@ -108,31 +111,11 @@ Vector9d CurrentF(const Parameters& x, const ViewGraph& graph, const ImagePair& 
   return f;
 }
 
-// W = sum w_k a_k a_k^T over the active matches, factored into B (W = B^T B).
-bool BuildForm(const EpipolarAdjustmentOptions& options, const std::vector<std::vector<Eigen::Vector3d>>& bearings,
-               const ImagePair& pair, const std::vector<char>& active, const Vector9d& f, bool least_squares,
-               Matrix9d* B, size_t* num_active) {
-  Matrix9d W = Matrix9d::Zero();
-  size_t count = 0;
-  const auto& b1 = bearings[pair.image_idx1];
-  const auto& b2 = bearings[pair.image_idx2];
-  for (size_t k = 0; k < pair.matches.size(); ++k) {
-    if (!active[k]) continue;
-    const Eigen::Vector3d& x1 = b1[pair.matches[k](0)];
-    const Eigen::Vector3d& x2 = b2[pair.matches[k](1)];
-    Vector9d a;
-    a << x2(0) * x1, x2(1) * x1, x2(2) * x1;
-    const double w = least_squares ? 1.0 : 1.0 / (std::abs(a.dot(f)) + options.irls_epsilon);
-    W.selfadjointView<Eigen::Lower>().rankUpdate(a, w);
-    ++count;
-  }
-  *num_active = count;
-  if (count == 0) return false;
-  W = W.selfadjointView<Eigen::Lower>();
-  const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(W);
+// W (its 45 lower entries, PairReducer::EpipolarForms) factored into B, W = B^T B.
+Matrix9d FactorForm(const double* lower) {
+  const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(FormToMatrix<9>(lower));
   const Vector9d sqrt_lambda = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  *B = sqrt_lambda.asDiagonal() * eig.eigenvectors().transpose();
-  return true;
+  return sqrt_lambda.asDiagonal() * eig.eigenvectors().transpose();
 }
 
 }  // namespace
@@ -186,9 +169,28 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
   int scale_axis = 0;
   (x.centers[scale_image] - x.centers[anchor]).cwiseAbs().maxCoeff(&scale_axis);
 
+  // The matches of the pairs in flat arrays, on the device when there is one.
+  const PairMatchSet set = GatherPairMatches(bearings, *graph, pairs);
+  const PairReducer reducer(set, UseCudaForSfm(options.device));
   // Original inlier masks (stage 6), then the current active masks.
-  std::vector<std::vector<char>> original(pairs.size()), active(pairs.size());
-  for (size_t q = 0; q < pairs.size(); ++q) original[q] = active[q] = graph->pairs[pairs[q]].match_active;
+  std::vector<uint8_t> original(set.NumMatches());
+  for (size_t q = 0; q < pairs.size(); ++q) {
+    const auto& mask = graph->pairs[pairs[q]].match_active;
+    std::copy(mask.begin(), mask.end(), original.begin() + set.offsets[q]);
+  }
+  std::vector<uint8_t> active = original;
+  const int num_pairs = static_cast<int>(pairs.size());
+  // Current normalised F of every pair, [P, 9].
+  std::vector<double> f(9 * pairs.size());
+  auto update_f = [&]() {
+#pragma omp parallel for schedule(static)
+    for (int q = 0; q < num_pairs; ++q) {
+      Eigen::Map<Vector9d> fq(&f[9 * q]);
+      fq = CurrentF(x, *graph, graph->pairs[pairs[q]]);
+    }
+  };
+  std::vector<double> lower_forms;
+  std::vector<int64_t> counts;
 
   const int num_rounds = static_cast<int>(options.prune_thresholds.size()) + 1;
   std::vector<Matrix9d> forms(pairs.size());
@@ -197,14 +199,14 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
     const bool least_squares = options.final_round_least_squares && round + 1 == num_rounds;
     for (int step = 0; step < (least_squares ? 1 : options.num_irls_steps); ++step) {
       Timer build_timer;
+      update_f();
+      reducer.EpipolarForms(f, active, least_squares, options.irls_epsilon, &lower_forms, &counts);
       size_t total_active = 0;
 #pragma omp parallel for schedule(dynamic, 8) reduction(+ : total_active)
-      for (int q = 0; q < static_cast<int>(pairs.size()); ++q) {
-        const ImagePair& pair = graph->pairs[pairs[q]];
-        size_t num_active = 0;
-        has_form[q] = BuildForm(options, bearings, pair, active[q], CurrentF(x, *graph, pair), least_squares, &forms[q],
-                                &num_active);
-        total_active += num_active;
+      for (int q = 0; q < num_pairs; ++q) {
+        has_form[q] = counts[q] > 0;
+        if (has_form[q]) forms[q] = FactorForm(&lower_forms[static_cast<size_t>(sfm_math::kNumEpipolarFormEntries) * q]);
+        total_active += static_cast<size_t>(counts[q]);
       }
       s.num_active_matches = total_active;
       s.build_seconds += build_timer.ElapsedSeconds();
@@ -270,18 +272,8 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
     }
     if (round + 1 == num_rounds) break;
     // Pruning re-filters the stage-6 inliers (not cumulative).
-    const double thr = options.prune_thresholds[round];
-#pragma omp parallel for schedule(dynamic, 8)
-    for (int q = 0; q < static_cast<int>(pairs.size()); ++q) {
-      const ImagePair& pair = graph->pairs[pairs[q]];
-      const Vector9d f = CurrentF(x, *graph, pair);
-      const auto& b1 = bearings[pair.image_idx1];
-      const auto& b2 = bearings[pair.image_idx2];
-      const Eigen::Matrix3d F = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data());
-      for (size_t k = 0; k < pair.matches.size(); ++k) {
-        active[q][k] = original[q][k] && std::abs(b2[pair.matches[k](1)].dot(F * b1[pair.matches[k](0)])) < thr;
-      }
-    }
+    update_f();
+    reducer.EpipolarPrune(f, original, options.prune_thresholds[round], &active);
   }
   for (int i = 0; i < n; ++i) {
     const auto& q = x.quaternions[i];
@@ -289,7 +281,11 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
     graph->images[i].center = x.centers[i];
   }
   for (size_t g = 0; g < graph->groups.size(); ++g) graph->groups[g].focal_length /= x.inverse_focal_scales[g];
-  for (size_t q = 0; q < pairs.size(); ++q) graph->pairs[pairs[q]].match_active = active[q];
+  for (size_t q = 0; q < pairs.size(); ++q) {
+    auto& mask = graph->pairs[pairs[q]].match_active;
+    std::copy(active.begin() + set.offsets[q], active.begin() + set.offsets[q + 1], mask.begin());
+  }
+  s.used_cuda = reducer.UsesCuda();
 }
 
 }  // namespace salientgs

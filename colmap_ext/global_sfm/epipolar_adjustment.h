@@ -8,6 +8,7 @@
 // IRLS rebuilds and the pruning schedule are the reference's.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "colmap_ext/global_sfm/view_graph.h"
@@ -36,6 +37,8 @@ struct EpipolarAdjustmentOptions {
   // Above this many images the normal equations are solved iteratively (CGNR).
   int max_num_images_direct_solver = 1000;
   int num_threads = -1;
+  // Where the per-pair W builds and pruning run: "auto", "cpu" or "cuda" (pair_reductions.h).
+  std::string device = "auto";
 
   bool Check() const;
 };
@@ -48,6 +51,7 @@ struct EpipolarAdjustmentSummary {
   double final_cost = 0;
   double build_seconds = 0;
   double solve_seconds = 0;
+  bool used_cuda = false;
 };
 
 // Refines rotations, centres and focal lengths of the registered images over

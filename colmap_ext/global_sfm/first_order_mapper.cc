@@ -2,7 +2,11 @@
 
 #include <omp.h>
 
+#include <cstdlib>
+
+#include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/util/logging.h"
+#include "cuda/include/gs_cuda/device.h"
 #include "colmap_ext/util/timer.h"
 
 namespace salientgs {
@@ -14,6 +18,7 @@ bool FirstOrderMapperOptions::Check() const {
     return false;
   }
   CHECK_OPTION_GE(min_num_registered_images, 2);
+  if (!CheckSfmDevice(device)) return false;
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
   return true;
 }
@@ -47,6 +52,17 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
   s = FirstOrderMapperSummary();
   if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
   Timer total;
+  std::string device = options.device;
+  if (const char* env = std::getenv("SALIENTGS_SFM_DEVICE")) {
+    device = env;
+    THROW_CHECK_MSG(CheckSfmDevice(device), "SALIENTGS_SFM_DEVICE='" << device << "' is not one of auto, cpu, cuda");
+  }
+  const bool use_cuda = UseCudaForSfm(device);
+  LOG(INFO) << "Per-pair reductions on " << (use_cuda ? "CUDA (" + cuda::DeviceDescription() + ")" : std::string("the CPU"))
+            << " (device " << device << ")";
+  RelativeTranslationOptions relative_translation = options.relative_translation;
+  EpipolarAdjustmentOptions epipolar_adjustment = options.epipolar_adjustment;
+  relative_translation.device = epipolar_adjustment.device = use_cuda ? "cuda" : "cpu";
 
   ViewGraph graph;
   {
@@ -106,7 +122,7 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
   {
     StageTimer t("relative translations", &s);
     RelativeTranslationSummary rt;
-    EstimateRelativeTranslations(options.relative_translation, bearings, &graph, &rt);
+    EstimateRelativeTranslations(relative_translation, bearings, &graph, &rt);
     LOG(INFO) << rt.num_valid_pairs << " pairs with a valid translation";
     if (rt.num_images_dropped > 0) {
       LOG(WARNING) << rt.num_images_dropped << " images dropped for lack of valid translation pairs";
@@ -125,7 +141,7 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
   if (!options.skip_epipolar_adjustment) {
     StageTimer t("epipolar adjustment", &s);
     EpipolarAdjustmentSummary ea;
-    RunEpipolarAdjustment(options.epipolar_adjustment, bearings, &graph, &ea);
+    RunEpipolarAdjustment(epipolar_adjustment, bearings, &graph, &ea);
     LOG(INFO) << "Epipolar adjustment: " << ea.num_pairs << " pairs, " << ea.num_active_matches
               << " active matches, cost " << ea.initial_cost << " -> " << ea.final_cost << ", " << ea.num_lm_iterations
               << " LM iterations (W builds " << ea.build_seconds << " s, solves " << ea.solve_seconds << " s)";

@@ -36,6 +36,11 @@ struct FirstOrderMapperOptions {
   // Fewer registered images than this is a failure (nothing is written).
   int min_num_registered_images = 2;
   int num_threads = -1;  // -1 = all cores (OpenMP default)
+  // Where the per-pair reductions of relative translations and epipolar
+  // adjustment run: "auto" (CUDA when built with it and a GPU is present),
+  // "cpu" or "cuda"; overrides the stages' own device fields. The environment
+  // variable SALIENTGS_SFM_DEVICE (same values) overrides this, for benchmarks.
+  std::string device = "auto";
 
   bool Check() const;
 };

@@ -7,7 +7,9 @@
 
 #include "colmap_ext/global_sfm/geometry.h"
 #include "colmap_ext/global_sfm/graph_utils.h"
+#include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/util/logging.h"
+#include "cuda/include/gs_cuda/sfm_math.h"
 
 namespace salientgs {
 
@@ -18,60 +20,66 @@ bool RelativeTranslationOptions::Check() const {
   CHECK_OPTION_GE(min_degree, 1);
   CHECK_OPTION_GE(num_irls_iterations, 0);
   CHECK_OPTION_GE(max_num_fit_matches, 10);
+  if (!CheckSfmDevice(device)) return false;
   return true;
 }
 
 namespace {
 
-void EstimatePairTranslation(const RelativeTranslationOptions& options,
-                             const std::vector<std::vector<Eigen::Vector3d>>& bearings, const ViewGraph& graph,
-                             ImagePair* pair) {
-  const int i1 = pair->image_idx1, i2 = pair->image_idx2;
-  const Eigen::Matrix3d R = graph.images[i2].rotation * graph.images[i1].rotation.transpose();
+// With R fixed every active match gives t . m_k = 0 (m_k = R_12 x1 x x2): IRLS
+// on |t . m_k| (the smallest eigenvector of the weighted 3x3 form), then the
+// cheirality sign vote and the inlier masks, batched over all pairs (the
+// per-pair reductions run on the device when there is one).
+void EstimatePairTranslations(const RelativeTranslationOptions& options,
+                              const std::vector<std::vector<Eigen::Vector3d>>& bearings, const std::vector<int>& pairs,
+                              ViewGraph* graph) {
+  if (pairs.empty()) return;
+  const PairMatchSet set = GatherPairMatches(bearings, *graph, pairs);
+  const PairReducer reducer(set, UseCudaForSfm(options.device));
+  const int num_pairs = static_cast<int>(pairs.size());
   const double min_sin = std::sin(options.min_ray_angle * M_PI / 180.0);
-  std::vector<Eigen::Vector3d> m;
-  std::vector<int> idx;
-  for (size_t k = 0; k < pair->matches.size(); ++k) {
-    if (!pair->match_active[k]) continue;
-    m.push_back((R * bearings[i1][pair->matches[k](0)]).cross(bearings[i2][pair->matches[k](1)]));
-    idx.push_back(static_cast<int>(k));
-  }
-  pair->valid_translation = false;
-  if (m.size() < static_cast<size_t>(options.min_num_inliers)) return;
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  const size_t stride = std::max<size_t>(1, m.size() / options.max_num_fit_matches);
-  for (int it = 0; it <= options.num_irls_iterations; ++it) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    for (size_t q = 0; q < m.size(); q += stride) {
-      const Eigen::Vector3d& mk = m[q];
-      // Low-parallax matches carry no direction information: they do not vote.
-      if (mk.norm() < min_sin) continue;
-      const double w = it == 0 ? 1.0 : 1.0 / (std::abs(t.dot(mk)) + 1e-4);
-      A += w * mk * mk.transpose();
+  std::vector<uint8_t> active(set.NumMatches()), fit(set.NumMatches(), 0);
+  std::vector<double> R(9 * pairs.size()), t(3 * pairs.size(), 0.0);
+#pragma omp parallel for schedule(dynamic, 16)
+  for (int q = 0; q < num_pairs; ++q) {
+    const ImagePair& pair = graph->pairs[pairs[q]];
+    std::copy(pair.match_active.begin(), pair.match_active.end(), active.begin() + set.offsets[q]);
+    // The direction is fitted on an even stride of the active matches.
+    const auto num_active = std::count(pair.match_active.begin(), pair.match_active.end(), 1);
+    const size_t stride = std::max<size_t>(1, static_cast<size_t>(num_active) / options.max_num_fit_matches);
+    size_t rank = 0;
+    for (size_t k = 0; k < pair.matches.size(); ++k) {
+      if (pair.match_active[k]) fit[set.offsets[q] + k] = (rank++ % stride) == 0;
     }
-    t = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvectors().col(0).normalized();
+    const Eigen::Matrix3d rotation = graph->images[pair.image_idx2].rotation * graph->images[pair.image_idx1].rotation.transpose();
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rq(&R[9 * q]);
+    Rq = rotation;
+  }
+  std::vector<double> forms;
+  for (int it = 0; it <= options.num_irls_iterations; ++it) {
+    reducer.TranslationForms(R, t, fit, min_sin, /*unweighted=*/it == 0, 1e-4, &forms);
+#pragma omp parallel for schedule(static)
+    for (int q = 0; q < num_pairs; ++q) {
+      const Eigen::Matrix3d A = FormToMatrix<3>(&forms[static_cast<size_t>(sfm_math::kNumTranslationFormEntries) * q]);
+      Eigen::Map<Eigen::Vector3d> tq(&t[3 * q]);
+      tq = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvectors().col(0).normalized();
+    }
   }
   // Sign: cheirality majority of the low-error voting matches.
-  int positive = 0, negative = 0;
-  for (size_t q = 0; q < m.size(); ++q) {
-    if (m[q].norm() < min_sin || std::abs(t.dot(m[q])) >= options.max_epipolar_error) continue;
-    const Eigen::Vector3d r1 = R * bearings[i1][pair->matches[idx[q]](0)];
-    const Eigen::Vector3d& r2 = bearings[i2][pair->matches[idx[q]](1)];
-    if (RaysCheiral(r1, r2, t)) ++positive;
-    if (RaysCheiral(r1, r2, -t)) ++negative;
+  std::vector<int> positive, negative, support;
+  reducer.TranslationSigns(R, t, active, min_sin, options.max_epipolar_error, &positive, &negative);
+  for (int q = 0; q < num_pairs; ++q) {
+    if (negative[q] > positive[q]) {
+      for (int c = 0; c < 3; ++c) t[3 * q + c] = -t[3 * q + c];
+    }
   }
-  if (negative > positive) t = -t;
-  int support = 0;
-  for (size_t q = 0; q < m.size(); ++q) {
-    const bool low = std::abs(t.dot(m[q])) < options.max_epipolar_error;
-    const bool small = m[q].norm() < min_sin;
-    const Eigen::Vector3d r1 = R * bearings[i1][pair->matches[idx[q]](0)];
-    const bool cheiral = RaysCheiral(r1, bearings[i2][pair->matches[idx[q]](1)], t);
-    pair->match_active[idx[q]] = low && (cheiral || small);
-    support += (low && !small && cheiral) ? 1 : 0;
+  reducer.TranslationSupport(R, t, min_sin, options.max_epipolar_error, &active, &support);
+  for (int q = 0; q < num_pairs; ++q) {
+    ImagePair& pair = graph->pairs[pairs[q]];
+    std::copy(active.begin() + set.offsets[q], active.begin() + set.offsets[q + 1], pair.match_active.begin());
+    pair.translation = Eigen::Map<const Eigen::Vector3d>(&t[3 * q]);
+    pair.valid_translation = support[q] >= options.min_num_inliers;
   }
-  pair->translation = t;
-  pair->valid_translation = support >= options.min_num_inliers;
 }
 
 }  // namespace
@@ -84,15 +92,16 @@ void EstimateRelativeTranslations(const RelativeTranslationOptions& options,
   RelativeTranslationSummary& s = summary ? *summary : local;
   s = RelativeTranslationSummary();
   const int n = static_cast<int>(graph->images.size());
-#pragma omp parallel for schedule(dynamic, 4)
+  // Pairs between registered images with enough active (track) matches.
+  std::vector<int> pairs;
   for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
     ImagePair& pair = graph->pairs[p];
-    if (graph->images[pair.image_idx1].registered && graph->images[pair.image_idx2].registered) {
-      EstimatePairTranslation(options, bearings, *graph, &pair);
-    } else {
-      pair.valid_translation = false;
-    }
+    pair.valid_translation = false;
+    if (!graph->images[pair.image_idx1].registered || !graph->images[pair.image_idx2].registered) continue;
+    const auto num_active = std::count(pair.match_active.begin(), pair.match_active.end(), 1);
+    if (num_active >= options.min_num_inliers) pairs.push_back(p);
   }
+  EstimatePairTranslations(options, bearings, pairs, graph);
   // Degree pruning, then the largest connected component.
   const int before = graph->NumRegistered();
   for (bool changed = true; changed;) {

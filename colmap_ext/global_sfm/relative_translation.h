@@ -8,6 +8,7 @@
 // reference; a connectivity check is added (section 13 item 4).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "colmap_ext/global_sfm/view_graph.h"
@@ -23,6 +24,8 @@ struct RelativeTranslationOptions {
   // The direction is fitted on at most this many (evenly strided) matches of a
   // pair; the masks and the support use all of them.
   int max_num_fit_matches = 1000;
+  // Where the per-pair reductions run: "auto", "cpu" or "cuda" (pair_reductions.h).
+  std::string device = "auto";
 
   bool Check() const;
 };

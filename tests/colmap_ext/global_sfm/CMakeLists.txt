@@ -15,3 +15,8 @@ salientgs_add_test(NAME global_sfm/bad_input_test SRCS bad_input_test.cc
   LINK colmap_ext_exe colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 300)
 salientgs_add_test(NAME global_sfm/bundle_adjustment_test SRCS bundle_adjustment_test.cc
   LINK colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 120)
+salientgs_add_test(NAME global_sfm/pair_reductions_test SRCS pair_reductions_test.cc
+  LINK colmap_ext_global_sfm_reductions TIMEOUT 60)
+# CPU vs CUDA parity of the per-pair reductions; skips without CUDA or a GPU.
+salientgs_add_test(NAME global_sfm/pair_reductions_gpu_test SRCS pair_reductions_gpu_test.cc
+  LINK colmap_ext_global_sfm_reductions LABELS gpu TIMEOUT 120)

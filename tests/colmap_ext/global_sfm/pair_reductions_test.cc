@@ -1,0 +1,131 @@
+// The CPU path of the per-pair reductions on exact two-view geometry: the true
+// essential matrix and translation are null vectors of their forms, the sign
+// vote and the masks keep the true inliers and drop a corrupted match.
+#include "colmap_ext/global_sfm/pair_reductions.h"
+
+#include <random>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "cuda/include/gs_cuda/sfm_math.h"
+
+namespace salientgs {
+namespace {
+
+struct TwoViewScene {
+  ViewGraph graph;
+  std::vector<std::vector<Eigen::Vector3d>> bearings;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+};
+
+// Image 0 at the origin, image 1 with x2 ~ R x1 + t; match k = keypoint k in both.
+TwoViewScene MakeScene(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  TwoViewScene s;
+  s.R = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized()).toRotationMatrix();
+  s.t = Eigen::Vector3d(-1, 0.1, 0.05).normalized();
+  s.graph.images.resize(2);
+  s.bearings.resize(2);
+  ImagePair pair;
+  pair.image_idx1 = 0;
+  pair.image_idx2 = 1;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d X(u(rng), u(rng), 4 + u(rng));
+    s.bearings[0].push_back(X.normalized());
+    s.bearings[1].push_back((s.R * X + s.t).normalized());
+    pair.matches.emplace_back(k, k);
+  }
+  s.graph.pairs.push_back(pair);
+  return s;
+}
+
+TEST(PairReductions, GatherKeepsPairsAndGlobalIndices) {
+  TwoViewScene s = MakeScene(10, 1);
+  s.graph.pairs.push_back(s.graph.pairs[0]);
+  s.graph.pairs[1].matches.resize(3);
+  const PairMatchSet set = GatherPairMatches(s.bearings, s.graph, {1, 0});
+  ASSERT_EQ(set.NumPairs(), 2);
+  EXPECT_EQ(set.offsets, (std::vector<int64_t>{0, 3, 13}));
+  EXPECT_EQ(set.bearings.size(), 3u * 20);
+  // Image 1's keypoints follow image 0's in the flat bearings.
+  EXPECT_EQ(set.matches[0], 0);
+  EXPECT_EQ(set.matches[1], 10);
+  EXPECT_EQ(set.matches[2 * 12 + 1], 19);
+}
+
+TEST(PairReductions, ExactEssentialMatrixIsANullVectorOfTheForm) {
+  const TwoViewScene s = MakeScene(300, 2);
+  const PairMatchSet set = GatherPairMatches(s.bearings, s.graph, {0});
+  const PairReducer reducer(set, /*use_cuda=*/false);
+  Eigen::Matrix3d tx;
+  tx << 0, -s.t(2), s.t(1), s.t(2), 0, -s.t(0), -s.t(1), s.t(0), 0;
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> E = (tx * s.R).normalized();
+  const std::vector<double> f(E.data(), E.data() + 9);
+  std::vector<uint8_t> active(300, 1);
+  active[5] = 0;
+  std::vector<double> forms;
+  std::vector<int64_t> counts;
+  for (const bool least_squares : {true, false}) {
+    reducer.EpipolarForms(f, active, least_squares, 1e-4, &forms, &counts);
+    EXPECT_EQ(counts[0], 299);
+    const Eigen::Matrix<double, 9, 9> W = FormToMatrix<9>(forms.data());
+    const Eigen::Map<const Eigen::Matrix<double, 9, 1>> fv(f.data());
+    EXPECT_LT(fv.dot(W * fv), 1e-12 * W.trace());
+    EXPECT_GT(W.trace(), 1.0);
+  }
+  // Pruning: exact matches stay, a corrupted one and an inactive one go.
+  TwoViewScene bad = MakeScene(300, 2);
+  bad.bearings[1][7] = (bad.bearings[1][7] + Eigen::Vector3d(0.05, -0.03, 0)).normalized();
+  const PairMatchSet bad_set = GatherPairMatches(bad.bearings, bad.graph, {0});
+  std::vector<uint8_t> pruned;
+  PairReducer(bad_set, false).EpipolarPrune(f, active, 1e-3, &pruned);
+  for (int k = 0; k < 300; ++k) EXPECT_EQ(pruned[k], k == 5 || k == 7 ? 0 : 1) << k;
+}
+
+TEST(PairReductions, TrueTranslationWinsTheFormTheVoteAndTheSupport) {
+  TwoViewScene s = MakeScene(400, 3);
+  s.bearings[1][11] = (s.bearings[1][11] + Eigen::Vector3d(0.0, 0.08, 0)).normalized();  // an outlier
+  const PairMatchSet set = GatherPairMatches(s.bearings, s.graph, {0});
+  const PairReducer reducer(set, false);
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Rr = s.R;
+  const std::vector<double> R(Rr.data(), Rr.data() + 9);
+  std::vector<uint8_t> all(400, 1);
+  std::vector<double> forms;
+  const double min_sin = std::sin(0.5 * M_PI / 180);
+  reducer.TranslationForms(R, {0, 0, 0}, all, min_sin, /*unweighted=*/true, 1e-4, &forms);
+  Eigen::Vector3d t = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(FormToMatrix<3>(forms.data())).eigenvectors().col(0);
+  EXPECT_GT(std::abs(t.dot(s.t)), 1 - 1e-4);  // one outlier moves the least-squares fit a little
+  // IRLS from there: the outlier is down-weighted.
+  reducer.TranslationForms(R, {t(0), t(1), t(2)}, all, min_sin, false, 1e-4, &forms);
+  t = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(FormToMatrix<3>(forms.data())).eigenvectors().col(0);
+  EXPECT_GT(std::abs(t.dot(s.t)), 1 - 1e-7);
+  // The vote picks the sign of the true translation, for either sign of the start.
+  for (const double sign : {1.0, -1.0}) {
+    const std::vector<double> ts = {sign * s.t(0), sign * s.t(1), sign * s.t(2)};
+    std::vector<int> positive, negative;
+    reducer.TranslationSigns(R, ts, all, min_sin, 0.01, &positive, &negative);
+    EXPECT_EQ(sign > 0 ? positive[0] : negative[0], 399);
+    EXPECT_EQ(sign > 0 ? negative[0] : positive[0], 0);
+  }
+  std::vector<uint8_t> mask = all;
+  mask[3] = 0;
+  std::vector<int> support;
+  reducer.TranslationSupport(R, {s.t(0), s.t(1), s.t(2)}, min_sin, 0.01, &mask, &support);
+  EXPECT_EQ(support[0], 398);
+  for (int k = 0; k < 400; ++k) EXPECT_EQ(mask[k], k == 3 || k == 11 ? 0 : 1) << k;
+}
+
+TEST(PairReductions, DeviceOption) {
+  EXPECT_TRUE(CheckSfmDevice("auto"));
+  EXPECT_TRUE(CheckSfmDevice("cpu"));
+  EXPECT_TRUE(CheckSfmDevice("cuda"));
+  EXPECT_FALSE(CheckSfmDevice("gpu"));
+  EXPECT_FALSE(UseCudaForSfm("cpu"));
+}
+
+}  // namespace
+}  // namespace salientgs
