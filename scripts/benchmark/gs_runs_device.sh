@@ -2,8 +2,8 @@
 # GPU-machine side of the gs_train benchmarks (ablation, pose accuracy, end to end): runs the
 # CUDA tests of the bundle, then every line of a runs file through `colmap gs_train`, each under
 # a wall-clock guard, and leaves per run in $OUT/<name>/: metrics.json, the log's tail and the
-# refined model's cameras.bin + images.bin (poses; points are the input's), packed at the end into
-# $OUT/runs.tar.gz.
+# refined model's cameras.bin + images.bin (poses; points are the input's), appended run by run to
+# $OUT/runs.tar.
 # Runs file lines:  NAME|IMAGES (relative to the bundle's data/)|MODEL (same)|TIMEOUT_S|FLAGS...
 # Usage (device tool, .device_bundle carried):
 #   scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
@@ -49,12 +49,9 @@ while IFS='|' read -r name images model limit flags; do
   for f in metrics.json sparse/0/cameras.bin sparse/0/images.bin; do
     [[ -f "$dst/$f" ]] && cp "$dst/$f" "$out/$name/"
   done
+  # One archive, grown run by run: the device tool returns only a handful of files per call, and
+  # whatever is there when a call is cut short still comes back.
+  (cd "$out" && tar rf runs.tar "$name" && rm -rf "$name")
   echo "$name: rc=$rc wall=$(awk "BEGIN {printf \"%.1f\", $t1 - $t0}") s $(grep -oE '"(mean_psnr|mean_psnr_pose_fit|train_seconds)": [0-9.a-z]+' "$dst/metrics.json" 2>/dev/null | tr '\n' ' ')"
 done <"$bundle/$runs"
-# One archive: the device tool returns only a handful of files per call.
-runs_dirs=$(cd "$out" && for d in */; do [[ -f "$d/metrics.json" || -f "$d/log_tail.txt" ]] && echo "${d%/}"; done)
-if [[ -n "$runs_dirs" ]]; then
-  # shellcheck disable=SC2086
-  (cd "$out" && tar czf runs.tar.gz $runs_dirs && rm -rf $runs_dirs)
-fi
 exit 0

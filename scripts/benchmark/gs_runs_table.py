@@ -5,6 +5,8 @@ For each run folder: held-out PSNR/SSIM at the SfM poses and after the held-out 
 Gaussian count and training time from metrics.json; for runs whose scene has a gt/ model, the pose
 accuracy of the refined model (images.bin + cameras.bin came back; points are not needed) through
 `colmap evaluate_poses`, next to the initial model's (bench_out/gs_ablation/<scene>/poses_initial.json).
+Input models: bench_out/gs_ablation/<scene>/undistorted/sparse (gs_ablation_prepare.sh) or, for
+runs named e2e_<scene>_<column>..., .device_bundle_e2e/<scene>/<column>/sparse (end_to_end_bundle.sh).
 Usage: gs_runs_table.py OUT_DIR [COLMAP_FRONT_END]"""
 import json
 import os
@@ -26,14 +28,14 @@ def scene_of(name):
     return "fountain-P11"
 
 
-def poses(run_dir, scene):
-    if not os.path.exists(os.path.join(run_dir, "images.bin")):
+def poses(run_dir, scene, points3d):
+    """Pose accuracy of a run's refined model; points3d: the input model's points3D.bin (same ids)."""
+    if not os.path.exists(os.path.join(run_dir, "images.bin")) or not os.path.exists(points3d):
         return None
     with tempfile.TemporaryDirectory() as tmp:
         for f in ("images.bin", "cameras.bin"):
             os.symlink(os.path.abspath(os.path.join(run_dir, f)), os.path.join(tmp, f))
-        with open(os.path.join(tmp, "points3D.bin"), "wb") as f:
-            f.write(b"\0" * 8)  # no points: evaluate_poses only reads the poses
+        os.symlink(os.path.abspath(points3d), os.path.join(tmp, "points3D.bin"))
         r = subprocess.run([colmap, "evaluate_poses", "--model_path", tmp, "--gt_path",
                             os.path.join(data, scene, "gt")], capture_output=True, text=True)
         lines = [l for l in r.stdout.splitlines() if l.startswith("{")]
@@ -53,9 +55,20 @@ for name in sorted(os.listdir(out)):
         continue
     m = json.load(open(mj))
     scene = scene_of(name)
-    ev = poses(d, scene)
-    init_path = os.path.join(root, "bench_out", "gs_ablation", scene, "poses_initial.json")
-    init = json.load(open(init_path)) if os.path.exists(init_path) else None
+    if name.startswith("e2e_"):
+        column = "colmap" if "_colmap" in name else "ours"
+        model = os.path.join(root, ".device_bundle_e2e", scene, column, "sparse")
+        init = None
+        if os.path.isdir(model):
+            r = subprocess.run([colmap, "evaluate_poses", "--model_path", model, "--gt_path",
+                                os.path.join(data, scene, "gt")], capture_output=True, text=True)
+            lines = [l for l in r.stdout.splitlines() if l.startswith("{")]
+            init = json.loads(lines[-1]) if lines else None
+    else:
+        model = os.path.join(root, "bench_out", "gs_ablation", scene, "undistorted", "sparse")
+        init_path = os.path.join(root, "bench_out", "gs_ablation", scene, "poses_initial.json")
+        init = json.load(open(init_path)) if os.path.exists(init_path) else None
+    ev = poses(d, scene, os.path.join(model, "points3D.bin"))
     rot = auc = "-"
     if ev and init:
         rot = f"{init['median_rotation_error_deg']:.4f} -> {ev['median_rotation_error_deg']:.4f}"
