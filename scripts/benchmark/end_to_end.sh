@@ -5,7 +5,8 @@
 #                  first_order_mapper), then the same image_undistorter
 # on the same images with the same SIFT options, back to back on this machine.
 #
-# Usage: scripts/benchmark/end_to_end.sh run SCENE [COLUMN ...]   one scene, columns colmap ours (default both)
+# Usage: scripts/benchmark/end_to_end.sh run SCENE [COLUMN ...]   one scene, columns colmap ours (default both);
+#          diagnostics after ours: ours_pairs_colmap_mapper, ours_gt_focal (see below)
 #        scripts/benchmark/end_to_end.sh report                   results.tsv + markdown table from the runs
 #   SCENE: fountain-P11 Herz-Jesus-P8 entry-P10 mixed40 lego
 # Environment:
@@ -111,6 +112,37 @@ run_ours() {
     timed "$ws/stages.txt" salientgs "$ws/salientgs.log" "$OURS" salientgs --image_path "$IMAGES" \
       --workspace_path "$ws" --skip_training 1 "${SIFT_ARGS[@]}"
   # `salientgs --skip_training 1` stops before its own undistortion stage; undistort as for COLMAP.
+  undistort "$ws" "$ws/sparse/0"
+}
+
+# Diagnostics on ours' matched database (run after `ours`; not in the SfM table's columns):
+# ours_pairs_colmap_mapper: COLMAP's mapper on the fv_mst_matcher pairs (which images it registers);
+# ours_gt_focal (GT scenes): first_order_mapper with the GT focal length as a trusted prior.
+run_ours_pairs_colmap_mapper() {
+  local ws="$OUT_DIR/$1/ours_pairs_colmap_mapper"
+  rm -rf "$ws"; mkdir -p "$ws/sparse"
+  cp "$OUT_DIR/$1/ours/database.db" "$ws/database.db"
+  timed "$ws/stages.txt" mapper "$ws/mapper.log" "$REAL_COLMAP" mapper --database_path "$ws/database.db" \
+    --image_path "$IMAGES" --output_path "$ws/sparse" --Mapper.min_model_size 5
+}
+run_ours_gt_focal() {
+  local ws="$OUT_DIR/$1/ours_gt_focal"
+  [[ -n "$GT" ]] || { echo "$1 has no gt/" >&2; return 2; }
+  rm -rf "$ws"; mkdir -p "$ws/sparse"
+  cp "$OUT_DIR/$1/ours/database.db" "$ws/database.db"
+  python3 - "$ws/database.db" "$GT/cameras.txt" <<'PY'
+import sqlite3, struct, sys
+f = [float(l.split()[4]) for l in open(sys.argv[2]) if l.strip() and not l.startswith("#")][0]
+db = sqlite3.connect(sys.argv[1])
+for cam, params in db.execute("SELECT camera_id, params FROM cameras").fetchall():
+    p = list(struct.unpack("<%dd" % (len(params) // 8), params))
+    p[0] = f  # SIMPLE_RADIAL / SIMPLE_PINHOLE / RADIAL: f first
+    db.execute("UPDATE cameras SET params = ?, prior_focal_length = 1 WHERE camera_id = ?",
+               (struct.pack("<%dd" % len(p), *p), cam))
+db.commit()
+PY
+  timed "$ws/stages.txt" mapper "$ws/first_order_mapper.log" "$OURS" first_order_mapper \
+    --database_path "$ws/database.db" --image_path "$IMAGES" --output_path "$ws/sparse"
   undistort "$ws" "$ws/sparse/0"
 }
 
@@ -234,7 +266,7 @@ for scene in ("fountain-P11", "Herz-Jesus-P8", "entry-P10", "mixed40", "lego"):
                 e = evaluate(p, prefixed_gt(s)) if p and s != "sceaux-castle" and c >= 3 else {}
                 parts.append("%s:%d%s" % (s, c, "(rot %.3g deg, ctr %.3g)" % (e["median_rotation_error_deg"],
                              e["median_relative_center_error"]) if "median_rotation_error_deg" in e else ""))
-            per = "; ".join(parts)
+            per = "; ".join(parts) + "; %d in all models" % sum(len(n) for _, n in ms)
         sfm = [0.0, 0.0]
         for name in ("feature_extractor", "matcher", "mapper", "image_undistorter"):
             if name not in st: continue
@@ -263,7 +295,7 @@ for (scene, column), st in by.items():
     ws = lambda k: "%s / %s" % (st[k][3], st[k][4]) if k in st else "-"
     loads = [float(x) for k in ("feature_extractor", "matcher", "mapper") if k in st for x in st[k][5:7]]
     t = st["sfm_total"]
-    reg = "%s / %s" % (t[11], t[7]) + (" (%s models)" % t[10] if t[10] not in ("0", "1") else "")
+    reg = "%s / %s" % (t[11], t[7]) + (" (largest of %s models)" % t[10] if t[10] not in ("0", "1") else "")
     if t[18]:
         reg += "; " + t[18]
     auc = "/".join(t[15:18]) if t[15] else "-"
