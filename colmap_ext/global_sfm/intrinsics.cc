@@ -25,6 +25,9 @@ bool IntrinsicsOptions::Check() const {
   CHECK_OPTION_LT(min_fov, max_fov);
   CHECK_OPTION_GE(focal_num_samples, 2);
   CHECK_OPTION_GT(focal_vote_std, 0.0);
+  CHECK_OPTION_GT(focal_min_pair_rise, 0.0);
+  CHECK_OPTION_GE(focal_min_informative_fraction, 0.0);
+  CHECK_OPTION_LE(focal_min_informative_fraction, 1.0);
   return true;
 }
 
@@ -161,26 +164,38 @@ void RefitTwoViewMatrices(const IntrinsicsOptions& options, ViewGraph* graph) {
   }
 }
 
+// sigma1 / sigma2 of K2^T F K1 (1 for an essential matrix).
+double SingularValueRatio(const ViewGraph& graph, int p, int group, double focal, const std::vector<double>& focals) {
+  const ImagePair& pair = graph.pairs[p];
+  const auto K = [&](int g) {
+    const CameraGroup& cg = graph.groups[g];
+    const double f = g == group ? focal : focals[g];
+    Eigen::Matrix3d k;
+    k << f, 0, cg.cx, 0, f, cg.cy, 0, 0, 1;
+    return k;
+  };
+  const Eigen::Matrix3d E =
+      K(graph.images[pair.image_idx2].group).transpose() * pair.matrix * K(graph.images[pair.image_idx1].group);
+  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(E).singularValues();
+  return sv(0) / (sv(1) + 1e-12);
+}
+
 // Soft vote of how essential K2^T F K1 looks, summed over the pairs.
 double FocalVote(const ViewGraph& graph, const std::vector<int>& pairs, int group, double focal,
                  const std::vector<double>& focals, double vote_std) {
   double vote = 0;
-  for (int p : pairs) {
-    const ImagePair& pair = graph.pairs[p];
-    const int g1 = graph.images[pair.image_idx1].group;
-    const int g2 = graph.images[pair.image_idx2].group;
-    const auto K = [&](int g) {
-      const CameraGroup& cg = graph.groups[g];
-      const double f = g == group ? focal : focals[g];
-      Eigen::Matrix3d k;
-      k << f, 0, cg.cx, 0, f, cg.cy, 0, 0, 1;
-      return k;
-    };
-    const Eigen::Matrix3d E = K(g2).transpose() * pair.matrix * K(g1);
-    const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(E).singularValues();
-    vote += std::exp(-(sv(0) / (sv(1) + 1e-12) - 1.0) / vote_std);
-  }
+  for (int p : pairs) vote += std::exp(-(SingularValueRatio(graph, p, group, focal, focals) - 1.0) / vote_std);
   return vote;
+}
+
+// Whether a pair's ratio curve (over increasing FOV samples) has a minimum
+// bracketed by rises of at least min_rise: a minimum on the range's edge or in a
+// flat curve says nothing about the focal.
+bool IsFocalInformative(const std::vector<double>& ratios, double min_rise) {
+  const size_t best = std::min_element(ratios.begin(), ratios.end()) - ratios.begin();
+  const double left = *std::max_element(ratios.begin(), ratios.begin() + best + 1);
+  const double right = *std::max_element(ratios.begin() + best, ratios.end());
+  return std::min(left, right) - ratios[best] >= min_rise;
 }
 
 }  // namespace
@@ -236,12 +251,35 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
     }
     const auto focal_of_fov = [&](double fov_deg) { return group.cx / std::tan(0.5 * fov_deg * M_PI / 180.0); };
     const int n = options.focal_num_samples;
-    std::vector<double> fovs(n), votes(n);
+    std::vector<double> fovs(n);
     for (int k = 0; k < n; ++k) fovs[k] = options.min_fov + (options.max_fov - options.min_fov) * k / (n - 1);
+    std::vector<std::vector<double>> ratios(pairs.size(), std::vector<double>(n));
 #pragma omp parallel for schedule(dynamic, 1)
     for (int k = 0; k < n; ++k) {
-      votes[k] = FocalVote(*graph, pairs, g, focal_of_fov(fovs[k]), focals, options.focal_vote_std);
+      const double focal = focal_of_fov(fovs[k]);
+      for (size_t q = 0; q < pairs.size(); ++q) ratios[q][k] = SingularValueRatio(*graph, pairs[q], g, focal, focals);
     }
+    std::vector<int> informative;  // indices into pairs
+    for (size_t q = 0; q < pairs.size(); ++q) {
+      if (IsFocalInformative(ratios[q], options.focal_min_pair_rise)) informative.push_back(static_cast<int>(q));
+    }
+    if (informative.empty() ||
+        informative.size() < options.focal_min_informative_fraction * static_cast<double>(pairs.size())) {
+      group.focal_length = group.db_focal_length;
+      focals[g] = group.focal_length;
+      LOG(WARNING) << "Camera group " << g << " (camera " << group.camera_id << "): only " << informative.size()
+                   << " of " << pairs.size()
+                   << " pairs constrain the focal (near-degenerate two-view geometry, e.g. cameras aimed at one "
+                      "centre): keeping the database focal "
+                   << group.db_focal_length << " px for the epipolar and bundle adjustments to refine";
+      continue;
+    }
+    std::vector<double> votes(n, 0.0);
+    for (int k = 0; k < n; ++k) {
+      for (int q : informative) votes[k] += std::exp(-(ratios[q][k] - 1.0) / options.focal_vote_std);
+    }
+    std::vector<int> voting_pairs;
+    for (int q : informative) voting_pairs.push_back(pairs[q]);
     const int best = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     double fov = fovs[best];
     if (options.refine_focal_vote) {
@@ -250,8 +288,8 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
       const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
       for (int it = 0; it < 30; ++it) {
         const double c = b - ratio * (b - a), d = a + ratio * (b - a);
-        const double vc = FocalVote(*graph, pairs, g, focal_of_fov(c), focals, options.focal_vote_std);
-        const double vd = FocalVote(*graph, pairs, g, focal_of_fov(d), focals, options.focal_vote_std);
+        const double vc = FocalVote(*graph, voting_pairs, g, focal_of_fov(c), focals, options.focal_vote_std);
+        const double vd = FocalVote(*graph, voting_pairs, g, focal_of_fov(d), focals, options.focal_vote_std);
         (vc > vd ? b : a) = vc > vd ? d : c;
       }
       fov = 0.5 * (a + b);
@@ -263,7 +301,8 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
                    << fovs[best] << " deg); the focal length is probably wrong";
     }
     LOG(INFO) << "Camera group " << g << " (camera " << group.camera_id << "): focal length "
-              << group.focal_length << " px (FOV " << fov << " deg) from " << pairs.size() << " pairs";
+              << group.focal_length << " px (FOV " << fov << " deg) from " << informative.size() << " of "
+              << pairs.size() << " pairs";
   }
 }
 

@@ -42,6 +42,16 @@ struct IntrinsicsOptions {
   // Golden-section refinement of the vote between the neighbours of the best
   // sample (beyond the reference, which leaves it to epipolar adjustment).
   bool refine_focal_vote = true;
+  // Degeneracy gate (beyond the reference). A pair votes only if its
+  // singular-value ratio curve over the FOV samples rises by at least
+  // focal_min_pair_rise on both sides of its minimum: pairs near the two-view
+  // focal degeneracy (optical axes meeting at a point equidistant from both
+  // centres, as in object-centred captures, or parallel axes) fit every focal
+  // and their noise drags the vote to wide FOVs. With fewer than
+  // focal_min_informative_fraction of the pairs informative the group keeps
+  // its DB focal, left to the epipolar adjustment and bundle adjustment.
+  double focal_min_pair_rise = 0.01;
+  double focal_min_informative_fraction = 0.25;
 
   bool Check() const;
 };

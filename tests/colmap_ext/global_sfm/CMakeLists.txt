@@ -20,3 +20,5 @@ salientgs_add_test(NAME global_sfm/pair_reductions_test SRCS pair_reductions_tes
 # CPU vs CUDA parity of the per-pair reductions; skips without CUDA or a GPU.
 salientgs_add_test(NAME global_sfm/pair_reductions_gpu_test SRCS pair_reductions_gpu_test.cc
   LINK colmap_ext_global_sfm_reductions LABELS gpu TIMEOUT 120)
+salientgs_add_test(NAME global_sfm/intrinsics_test SRCS intrinsics_test.cc
+  LINK colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_geometry TIMEOUT 60)
