@@ -1,6 +1,7 @@
 // `colmap first_order_mapper`: a drop-in for `colmap mapper` that runs the
 // first-order global mapper (colmap_ext/global_sfm) on a COLMAP database and
-// writes output_path/0/{cameras,images,points3D}.bin.
+// writes one model per view-graph component, output_path/{0,1,...}/{cameras,images,
+// points3D}.bin, largest first.
 #include <iostream>
 #include <sstream>
 
@@ -8,7 +9,6 @@
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 #include "colmap_ext/global_sfm/point_colors.h"
-#include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
@@ -75,7 +75,21 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "min_triangulation_angle", &o->triangulation.min_triangulation_angle, "degrees");
   om->AddChoiceOption(s + "camera_model", &o->triangulation.camera_model, {"auto", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL"},
                       "model of the written cameras (auto: SIMPLE_RADIAL, SIMPLE_PINHOLE when distortion is negligible)");
-  om->AddDefaultOption(s + "min_num_registered_images", &o->min_num_registered_images, "fewer is a failure");
+  om->AddDefaultOption(s + "min_num_registered_images", &o->min_num_registered_images, "a model with fewer is discarded");
+  om->AddDefaultOption(s + "min_model_size", &o->min_model_size, "smaller view-graph components are not reconstructed (except the largest)");
+  om->AddDefaultOption(s + "max_num_models", &o->max_num_models, "models written at most (largest components first)");
+  om->AddChoiceOption(s + "device", &o->device, {"auto", "cpu", "cuda"},
+                      "per-pair reductions on CUDA or the CPU (auto: CUDA when built with it and a GPU answers)");
+  om->AddDefaultOption(s + "skip_bundle_adjustment", &o->skip_bundle_adjustment, "stop after triangulation");
+  BundleAdjustmentOptions* ba = &o->bundle_adjustment;
+  om->AddDefaultOption(s + "ba_max_num_iterations", &ba->max_num_iterations, "LM iterations per bundle adjustment solve");
+  om->AddChoiceOption(s + "ba_loss", &ba->loss, {"cauchy", "huber", "trivial"}, "robust loss on the pixel residual");
+  om->AddDefaultOption(s + "ba_loss_scale", &ba->loss_scale, "pixels");
+  om->AddChoiceOption(s + "ba_principal_point", &ba->principal_point, {"auto", "fixed", "refine"},
+                      "auto: freed only when the likelihood-ratio test asks for it; fixed: COLMAP's behaviour");
+  om->AddDefaultOption(s + "ba_max_reprojection_error", &ba->max_reprojection_error, "pixels; 0 = no filtering, one solve");
+  om->AddDefaultOption(s + "ba_refine_focal_length", &ba->refine_focal_length, "refine focal lengths in bundle adjustment");
+  om->AddDefaultOption(s + "ba_refine_extra_params", &ba->refine_extra_params, "refine radial distortion in bundle adjustment");
 }
 
 std::string JoinThresholds(const std::vector<double>& v) {
@@ -93,7 +107,7 @@ int RunFirstOrderMapper(int argc, char** argv) {
   OptionManager om("first_order_mapper");
   om.AddRequiredOption("database_path", &database_path, "COLMAP 3.8 database with verified two-view geometries");
   om.AddDefaultOption("image_path", &image_path, "image folder (point colours); optional");
-  om.AddRequiredOption("output_path", &output_path, "sparse folder; the model is written to output_path/0");
+  om.AddRequiredOption("output_path", &output_path, "sparse folder; models are written to output_path/0, /1, ... (largest first)");
   AddMapperOptions(&om, &options, &prune_thresholds);
   if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
   try {
@@ -111,17 +125,23 @@ int RunFirstOrderMapper(int argc, char** argv) {
     }
     RequireFile(database_path, "--database_path");
     FirstOrderMapperSummary summary;
-    Reconstruction reconstruction = RunFirstOrderMapping(database_path, options, &summary);
-    if (!image_path.empty()) AssignPointColors(image_path, &reconstruction);
-    CreateDirIfNotExists(output_path);
-    WriteModelAtomically(JoinPaths(output_path, "0"), reconstruction);
+    std::vector<Reconstruction> models = RunFirstOrderMappingComponents(database_path, options, &summary);
+    if (!image_path.empty()) {
+      for (Reconstruction& model : models) AssignPointColors(image_path, &model);
+    }
+    WriteFirstOrderModels(output_path, models);
     std::ostringstream stages;
     for (const auto& [name, seconds] : summary.stage_seconds) stages << "\n  " << name << ": " << seconds << " s";
     LOG(INFO) << "first_order_mapper summary: " << summary.num_registered_images << " / " << summary.num_images
-              << " images registered, " << summary.num_points << " points, mean reprojection error "
-              << summary.mean_reprojection_error << " px, total " << summary.total_seconds << " s" << stages.str();
-    std::cout << "Wrote " << JoinPaths(output_path, "0") << ": " << summary.num_registered_images << " / "
-              << summary.num_images << " images, " << summary.num_points << " points" << std::endl;
+              << " images registered in " << models.size() << " model(s), " << summary.num_points
+              << " points, mean reprojection error " << summary.mean_reprojection_error << " px, total "
+              << summary.total_seconds << " s" << stages.str();
+    for (size_t k = 0; k < models.size(); ++k) {
+      const FirstOrderModelSummary& m = summary.models[k];
+      std::cout << "Wrote " << JoinPaths(output_path, std::to_string(k)) << ": " << m.num_registered_images << " / "
+                << summary.num_images << " images (component of " << m.num_component_images << "), "
+                << m.num_points << " points" << std::endl;
+    }
   } catch (const Error& e) {
     std::cerr << "first_order_mapper: " << e.what() << std::endl;
     return 1;

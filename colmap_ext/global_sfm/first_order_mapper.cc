@@ -2,9 +2,14 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
+#include <sstream>
 
 #include "colmap_ext/global_sfm/pair_reductions.h"
+#include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "cuda/include/gs_cuda/device.h"
 #include "colmap_ext/util/timer.h"
@@ -18,6 +23,8 @@ bool FirstOrderMapperOptions::Check() const {
     return false;
   }
   CHECK_OPTION_GE(min_num_registered_images, 2);
+  CHECK_OPTION_GE(min_model_size, 2);
+  CHECK_OPTION_GE(max_num_models, 1);
   if (!CheckSfmDevice(device)) return false;
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
   return true;
@@ -44,8 +51,103 @@ class StageTimer {
 
 }  // namespace
 
-Reconstruction RunFirstOrderMapping(const std::string& database_path, const FirstOrderMapperOptions& options,
-                                    FirstOrderMapperSummary* summary) {
+namespace {
+
+// Stages 4-10 on one component's subgraph. Throws salientgs::Error when it fails.
+Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
+                                    const RelativeTranslationOptions& relative_translation,
+                                    const EpipolarAdjustmentOptions& epipolar_adjustment,
+                                    const std::vector<std::vector<Eigen::Vector3d>>& bearings, ViewGraph* graph_ptr,
+                                    FirstOrderMapperSummary* s, FirstOrderModelSummary* m) {
+  ViewGraph& graph = *graph_ptr;
+  {
+    StageTimer t("rotation averaging", s);
+    RotationAveragingSummary ra;
+    THROW_CHECK_MSG(AverageRotations(options.rotation_averaging, &graph, &ra),
+                    "rotation averaging left fewer than two connected images");
+    LOG(INFO) << "Rotation averaging: inlier threshold " << ra.inlier_threshold << ", " << ra.num_pairs_used
+              << " pairs, last angle gate " << ra.final_gate << " deg, " << ra.num_iterations << " iterations";
+    if (ra.num_images_dropped > 0) {
+      LOG(WARNING) << ra.num_images_dropped << " images of the component left out by rotation averaging";
+    }
+  }
+  Tracks tracks;
+  {
+    StageTimer t("tracks", s);
+    TrackSummary ts;
+    tracks = BuildTracks(options.tracks, &graph, &ts);
+    LOG(INFO) << ts.num_tracks << " tracks with " << ts.num_observations << " observations; "
+              << ts.num_refused_matches << " conflicting matches refused, " << ts.num_dropped_tracks
+              << " conflicting tracks dropped";
+  }
+  {
+    StageTimer t("relative translations", s);
+    RelativeTranslationSummary rt;
+    EstimateRelativeTranslations(relative_translation, bearings, &graph, &rt);
+    LOG(INFO) << rt.num_valid_pairs << " pairs with a valid translation";
+    if (rt.num_images_dropped > 0) {
+      LOG(WARNING) << rt.num_images_dropped << " images dropped for lack of valid translation pairs";
+    }
+  }
+  {
+    StageTimer t("translation averaging", s);
+    TranslationAveragingSummary ta;
+    THROW_CHECK_MSG(AverageTranslations(options.translation_averaging, &graph, &ta),
+                    "no image pair has a usable relative translation (pure rotation or too little parallax?)");
+    LOG(INFO) << "Translation averaging: best of " << options.translation_averaging.num_random_starts
+              << " starts = " << ta.best_start << ", " << ta.num_pairs_used << " pairs (" << ta.num_pairs_dropped
+              << " dropped as inconsistent)";
+    if (ta.num_images_dropped > 0) LOG(WARNING) << ta.num_images_dropped << " images dropped in translation averaging";
+  }
+  if (!options.skip_epipolar_adjustment) {
+    StageTimer t("epipolar adjustment", s);
+    EpipolarAdjustmentSummary ea;
+    RunEpipolarAdjustment(epipolar_adjustment, bearings, &graph, &ea);
+    LOG(INFO) << "Epipolar adjustment: " << ea.num_pairs << " pairs, " << ea.num_active_matches
+              << " active matches, cost " << ea.initial_cost << " -> " << ea.final_cost << ", " << ea.num_lm_iterations
+              << " LM iterations (W builds " << ea.build_seconds << " s, solves " << ea.solve_seconds << " s)";
+    for (size_t g = 0; g < graph.groups.size(); ++g) {
+      LOG(INFO) << "Camera group " << g << ": focal length " << graph.groups[g].focal_length << " px";
+    }
+  }
+  Reconstruction reconstruction;
+  {
+    StageTimer t("triangulation", s);
+    TriangulationSummary tri;
+    reconstruction = BuildReconstruction(options.triangulation, graph, tracks, &tri);
+    LOG(INFO) << tri.num_points << " points from " << tri.num_tracks << " tracks, " << tri.num_observations
+              << " observations (" << tri.num_filtered_observations << " filtered), mean reprojection error "
+              << tri.mean_reprojection_error << " px";
+    m->num_tracks = tri.num_tracks;
+    m->num_points = tri.num_points;
+    m->mean_reprojection_error = tri.mean_reprojection_error;
+  }
+  if (!options.skip_bundle_adjustment) {
+    StageTimer t("bundle adjustment", s);
+    BundleAdjustmentSummary ba;
+    RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
+    LOG(INFO) << "Bundle adjustment: mean reprojection error " << ba.initial_mean_error << " -> " << ba.final_mean_error
+              << " px, " << ba.num_solves << " solves, " << ba.num_iterations << " iterations, "
+              << ba.num_points_in_solve << " of " << ba.num_points << " points in the joint solve, "
+              << ba.num_filtered_observations << " observations filtered, " << ba.num_deleted_points
+              << " points deleted";
+    for (const auto& [id, camera] : reconstruction.Cameras()) {
+      LOG(INFO) << "Camera " << id << " (" << camera.ModelName() << "): focal length " << camera.params[0] << " px";
+    }
+    m->num_points = ba.num_points;
+    m->mean_reprojection_error = ba.final_mean_error;
+  }
+  m->num_registered_images = static_cast<int>(reconstruction.NumImages());
+  THROW_CHECK_MSG(m->num_registered_images >= options.min_num_registered_images,
+                  "only " << m->num_registered_images << " images could be registered");
+  return reconstruction;
+}
+
+}  // namespace
+
+std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
+                                                           const FirstOrderMapperOptions& options,
+                                                           FirstOrderMapperSummary* summary) {
   THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
   FirstOrderMapperSummary local;
   FirstOrderMapperSummary& s = summary ? *summary : local;
@@ -98,94 +200,120 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
     LOG(INFO) << valid << " of " << graph.pairs.size() << " pairs have a usable relative rotation";
     THROW_CHECK_MSG(valid > 0, "no image pair of " << database_path << " gives a usable relative pose (degenerate input)");
   }
+  // Components as rotation averaging sees them at its last inlier threshold
+  // (same pair filter and per-image selection), so each one is connected there.
+  std::vector<std::vector<int>> components;
   {
-    StageTimer t("rotation averaging", &s);
-    RotationAveragingSummary ra;
-    THROW_CHECK_MSG(AverageRotations(options.rotation_averaging, &graph, &ra),
-                    "rotation averaging left fewer than two connected images");
-    LOG(INFO) << "Rotation averaging: inlier threshold " << ra.inlier_threshold << ", " << ra.num_pairs_used
-              << " pairs, last angle gate " << ra.final_gate << " deg, " << ra.num_iterations << " iterations";
-    if (ra.num_images_dropped > 0) {
-      LOG(WARNING) << "The view graph is disconnected: reconstructing the largest component, " << ra.num_images_dropped
-                   << " images left out";
+    std::vector<int> pairs;
+    std::vector<size_t> scores;
+    for (int p = 0; p < static_cast<int>(graph.pairs.size()); ++p) {
+      const ImagePair& pair = graph.pairs[p];
+      if (pair.valid_rotation && pair.num_inliers >= options.rotation_averaging.min_inlier_threshold) {
+        pairs.push_back(p);
+        scores.push_back(pair.num_inliers);
+      }
     }
+    pairs = SelectStrongestPairsPerImage(graph, pairs, scores, options.rotation_averaging.max_num_pairs_per_image);
+    components = ImageComponents(graph, pairs);
   }
-  Tracks tracks;
-  {
-    StageTimer t("tracks", &s);
-    TrackSummary ts;
-    tracks = BuildTracks(options.tracks, &graph, &ts);
-    LOG(INFO) << ts.num_tracks << " tracks with " << ts.num_observations << " observations; "
-              << ts.num_refused_matches << " conflicting matches refused, " << ts.num_dropped_tracks
-              << " conflicting tracks dropped";
+  std::ostringstream sizes;
+  int num_kept = 0;
+  for (size_t k = 0; k < components.size(); ++k) {
+    const int size = static_cast<int>(components[k].size());
+    if (size < 2) continue;
+    ++s.num_components;
+    sizes << (s.num_components > 1 ? ", " : "") << size;
+    if (k == 0 || size >= options.min_model_size) ++num_kept;
   }
-  {
-    StageTimer t("relative translations", &s);
-    RelativeTranslationSummary rt;
-    EstimateRelativeTranslations(relative_translation, bearings, &graph, &rt);
-    LOG(INFO) << rt.num_valid_pairs << " pairs with a valid translation";
-    if (rt.num_images_dropped > 0) {
-      LOG(WARNING) << rt.num_images_dropped << " images dropped for lack of valid translation pairs";
+  THROW_CHECK_MSG(s.num_components > 0, "rotation averaging left fewer than two connected images");
+  components.resize(num_kept);  // sorted by size: the kept ones come first
+  s.num_images_in_small_components = graph.NumRegistered();
+  for (const std::vector<int>& component : components) {
+    s.num_images_in_small_components -= static_cast<int>(component.size());
+  }
+  if (s.num_components > 1 || s.num_images_in_small_components > 0) {
+    LOG(WARNING) << "The view graph has " << s.num_components << " components of >= 2 images (" << sizes.str()
+                 << "): reconstructing the " << num_kept << " with >= " << options.min_model_size
+                 << " images (the largest always), at most " << options.max_num_models << " models; "
+                 << s.num_images_in_small_components << " images in smaller components or unconnected";
+  }
+  std::vector<std::vector<std::vector<Eigen::Vector3d>>> sub_bearings(components.size());
+  for (size_t k = 0; k < components.size(); ++k) {
+    for (int i : components[k]) sub_bearings[k].push_back(std::move(bearings[i]));
+  }
+  bearings.clear();
+  std::vector<ViewGraph> subgraphs = SplitViewGraph(std::move(graph), components);
+
+  std::vector<std::pair<Reconstruction, FirstOrderModelSummary>> models;
+  std::string first_error;
+  for (size_t k = 0; k < subgraphs.size() && static_cast<int>(models.size()) < options.max_num_models; ++k) {
+    LOG(INFO) << "Component " << k + 1 << " of " << subgraphs.size() << ": " << subgraphs[k].images.size()
+              << " images";
+    FirstOrderModelSummary m;
+    m.num_component_images = static_cast<int>(subgraphs[k].images.size());
+    Timer timer;
+    try {
+      Reconstruction model = ReconstructComponent(options, relative_translation, epipolar_adjustment, sub_bearings[k],
+                                                  &subgraphs[k], &s, &m);
+      m.seconds = timer.ElapsedSeconds();
+      LOG(INFO) << "Component " << k + 1 << ": registered " << m.num_registered_images << " / "
+                << m.num_component_images << " images, " << m.num_points << " points, in " << m.seconds << " s";
+      models.emplace_back(std::move(model), m);
+    } catch (const Error& e) {
+      if (subgraphs.size() == 1) throw;  // the message of the only component, unchanged
+      LOG(WARNING) << "Component " << k + 1 << " (" << m.num_component_images << " images) failed: " << e.what();
+      if (first_error.empty()) first_error = e.what();
     }
+    // Free the component's memory as it is done.
+    subgraphs[k] = ViewGraph();
+    sub_bearings[k].clear();
   }
-  {
-    StageTimer t("translation averaging", &s);
-    TranslationAveragingSummary ta;
-    THROW_CHECK_MSG(AverageTranslations(options.translation_averaging, &graph, &ta),
-                    "no image pair has a usable relative translation (pure rotation or too little parallax?)");
-    LOG(INFO) << "Translation averaging: best of " << options.translation_averaging.num_random_starts
-              << " starts = " << ta.best_start << ", " << ta.num_pairs_used << " pairs (" << ta.num_pairs_dropped
-              << " dropped as inconsistent)";
-    if (ta.num_images_dropped > 0) LOG(WARNING) << ta.num_images_dropped << " images dropped in translation averaging";
+  THROW_CHECK_MSG(!models.empty(), "no component could be reconstructed; the largest: " << first_error);
+  std::stable_sort(models.begin(), models.end(), [](const auto& a, const auto& b) {
+    return a.second.num_registered_images > b.second.num_registered_images;
+  });
+  std::vector<Reconstruction> reconstructions;
+  double error_sum = 0;
+  size_t num_observations = 0;
+  for (auto& [model, m] : models) {
+    s.models.push_back(m);
+    s.num_registered_images += m.num_registered_images;
+    s.num_tracks += m.num_tracks;
+    s.num_points += m.num_points;
+    const size_t obs = model.ComputeNumObservations();
+    error_sum += m.mean_reprojection_error * obs;
+    num_observations += obs;
+    reconstructions.push_back(std::move(model));
   }
-  if (!options.skip_epipolar_adjustment) {
-    StageTimer t("epipolar adjustment", &s);
-    EpipolarAdjustmentSummary ea;
-    RunEpipolarAdjustment(epipolar_adjustment, bearings, &graph, &ea);
-    LOG(INFO) << "Epipolar adjustment: " << ea.num_pairs << " pairs, " << ea.num_active_matches
-              << " active matches, cost " << ea.initial_cost << " -> " << ea.final_cost << ", " << ea.num_lm_iterations
-              << " LM iterations (W builds " << ea.build_seconds << " s, solves " << ea.solve_seconds << " s)";
-    for (size_t g = 0; g < graph.groups.size(); ++g) {
-      LOG(INFO) << "Camera group " << g << ": focal length " << graph.groups[g].focal_length << " px";
-    }
-  }
-  Reconstruction reconstruction;
-  {
-    StageTimer t("triangulation", &s);
-    TriangulationSummary tri;
-    reconstruction = BuildReconstruction(options.triangulation, graph, tracks, &tri);
-    LOG(INFO) << tri.num_points << " points from " << tri.num_tracks << " tracks, " << tri.num_observations
-              << " observations (" << tri.num_filtered_observations << " filtered), mean reprojection error "
-              << tri.mean_reprojection_error << " px";
-    s.num_tracks = tri.num_tracks;
-    s.num_points = tri.num_points;
-    s.mean_reprojection_error = tri.mean_reprojection_error;
-  }
-  if (!options.skip_bundle_adjustment) {
-    StageTimer t("bundle adjustment", &s);
-    BundleAdjustmentSummary ba;
-    RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
-    LOG(INFO) << "Bundle adjustment: mean reprojection error " << ba.initial_mean_error << " -> " << ba.final_mean_error
-              << " px, " << ba.num_solves << " solves, " << ba.num_iterations << " iterations, "
-              << ba.num_points_in_solve << " of " << ba.num_points << " points in the joint solve, "
-              << ba.num_filtered_observations << " observations filtered, " << ba.num_deleted_points
-              << " points deleted";
-    for (const auto& [id, camera] : reconstruction.Cameras()) {
-      LOG(INFO) << "Camera " << id << " (" << camera.ModelName() << "): focal length " << camera.params[0] << " px";
-    }
-    s.num_points = ba.num_points;
-    s.mean_reprojection_error = ba.final_mean_error;
-  }
-  s.num_registered_images = static_cast<int>(reconstruction.NumImages());
+  s.mean_reprojection_error = num_observations > 0 ? error_sum / num_observations : 0.0;
   s.total_seconds = total.ElapsedSeconds();
-  THROW_CHECK_MSG(s.num_registered_images >= options.min_num_registered_images,
-                  "only " << s.num_registered_images << " images could be registered");
   if (s.num_registered_images < s.num_images) {
     LOG(WARNING) << s.num_images - s.num_registered_images << " of " << s.num_images << " images are not registered";
   }
-  LOG(INFO) << "Registered " << s.num_registered_images << " / " << s.num_images << " images, " << s.num_points
-            << " points, in " << s.total_seconds << " s";
-  return reconstruction;
+  LOG(INFO) << "Registered " << s.num_registered_images << " / " << s.num_images << " images in "
+            << reconstructions.size() << " model(s), " << s.num_points << " points, in " << s.total_seconds << " s";
+  return reconstructions;
+}
+
+Reconstruction RunFirstOrderMapping(const std::string& database_path, const FirstOrderMapperOptions& options,
+                                    FirstOrderMapperSummary* summary) {
+  FirstOrderMapperOptions largest_only = options;
+  largest_only.max_num_models = 1;
+  return std::move(RunFirstOrderMappingComponents(database_path, largest_only, summary).front());
+}
+
+void WriteFirstOrderModels(const std::string& output_path, const std::vector<Reconstruction>& models) {
+  CreateDirIfNotExists(output_path);
+  for (size_t k = 0; k < models.size(); ++k) WriteModelAtomically(JoinPaths(output_path, std::to_string(k)), models[k]);
+  // A stale output_path/k of an earlier run with more models would read as a model of this one.
+  for (size_t k = models.size();; ++k) {
+    const std::string dir = JoinPaths(output_path, std::to_string(k));
+    if (!ExistsFile(JoinPaths(dir, "cameras.bin")) && !ExistsFile(JoinPaths(dir, "cameras.txt"))) break;
+    LOG(INFO) << "Removing " << dir << " (a model of an earlier run)";
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    THROW_CHECK_MSG(!ec, "cannot remove the stale model folder " << dir << ": " << ec.message());
+  }
 }
 
 }  // namespace salientgs

@@ -1,6 +1,8 @@
 // The first-order global mapper (paper section 3.2, FastMap-style): database ->
 // intrinsics -> rotations -> tracks -> translations -> epipolar adjustment ->
 // triangulation -> bundle adjustment -> COLMAP reconstruction. Each stage is timed and logged.
+// Stages 1-3 run on the whole view graph; stages 4-10 on each connected component
+// of it (one model per component, as COLMAP's mapper writes one per sub-model).
 #pragma once
 
 #include <string>
@@ -33,8 +35,15 @@ struct FirstOrderMapperOptions {
   BundleAdjustmentOptions bundle_adjustment;
   bool skip_epipolar_adjustment = false;
   bool skip_bundle_adjustment = false;
-  // Fewer registered images than this is a failure (nothing is written).
+  // A model with fewer registered images is discarded (a failure when it is the only one).
   int min_num_registered_images = 2;
+  // Components of the view graph (after the relative-pose filter) with fewer
+  // images are not reconstructed, except the largest one. COLMAP's mapper uses
+  // 10 for its sub-models (capped for small collections); 3 is the smallest component that survives
+  // relative_translation.min_degree = 2, and small scenes of a mixed collection
+  // (8 images) are real scenes.
+  int min_model_size = 3;
+  int max_num_models = 50;  // largest components first (COLMAP's Mapper.max_num_models)
   int num_threads = -1;  // -1 = all cores (OpenMP default)
   // Where the per-pair reductions of relative translations and epipolar
   // adjustment run: "auto" (CUDA when built with it and a GPU is present),
@@ -45,19 +54,45 @@ struct FirstOrderMapperOptions {
   bool Check() const;
 };
 
+struct FirstOrderModelSummary {
+  int num_component_images = 0;  // images of its view-graph component
+  int num_registered_images = 0;
+  size_t num_tracks = 0;
+  size_t num_points = 0;
+  double mean_reprojection_error = 0;
+  double seconds = 0;  // stages 4-10
+};
+
 struct FirstOrderMapperSummary {
+  // Stages 1-3 once, then stages 4-10 once per reconstructed component.
   std::vector<std::pair<std::string, double>> stage_seconds;
   int num_images = 0;
-  int num_registered_images = 0;
   int num_pairs = 0;
+  int num_components = 0;                 // of >= 2 images
+  int num_images_in_small_components = 0;  // below min_model_size, or connected to no image
+  std::vector<FirstOrderModelSummary> models;  // same order as the models
+  // Totals over the models; the error is the mean over all their observations.
+  int num_registered_images = 0;
   size_t num_tracks = 0;
   size_t num_points = 0;
   double mean_reprojection_error = 0;
   double total_seconds = 0;
 };
 
-// Throws salientgs::Error when the input is unusable or nothing can be reconstructed.
+// One model per connected component (see min_model_size, max_num_models),
+// sorted by registered images, largest first. A component that fails is logged
+// and skipped; throws salientgs::Error when the input is unusable or no model
+// could be built.
+std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
+                                                           const FirstOrderMapperOptions& options,
+                                                           FirstOrderMapperSummary* summary = nullptr);
+
+// The largest model only (max_num_models = 1: other components are not reconstructed).
 Reconstruction RunFirstOrderMapping(const std::string& database_path, const FirstOrderMapperOptions& options,
                                     FirstOrderMapperSummary* summary = nullptr);
+
+// Writes models[k] to output_path/k, each atomically, then removes model
+// folders output_path/k (k >= models.size()) that an earlier run left.
+void WriteFirstOrderModels(const std::string& output_path, const std::vector<Reconstruction>& models);
 
 }  // namespace salientgs

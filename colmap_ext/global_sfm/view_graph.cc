@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
+
+#include "colmap_ext/global_sfm/graph_utils.h"
+#include "colmap_ext/util/logging.h"
 
 namespace salientgs {
 
@@ -52,6 +56,65 @@ std::vector<int> SelectStrongestPairsPerImage(const ViewGraph& graph, const std:
     if (keep[p]) kept.push_back(p);
   }
   return kept;
+}
+
+std::vector<std::vector<int>> ImageComponents(const ViewGraph& graph, const std::vector<int>& pairs) {
+  const int n = static_cast<int>(graph.images.size());
+  UnionFind uf(n);
+  for (int p : pairs) {
+    const ImagePair& pair = graph.pairs[p];
+    if (graph.images[pair.image_idx1].registered && graph.images[pair.image_idx2].registered) {
+      uf.Union(pair.image_idx1, pair.image_idx2);
+    }
+  }
+  std::map<size_t, int> component_of_root;  // filled in image order: components start ordered by lowest index
+  std::vector<std::vector<int>> components;
+  for (int i = 0; i < n; ++i) {
+    if (!graph.images[i].registered) continue;
+    const auto [it, inserted] = component_of_root.emplace(uf.Find(i), static_cast<int>(components.size()));
+    if (inserted) components.emplace_back();
+    components[it->second].push_back(i);
+  }
+  std::stable_sort(components.begin(), components.end(),
+                   [](const std::vector<int>& a, const std::vector<int>& b) { return a.size() > b.size(); });
+  return components;
+}
+
+std::vector<ViewGraph> SplitViewGraph(ViewGraph&& graph, const std::vector<std::vector<int>>& components) {
+  const int n = static_cast<int>(graph.images.size());
+  std::vector<int> component_of(n, -1), new_idx(n, -1);
+  for (size_t k = 0; k < components.size(); ++k) {
+    for (size_t j = 0; j < components[k].size(); ++j) {
+      const int i = components[k][j];
+      THROW_CHECK_MSG(i >= 0 && i < n && component_of[i] < 0,
+                      "SplitViewGraph: image " << i << " is out of range or in two sets");
+      THROW_CHECK_MSG(j == 0 || i > components[k][j - 1], "SplitViewGraph: image indices must ascend");
+      component_of[i] = static_cast<int>(k);
+      new_idx[i] = static_cast<int>(j);
+    }
+  }
+  std::vector<ViewGraph> subgraphs(components.size());
+  for (size_t k = 0; k < components.size(); ++k) {
+    ViewGraph& sub = subgraphs[k];
+    sub.groups = graph.groups;
+    for (CameraGroup& group : sub.groups) {
+      std::vector<int> idxs;
+      for (int i : group.image_idxs) {
+        if (component_of[i] == static_cast<int>(k)) idxs.push_back(new_idx[i]);
+      }
+      group.image_idxs = std::move(idxs);
+    }
+    for (int i : components[k]) sub.images.push_back(std::move(graph.images[i]));
+  }
+  for (ImagePair& pair : graph.pairs) {
+    const int k = component_of[pair.image_idx1];
+    if (k < 0 || k != component_of[pair.image_idx2]) continue;
+    pair.image_idx1 = new_idx[pair.image_idx1];
+    pair.image_idx2 = new_idx[pair.image_idx2];
+    subgraphs[k].pairs.push_back(std::move(pair));
+  }
+  graph = ViewGraph();
+  return subgraphs;
 }
 
 }  // namespace salientgs

@@ -84,4 +84,16 @@ struct ViewGraph {
 std::vector<int> SelectStrongestPairsPerImage(const ViewGraph& graph, const std::vector<int>& pairs,
                                               const std::vector<size_t>& scores, int k);
 
+// Connected components of the registered images over `pairs` (indices into
+// graph.pairs), largest first (ties: lowest image index first), each listing
+// image indices in ascending order. Unregistered images belong to none.
+std::vector<std::vector<int>> ImageComponents(const ViewGraph& graph, const std::vector<int>& pairs);
+
+// Moves the subgraphs induced by disjoint image sets (ascending indices) out of
+// `graph`, which is left moved-from. Subgraph k holds images[components[k]] in
+// that order, the pairs with both images in it (re-indexed) and every camera
+// group (same indices, image_idxs restricted), so camera ids and intrinsics
+// estimated on the whole graph carry over. Pairs across sets are dropped.
+std::vector<ViewGraph> SplitViewGraph(ViewGraph&& graph, const std::vector<std::vector<int>>& components);
+
 }  // namespace salientgs

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include "colmap_ext/global_sfm/pose_evaluation.h"
+#include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/synthetic/synthetic_database.h"
+#include "colmap_ext/util/file.h"
 #include "tests/testing/testing.h"
 
 namespace salientgs {
@@ -75,6 +77,53 @@ TEST(FirstOrderMapper, TwoCamerasAreBothCalibrated) {
   EXPECT_NEAR(FocalOfImage(run.model, run.scene.images[0].name), options.focal_length, 0.005 * options.focal_length);
   EXPECT_NEAR(FocalOfImage(run.model, run.scene.images[1].name), options.second_focal_length,
               0.005 * options.second_focal_length);
+}
+
+// Which of three disjoint arcs of the ring an image id belongs to: 1-16, 17-34, 35-36.
+int ArcOf(image_t id) { return id <= 16 ? 0 : (id <= 34 ? 1 : 2); }
+
+TEST(FirstOrderMapper, DisconnectedComponentsAreEachReconstructed) {
+  testing::TempDir dir;
+  SyntheticDatabaseOptions options;
+  options.num_images = 36;
+  options.num_points = 3000;
+  options.keep_probability = 0.3;
+  const SyntheticDatabase scene = SynthesizeDatabaseFiles(options, dir.File("database.db"), "");
+  {
+    Database db(dir.File("database.db"));
+    for (auto& [pair_id, geometry] : db.ReadTwoViewGeometries()) {
+      const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
+      if (ArcOf(id1) != ArcOf(id2)) db.DeleteTwoViewGeometry(id1, id2);
+    }
+  }
+  FirstOrderMapperSummary summary;
+  const std::vector<Reconstruction> models =
+      RunFirstOrderMappingComponents(dir.File("database.db"), FirstOrderMapperOptions(), &summary);
+  // Arcs 1 and 0, largest first; the 2-image arc is below min_model_size (3).
+  ASSERT_EQ(models.size(), 2u);
+  EXPECT_EQ(summary.num_components, 3);
+  EXPECT_EQ(summary.num_images_in_small_components, 2);
+  EXPECT_EQ(summary.num_registered_images, 34);
+  const int expected_arc[2] = {1, 0};
+  const size_t expected_size[2] = {18, 16};
+  for (int k = 0; k < 2; ++k) {
+    models[k].Verify();
+    EXPECT_EQ(models[k].NumImages(), expected_size[k]);
+    EXPECT_EQ(summary.models[k].num_registered_images, static_cast<int>(expected_size[k]));
+    for (const auto& [id, image] : models[k].Images()) EXPECT_EQ(ArcOf(id), expected_arc[k]) << image.name;
+    const PoseEvaluation eval = EvaluatePoses(models[k], scene.ground_truth);
+    EXPECT_EQ(eval.num_registered, static_cast<int>(expected_size[k]));
+    EXPECT_LT(eval.median_rotation_error, 0.1);
+    EXPECT_GT(models[k].NumPoints3D(), 100u);
+  }
+
+  // Written as output/0 and output/1; a third model of an earlier run is removed.
+  const std::string output = dir.File("sparse");
+  WriteModelAtomically(JoinPaths(output, "2"), models[1]);
+  WriteFirstOrderModels(output, models);
+  EXPECT_EQ(ReadModel(JoinPaths(output, "0")).NumImages(), 18u);
+  EXPECT_EQ(ReadModel(JoinPaths(output, "1")).NumImages(), 16u);
+  EXPECT_FALSE(ExistsDir(JoinPaths(output, "2")));
 }
 
 }  // namespace
