@@ -16,6 +16,7 @@
 #include "gs_trainer/pose/se3.h"
 #include "gs_trainer/render/cpu/reprojection.h"
 #include "gs_trainer/train/trainer.h"
+#include "tests/gs_trainer/synthetic_views.h"
 
 namespace salientgs {
 namespace {
@@ -198,16 +199,7 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
     image.cam_from_world.translation = -(image.cam_from_world.rotation * center);
   }
   SceneLoadOptions load;
-  std::vector<TrainingView> views;
-  for (size_t i = 0; i < synth.views.size(); ++i) {
-    const Image& image = perturbed.GetImage(static_cast<image_t>(i + 1));
-    Bitmap bmp;
-    bmp.width = synth.views[i].width;
-    bmp.height = synth.views[i].height;
-    bmp.channels = 3;
-    bmp.data = synth.views[i].rgb;
-    views.push_back(MakeTrainingView(perturbed.GetCamera(image.camera_id), image, bmp, load));
-  }
+  const std::vector<TrainingView> views = testing::SyntheticTrainingViews(synth, perturbed, load);
   const TrainingScene scene = AssembleTrainingScene(perturbed, views, load);
   ASSERT_EQ(scene.train[0].name, synth.views[0].name);  // view 0 (by name) is the gauge
   ASSERT_GT(scene.train[1].observations.size(), 100u);

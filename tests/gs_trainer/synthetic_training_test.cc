@@ -8,6 +8,7 @@
 
 #include "colmap_ext/synthetic/synthetic_scene.h"
 #include "gs_trainer/train/trainer.h"
+#include "tests/gs_trainer/synthetic_views.h"
 
 namespace salientgs {
 namespace {
@@ -28,16 +29,7 @@ TEST(SyntheticTraining, RaisesHeldOutPsnrOnTheRayCastScene) {
 
   SceneLoadOptions load;
   load.eval = true;
-  std::vector<TrainingView> views;
-  for (size_t i = 0; i < synth.views.size(); ++i) {
-    const Image& image = synth.ground_truth.GetImage(static_cast<image_t>(i + 1));
-    Bitmap bmp;
-    bmp.width = synth.views[i].width;
-    bmp.height = synth.views[i].height;
-    bmp.channels = 3;
-    bmp.data = synth.views[i].rgb;
-    views.push_back(MakeTrainingView(synth.ground_truth.GetCamera(image.camera_id), image, bmp, load));
-  }
+  const std::vector<TrainingView> views = testing::SyntheticTrainingViews(synth, synth.ground_truth, load);
   const TrainingScene scene = AssembleTrainingScene(synth.ground_truth, views, load);
   ASSERT_EQ(scene.test.size(), 3u);  // views 0, 8, 16
   ASSERT_GT(scene.points.size(), 200u);
