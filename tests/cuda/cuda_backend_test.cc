@@ -325,6 +325,58 @@ TEST(CudaBackendParity, EmptyModelRendersBackground) {
   EXPECT_EQ(out.num_visible, 0);
 }
 
+TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
+  SKIP_WITHOUT_GPU();
+  BackendPair b;
+  const GaussianParams scene = MakeParityScene(300, 1, 31);
+  b.Initialize(scene, 300);
+  const RenderCamera cam = MakeParityCamera();
+  RenderOutput target;
+  b.cpu->Render(cam, 1, {0, 0, 0}, &target);
+  // Observations: points in front of the camera projected with ~2 px of noise, one behind it
+  // (contributes 0 on both sides).
+  std::vector<ReprojectionObservation> obs;
+  const std::vector<float> noise = RandomVector(400, 2.f, 9), xyz = RandomVector(600, 1.f, 10);
+  for (int j = 0; j < 200; ++j) {
+    ReprojectionObservation o;
+    o.X = xyz[3 * j];
+    o.Y = xyz[3 * j + 1];
+    o.Z = xyz[3 * j + 2] + (j == 0 ? -50.f : 0.f);
+    const float* m = cam.cam_from_world.data();
+    const float px = m[0] * o.X + m[1] * o.Y + m[2] * o.Z + m[3];
+    const float py = m[4] * o.X + m[5] * o.Y + m[6] * o.Z + m[7];
+    const float pz = m[8] * o.X + m[9] * o.Y + m[10] * o.Z + m[11];
+    o.x = cam.fx * px / pz + cam.cx + noise[2 * j];
+    o.y = cam.fy * py / pz + cam.cy + noise[2 * j + 1];
+    obs.push_back(o);
+  }
+  std::array<std::array<float, 16>, 2> photometric, with_ba;
+  std::array<StepStats, 2> stats;
+  int k = 0;
+  for (Backend* be : {b.cpu.get(), b.gpu.get()}) {
+    be->SetTrainingImages({cam}, {target.rgb.data()});
+    be->SetTrainingObservations({obs});
+    TrainStepConfig cfg;
+    cfg.sh_degree = 1;
+    be->TrainStep(cfg);
+    photometric[k] = be->ReadViewMatrixGradient();
+    cfg.reprojection_weight = 0.5f;
+    be->TrainStep(cfg);
+    with_ba[k] = be->ReadViewMatrixGradient();
+    stats[k] = be->LastStepStats();
+    ++k;
+  }
+  EXPECT_GT(stats[0].reprojection_error, 1.0);  // ~2 px noise
+  EXPECT_NEAR(stats[1].reprojection_error, stats[0].reprojection_error, 1e-4 * stats[0].reprojection_error);
+  // The BA part of the view-matrix gradient: with minus without the term.
+  std::vector<float> ba_cpu(12), ba_gpu(12);
+  for (int i = 0; i < 12; ++i) {
+    ba_cpu[i] = with_ba[0][i] - photometric[0][i];
+    ba_gpu[i] = with_ba[1][i] - photometric[1][i];
+  }
+  EXPECT_LE(RelL2(ba_gpu, ba_cpu), 1e-4);
+}
+
 TEST(CudaBackendParity, ImportanceAccumulationMatchesCpu) {
   SKIP_WITHOUT_GPU();
   BackendPair b;
