@@ -9,6 +9,23 @@
 
 namespace salientgs {
 
+RenderCamera WithPose(RenderCamera camera, const Rigid3d& cam_from_world) {
+  const Eigen::Matrix<double, 3, 4> m = cam_from_world.ToMatrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) camera.cam_from_world[r * 4 + c] = static_cast<float>(m(r, c));
+  return camera;
+}
+
+Rigid3d PoseOf(const RenderCamera& camera) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = camera.cam_from_world[r * 4 + c];
+    t(r) = camera.cam_from_world[r * 4 + 3];
+  }
+  return Rigid3d(Eigen::Quaterniond(R).normalized(), t);
+}
+
 RenderCamera MakeRenderCamera(const Camera& camera, const Rigid3d& cam_from_world, int downscale) {
   if (!camera.IsPinhole()) {
     THROW_ERROR("camera " << camera.camera_id << " is " << camera.ModelName()
@@ -16,10 +33,7 @@ RenderCamera MakeRenderCamera(const Camera& camera, const Rigid3d& cam_from_worl
                              "`colmap image_undistorter --image_path ... --input_path ... --output_path UNDIST` "
                              "and train on UNDIST/images with UNDIST/sparse");
   }
-  RenderCamera rc;
-  const Eigen::Matrix<double, 3, 4> m = cam_from_world.ToMatrix();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) rc.cam_from_world[r * 4 + c] = static_cast<float>(m(r, c));
+  RenderCamera rc = WithPose(RenderCamera(), cam_from_world);
   // COLMAP's continuous pixel coordinates (pixel i covers [i, i+1)) scale exactly by 1/downscale.
   const double f = downscale;
   rc.fx = static_cast<float>(camera.FocalLengthX() / f);

@@ -39,6 +39,10 @@ struct SceneLoadOptions {
   std::array<float, 3> background = {0, 0, 0};
 };
 
+// `camera` with its pose replaced by `cam_from_world` (float 3x4).
+RenderCamera WithPose(RenderCamera camera, const Rigid3d& cam_from_world);
+// The pose of a render camera (inverse of WithPose up to float rounding).
+Rigid3d PoseOf(const RenderCamera& camera);
 // The render camera of a COLMAP camera + pose at a downscale factor. Throws
 // for non-pinhole models, telling the user to undistort first.
 RenderCamera MakeRenderCamera(const Camera& camera, const Rigid3d& cam_from_world, int downscale);

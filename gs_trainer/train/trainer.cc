@@ -35,24 +35,6 @@ std::unique_ptr<GaussianSampler> DefaultSampler(std::unique_ptr<GaussianSampler>
   return std::make_unique<OpacitySampler>();
 }
 
-// The RenderCamera of `camera` with its pose replaced.
-RenderCamera WithPose(RenderCamera camera, const Rigid3d& cam_from_world) {
-  const Eigen::Matrix<double, 3, 4> m = cam_from_world.ToMatrix();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) camera.cam_from_world[r * 4 + c] = static_cast<float>(m(r, c));
-  return camera;
-}
-
-Rigid3d PoseOf(const RenderCamera& camera) {
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R(r, c) = camera.cam_from_world[r * 4 + c];
-    t(r) = camera.cam_from_world[r * 4 + 3];
-  }
-  return Rigid3d(Eigen::Quaterniond(R).normalized(), t);
-}
-
 uint8_t ToByte(float v) { return static_cast<uint8_t>(std::lround(std::min(1.f, std::max(0.f, v)) * 255.f)); }
 
 // "dir/a.jpg" -> "dir_a.png"

@@ -33,6 +33,20 @@ double TestLoss(const Rigid3d& pose, const Eigen::Matrix<double, 3, 4>& C) {
   return (C.cwiseProduct(W)).sum() + 0.5 * W.squaredNorm() + std::pow(W(2, 3), 3);
 }
 
+// Central differences of loss(exp(xi^) pose) in each tangent direction.
+template <typename Loss>
+Vector6d TangentFiniteDifferences(const Loss& loss, const Rigid3d& pose, double h = 1e-6) {
+  Vector6d d;
+  for (int k = 0; k < 6; ++k) {
+    Vector6d xi = Vector6d::Zero();
+    xi(k) = h;
+    const double plus = loss(ExpSe3(xi) * pose);
+    xi(k) = -h;
+    d(k) = (plus - loss(ExpSe3(xi) * pose)) / (2 * h);
+  }
+  return d;
+}
+
 TEST(Se3, TangentGradientMatchesFiniteDifferences) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 5; ++trial) {
@@ -43,15 +57,9 @@ TEST(Se3, TangentGradientMatchesFiniteDifferences) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) v_viewmat[r * 4 + c] = static_cast<float>(C(r, c) + W(r, c) + (r == 2 && c == 3 ? 3 * W(2, 3) * W(2, 3) : 0));
     const Vector6d g = ViewMatrixGradientToTangent(v_viewmat, pose);
-    for (int k = 0; k < 6; ++k) {
-      Vector6d xi = Vector6d::Zero();
-      const double h = 1e-6;
-      xi(k) = h;
-      const double plus = TestLoss(ExpSe3(xi) * pose, C);
-      xi(k) = -h;
-      const double minus = TestLoss(ExpSe3(xi) * pose, C);
-      EXPECT_NEAR(g(k), (plus - minus) / (2 * h), 1e-4 * std::max(1.0, std::abs(g(k)))) << "component " << k;
-    }
+    const Vector6d fd = TangentFiniteDifferences([&](const Rigid3d& p) { return TestLoss(p, C); }, pose);
+    for (int k = 0; k < 6; ++k)
+      EXPECT_NEAR(g(k), fd(k), 1e-4 * std::max(1.0, std::abs(g(k)))) << "component " << k;
   }
 }
 
@@ -86,11 +94,8 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
     obs.push_back(o);
   }
   auto loss_at = [&](const Rigid3d& pose, std::array<double, 16>* grad) {
-    RenderCamera c = cam;
     const Eigen::Matrix<double, 3, 4> m = pose.ToMatrix();
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 4; ++k) c.cam_from_world[r * 4 + k] = static_cast<float>(m(r, k));
-    cpu::CameraT<double> ct = cpu::CameraT<double>::From(c);
+    cpu::CameraT<double> ct = cpu::CameraT<double>::From(WithPose(cam, pose));
     ct.R = m.leftCols<3>();  // full double precision for the finite differences
     ct.t = m.col(3);
     std::array<double, 16> g{};
@@ -108,15 +113,8 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
   std::array<float, 16> gf;
   for (int i = 0; i < 16; ++i) gf[i] = static_cast<float>(g[i]);
   const Vector6d tangent = ViewMatrixGradientToTangent(gf, pose);
-  for (int k = 0; k < 6; ++k) {
-    Vector6d xi = Vector6d::Zero();
-    const double h = 1e-6;
-    xi(k) = h;
-    const double plus = loss_at(ExpSe3(xi) * pose, nullptr);
-    xi(k) = -h;
-    const double minus = loss_at(ExpSe3(xi) * pose, nullptr);
-    EXPECT_NEAR(tangent(k), (plus - minus) / (2 * h), 1e-3 * std::max(1.0, std::abs(tangent(k)))) << k;
-  }
+  const Vector6d fd = TangentFiniteDifferences([&](const Rigid3d& p) { return loss_at(p, nullptr); }, pose);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(tangent(k), fd(k), 1e-3 * std::max(1.0, std::abs(tangent(k)))) << k;
 }
 
 TEST(PoseRefiner, FixedViewNeverMovesAndStateRoundTrips) {
