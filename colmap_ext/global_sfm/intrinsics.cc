@@ -31,8 +31,29 @@ bool IntrinsicsOptions::Check() const {
   return true;
 }
 
+double PairInformation(const ViewGraph& graph, const ImagePair& pair) {
+  const size_t n = pair.matches.size();
+  if (n < 8) return 0.0;
+  // Parallax: the median transfer error of a homography fitted to at most 100
+  // evenly strided matches (what a rotation about the centre cannot explain).
+  const size_t step = std::max<size_t>(1, n / 100);
+  std::vector<Eigen::Vector2d> x1, x2;
+  const std::vector<Eigen::Vector2d>& k1 = graph.images[pair.image_idx1].keypoints;
+  const std::vector<Eigen::Vector2d>& k2 = graph.images[pair.image_idx2].keypoints;
+  for (size_t m = 0; m < n; m += step) {
+    x1.push_back(k1[pair.matches[m](0)]);
+    x2.push_back(k2[pair.matches[m](1)]);
+  }
+  const Eigen::Matrix3d H = FitHomographyIrls(x1, x2, Eigen::Matrix3d::Zero(), 2);
+  std::vector<double> transfer(x1.size());
+  for (size_t m = 0; m < x1.size(); ++m) transfer[m] = ((H * x1[m].homogeneous()).hnormalized() - x2[m]).norm();
+  std::nth_element(transfer.begin(), transfer.begin() + transfer.size() / 2, transfer.end());
+  const double parallax = transfer[transfer.size() / 2];
+  return std::isfinite(parallax) ? std::sqrt(static_cast<double>(n)) * parallax : 0.0;
+}
+
 std::vector<int> PairsForGroup(const ViewGraph& graph, int group, const std::vector<char>& done,
-                               bool epipolar_only, int max_num_pairs) {
+                               bool epipolar_only, int max_num_pairs, PairRanking ranking) {
   std::vector<int> pairs;
   for (int p = 0; p < static_cast<int>(graph.pairs.size()); ++p) {
     const ImagePair& pair = graph.pairs[p];
@@ -41,10 +62,26 @@ std::vector<int> PairsForGroup(const ViewGraph& graph, int group, const std::vec
     const int g2 = graph.images[pair.image_idx2].group;
     if ((g1 == group && (g2 == group || done[g2])) || (g2 == group && done[g1])) pairs.push_back(p);
   }
-  std::stable_sort(pairs.begin(), pairs.end(), [&](int a, int b) {
-    return graph.pairs[a].matches.size() > graph.pairs[b].matches.size();
-  });
-  if (static_cast<int>(pairs.size()) > max_num_pairs) pairs.resize(max_num_pairs);
+  if (static_cast<int>(pairs.size()) > max_num_pairs && ranking == PairRanking::kMostMatches) {
+    std::stable_sort(pairs.begin(), pairs.end(), [&](int a, int b) {
+      return graph.pairs[a].matches.size() > graph.pairs[b].matches.size();
+    });
+    pairs.resize(max_num_pairs);
+  } else if (static_cast<int>(pairs.size()) > max_num_pairs) {
+    // Scoring every pair of a large graph costs more than the searches: score
+    // an evenly strided sample of 4x the pairs needed.
+    if (pairs.size() > 4 * static_cast<size_t>(max_num_pairs)) {
+      std::vector<int> sample;
+      const double stride = static_cast<double>(pairs.size()) / (4.0 * max_num_pairs);
+      for (int k = 0; k < 4 * max_num_pairs; ++k) sample.push_back(pairs[static_cast<size_t>(k * stride)]);
+      pairs.swap(sample);
+    }
+    std::vector<double> score(graph.pairs.size(), 0.0);
+#pragma omp parallel for schedule(dynamic, 16)
+    for (int q = 0; q < static_cast<int>(pairs.size()); ++q) score[pairs[q]] = PairInformation(graph, graph.pairs[pairs[q]]);
+    std::stable_sort(pairs.begin(), pairs.end(), [&](int a, int b) { return score[a] > score[b]; });
+    pairs.resize(max_num_pairs);
+  }
   return pairs;
 }
 
@@ -56,7 +93,7 @@ int NextGroup(const ViewGraph& graph, const std::vector<char>& done) {
   size_t best_count = 0;
   for (int g = 0; g < static_cast<int>(graph.groups.size()); ++g) {
     if (done[g]) continue;
-    const size_t count = PairsForGroup(graph, g, done, true, 1 << 30).size();
+    const size_t count = PairsForGroup(graph, g, done, true, 1 << 30, PairRanking::kMostMatches).size();
     if (best < 0 || count > best_count) {
       best = g;
       best_count = count;
@@ -207,7 +244,8 @@ void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* gra
     for (size_t round = 0; round < graph->groups.size(); ++round) {
       const int g = NextGroup(*graph, done);
       CameraGroup& group = graph->groups[g];
-      const std::vector<int> pairs = PairsForGroup(*graph, g, done, true, options.max_num_search_pairs);
+      const std::vector<int> pairs =
+          PairsForGroup(*graph, g, done, true, options.max_num_search_pairs, PairRanking::kMostParallax);
       if (group.estimate_distortion && !pairs.empty()) {
         group.alpha = SearchAlpha(*graph, pairs, g, options);
         LOG(INFO) << "Camera group " << g << " (camera " << group.camera_id << ", " << group.image_idxs.size()
@@ -241,7 +279,8 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
     const int g = NextGroup(*graph, done);
     if (g < 0) break;
     CameraGroup& group = graph->groups[g];
-    const std::vector<int> pairs = PairsForGroup(*graph, g, done, true, options.max_num_search_pairs);
+    const std::vector<int> pairs =
+        PairsForGroup(*graph, g, done, true, options.max_num_search_pairs, PairRanking::kMostMatches);
     done[g] = 1;
     if (pairs.empty()) {
       LOG(WARNING) << "Camera group " << g << " (camera " << group.camera_id

@@ -21,7 +21,7 @@ struct IntrinsicsOptions {
   // (beyond the reference, whose grid never contains 0: undistorted images got
   // a spurious alpha of one grid step).
   bool refine_distortion = true;
-  // The searches use at most this many pairs per group (most inliers first) and
+  // The searches use at most this many pairs per group (see PairRanking) and
   // matches per pair (evenly strided): results barely move, the cost is bounded.
   int max_num_search_pairs = 200;
   int max_num_search_matches = 200;
@@ -61,8 +61,23 @@ void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* gra
 // Sets each group's focal_length (vote or prior).
 void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph);
 
+// How much a pair can say about distortion and focal length: sqrt(matches)
+// times its parallax, the median transfer error (pixels) of a homography fit.
+// Two-view focal and distortion estimates degrade as the pair approaches a
+// homography (short baseline), while their noise falls with the number of
+// matches. Measured: ranking by matches alone picked only nearest neighbours
+// on a 1000-image ring (k = 40 pairs per image): focal 17 % off, alpha of the
+// wrong sign; ranking by plain displacement (dominated by rotation) was worse.
+double PairInformation(const ViewGraph& graph, const ImagePair& pair);
+
+// Which pairs a search uses when there are more than it takes. The distortion
+// search takes the most parallax; the focal vote the most matches (measured: by
+// parallax, the vote on lego's object-centred views passed the degeneracy
+// gate with a 287 px focal against a true 1,111).
+enum class PairRanking { kMostMatches, kMostParallax };
+
 // Exposed for tests: the greedy group order and pair selection.
 std::vector<int> PairsForGroup(const ViewGraph& graph, int group, const std::vector<char>& done,
-                               bool epipolar_only, int max_num_pairs);
+                               bool epipolar_only, int max_num_pairs, PairRanking ranking);
 
 }  // namespace salientgs

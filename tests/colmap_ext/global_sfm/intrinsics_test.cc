@@ -127,5 +127,42 @@ TEST(FocalVote, GenericCamerasGetTheTrueFocal) {
   EXPECT_NEAR(graph.groups[0].focal_length, kTrueFocal, 0.01 * kTrueFocal);
 }
 
+// The pair ranking of the searches: a camera turning on the spot (a homography,
+// however large the image motion) scores about the noise, a translated one its parallax.
+TEST(PairInformation, RanksParallaxNotImageMotion) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  Eigen::Matrix3d K;
+  K << kTrueFocal, 0, 400, 0, kTrueFocal, 400, 0, 0, 1;
+  const Camera reference{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
+  const Camera turned{Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d::Zero()};
+  const Camera moved{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.3, 0, 0)};
+  ViewGraph graph;
+  graph.images.resize(3);
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::Vector3d X(2.0 * unit(rng), 2.0 * unit(rng), 5.0 + 2.0 * unit(rng));  // a deep scene
+    for (int i = 0; i < 3; ++i) {
+      const Camera& camera = i == 0 ? reference : i == 1 ? turned : moved;
+      const Eigen::Vector2d xy = (K * (camera.R * (X - camera.c))).hnormalized();
+      graph.images[i].keypoints.push_back(xy + Eigen::Vector2d(noise(rng), noise(rng)));
+    }
+  }
+  ImagePair rotation_only, translation;
+  rotation_only.image_idx1 = translation.image_idx1 = 0;
+  rotation_only.image_idx2 = 1;
+  translation.image_idx2 = 2;
+  for (int k = 0; k < 400; ++k) {
+    rotation_only.matches.emplace_back(k, k);
+    translation.matches.emplace_back(k, k);
+  }
+  const double sqrt_n = std::sqrt(400.0);
+  EXPECT_LT(PairInformation(graph, rotation_only), 1.5 * sqrt_n);  // parallax below 1.5 px (noise 0.5 px)
+  EXPECT_GT(PairInformation(graph, translation), 10.0 * sqrt_n);
+  ImagePair too_few = translation;
+  too_few.matches.resize(7);
+  EXPECT_EQ(PairInformation(graph, too_few), 0.0);
+}
+
 }  // namespace
 }  // namespace salientgs
