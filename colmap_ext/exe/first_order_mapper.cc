@@ -90,6 +90,8 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "ba_max_reprojection_error", &ba->max_reprojection_error, "pixels; 0 = no filtering, one solve");
   om->AddDefaultOption(s + "ba_refine_focal_length", &ba->refine_focal_length, "refine focal lengths in bundle adjustment");
   om->AddDefaultOption(s + "ba_refine_extra_params", &ba->refine_extra_params, "refine radial distortion in bundle adjustment");
+  om->AddChoiceOption(s + "ba_linear_solver", &ba->linear_solver, {"auto", "dense_schur", "sparse_schur", "iterative_schur"},
+                      "auto: dense_schur up to 150 images, iterative_schur beyond");
 }
 
 std::string JoinThresholds(const std::vector<double>& v) {

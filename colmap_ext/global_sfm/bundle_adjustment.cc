@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <unordered_map>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -11,6 +12,7 @@
 
 #include <Eigen/Dense>
 
+#include "colmap_ext/global_sfm/reprojection_cost.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/timer.h"
 
@@ -27,6 +29,9 @@ bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GE(principal_point_test_observations, size_t(100));
   CHECK_OPTION_GE(max_reprojection_error, 0.0);
   CHECK_OPTION_GE(max_num_observations, size_t(100));
+  CHECK_OPTION_IMPL(linear_solver == "auto" || linear_solver == "dense_schur" || linear_solver == "sparse_schur" ||
+                        linear_solver == "iterative_schur",
+                    "linear_solver", "'" << linear_solver << "' is not one of auto, dense_schur, sparse_schur, iterative_schur");
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
   CHECK_OPTION_GT(function_tolerance, 0.0);
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
@@ -34,48 +39,6 @@ bool BundleAdjustmentOptions::Check() const {
 }
 
 namespace {
-
-// Parameter blocks of equal size (pose: angle-axis + translation; camera: the
-// model's parameters padded to 6) give Ceres a static Schur structure <2, 3, 6>
-// whose specialised elimination is several times faster than the dynamic one.
-constexpr int kPoseSize = 6;
-constexpr int kCameraSize = 6;
-
-// Pixel residual of COLMAP's SIMPLE_PINHOLE (3 params), SIMPLE_RADIAL (4) and
-// RADIAL (5): the model is told apart by its parameter count.
-// A fixed principal point is a constant of the residual rather than a
-// constant part of the camera block, so every camera block keeps tangent size
-// 6 (unused slots have zero Jacobian columns, which the LM damping handles).
-template <int kNumParams>
-struct ReprojectionCost {
-  ReprojectionCost(const Eigen::Vector2d& observed, const double* fixed_principal_point)
-      : observed_(observed),
-        fixed_pp_(fixed_principal_point != nullptr),
-        pp_(fixed_pp_ ? Eigen::Vector2d(fixed_principal_point[0], fixed_principal_point[1]) : Eigen::Vector2d::Zero()) {}
-  template <typename T>
-  bool operator()(const T* pose, const T* xyz, const T* camera, T* residual) const {
-    T p[3];
-    ceres::AngleAxisRotatePoint(pose, xyz, p);
-    p[0] += pose[3];
-    p[1] += pose[4];
-    p[2] += pose[5];
-    const T u = p[0] / p[2], v = p[1] / p[2];
-    T scale = T(1);
-    if constexpr (kNumParams >= 4) {
-      const T r2 = u * u + v * v;
-      scale += camera[3] * r2;
-      if constexpr (kNumParams >= 5) scale += camera[4] * r2 * r2;
-    }
-    const T cx = fixed_pp_ ? T(pp_(0)) : camera[1];
-    const T cy = fixed_pp_ ? T(pp_(1)) : camera[2];
-    residual[0] = camera[0] * u * scale + cx - T(observed_(0));
-    residual[1] = camera[0] * v * scale + cy - T(observed_(1));
-    return true;
-  }
-  Eigen::Vector2d observed_;
-  bool fixed_pp_;
-  Eigen::Vector2d pp_;
-};
 
 int NumModelParams(CameraModelId model) {
   switch (model) {
@@ -86,21 +49,20 @@ int NumModelParams(CameraModelId model) {
   }
 }
 
-// fixed_principal_point: null = the camera block's (cx, cy) are used.
+// principal_point_fixed: read at each evaluation; null = free.
 ceres::CostFunction* CreateCost(int num_params, const Eigen::Vector2d& observed,
-                                const double* fixed_principal_point = nullptr) {
-  const double* pp = fixed_principal_point;
+                                const bool* principal_point_fixed = nullptr) {
   switch (num_params) {
-    case 3: return new ceres::AutoDiffCostFunction<ReprojectionCost<3>, 2, kPoseSize, 3, kCameraSize>(new ReprojectionCost<3>(observed, pp));
-    case 4: return new ceres::AutoDiffCostFunction<ReprojectionCost<4>, 2, kPoseSize, 3, kCameraSize>(new ReprojectionCost<4>(observed, pp));
-    case 5: return new ceres::AutoDiffCostFunction<ReprojectionCost<5>, 2, kPoseSize, 3, kCameraSize>(new ReprojectionCost<5>(observed, pp));
+    case 3: return new AnalyticReprojectionCost<3>(observed, principal_point_fixed);
+    case 4: return new AnalyticReprojectionCost<4>(observed, principal_point_fixed);
+    case 5: return new AnalyticReprojectionCost<5>(observed, principal_point_fixed);
     default: THROW_ERROR("bundle adjustment: unsupported parameter count " << num_params);
   }
 }
 
 // Ceres copies of the model's variables.
-using PoseBlock = std::array<double, kPoseSize>;      // angle-axis, translation
-using CameraBlock = std::array<double, kCameraSize>;  // model parameters, zero padded
+using PoseBlock = std::array<double, kPoseBlockSize>;      // angle-axis, translation
+using CameraBlock = std::array<double, kCameraBlockSize>;  // model parameters, zero padded
 
 PoseBlock ToPoseBlock(const Rigid3d& cam_from_world) {
   const Eigen::Quaterniond& q = cam_from_world.rotation;
@@ -117,26 +79,27 @@ CameraBlock ToCameraBlock(const Camera& camera) {
   return block;
 }
 
-struct Problem {
+struct Variables {
   std::map<camera_t, CameraBlock> cameras;
   std::map<image_t, PoseBlock> poses;
   std::vector<point3D_t> point_ids;
   std::vector<Eigen::Vector3d> points;
-  std::vector<char> in_solve;
 };
 
-Problem CopyVariables(const Reconstruction& model) {
-  Problem x;
+Variables CopyVariables(const Reconstruction& model) {
+  Variables x;
   for (const auto& [id, camera] : model.Cameras()) x.cameras[id] = ToCameraBlock(camera);
   for (const auto& [id, image] : model.Images()) x.poses[id] = ToPoseBlock(image.cam_from_world);
-  for (const point3D_t id : model.Point3DIds()) {
+  x.point_ids.reserve(model.NumPoints3D());
+  x.points.reserve(model.NumPoints3D());
+  for (const auto& [id, point] : model.Points3D()) {
     x.point_ids.push_back(id);
-    x.points.push_back(model.GetPoint3D(id).xyz);
+    x.points.push_back(point.xyz);
   }
   return x;
 }
 
-void WriteBack(const Problem& x, Reconstruction* model) {
+void WriteBack(const Variables& x, Reconstruction* model) {
   for (const auto& [id, block] : x.cameras) {
     std::vector<double>& params = model->GetCamera(id).params;
     std::copy(block.begin(), block.begin() + params.size(), params.begin());
@@ -153,7 +116,7 @@ void WriteBack(const Problem& x, Reconstruction* model) {
 
 // Points of the joint solve: all, or a stride over the points that reaches
 // max_num_observations (deterministic, spread over the whole scene).
-std::vector<char> SelectSolvePoints(const Reconstruction& model, const Problem& x, size_t max_num_observations) {
+std::vector<char> SelectSolvePoints(const Reconstruction& model, const Variables& x, size_t max_num_observations) {
   const size_t total = model.ComputeNumObservations();
   std::vector<char> in_solve(x.point_ids.size(), 1);
   if (total <= max_num_observations) return in_solve;
@@ -172,93 +135,187 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(const BundleAdjustmentOptions& opt
   return nullptr;
 }
 
-// The joint Levenberg-Marquardt solve over the points flagged in_solve.
-ceres::Solver::Summary SolveJoint(const BundleAdjustmentOptions& options, const Reconstruction& model,
-                                  bool refine_principal_point, Problem* x) {
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
-  auto* ordering = new ceres::ParameterBlockOrdering;
-  std::map<image_t, size_t> num_image_obs;
-  for (size_t k = 0; k < x->point_ids.size(); ++k) {
-    if (!x->in_solve[k]) continue;
-    const Point3D& point = model.GetPoint3D(x->point_ids[k]);
-    for (const TrackElement& el : point.track) {
-      const Image& image = model.GetImage(el.image_id);
-      CameraBlock& camera = x->cameras.at(image.camera_id);
-      PoseBlock& pose = x->poses.at(el.image_id);
-      const Camera& cam = model.GetCamera(image.camera_id);
-      problem.AddResidualBlock(CreateCost(static_cast<int>(cam.params.size()), image.points2D[el.point2D_idx].xy,
-                                          refine_principal_point ? nullptr : &cam.params[1]),
-                               loss.get(), pose.data(), x->points[k].data(), camera.data());
-      ++num_image_obs[el.image_id];
-    }
-    ordering->AddElementToGroup(x->points[k].data(), 0);
+ceres::LinearSolverType ChooseLinearSolver(const BundleAdjustmentOptions& options, int num_images) {
+  std::string name = options.linear_solver;
+  if (name == "auto") name = num_images <= options.max_num_images_direct_solver ? "dense_schur" : "iterative_schur";
+  if (name == "sparse_schur" && !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    name = "iterative_schur";
   }
-  for (auto& [id, pose] : x->poses) {
-    if (problem.HasParameterBlock(pose.data())) ordering->AddElementToGroup(pose.data(), 1);
-  }
-  // Gauge: the image with most observations keeps its pose (6 dof); the
-  // scale is left to the LM damping (a SubsetManifold on a second pose would
-  // break the static block structure, and the start fixes the scale well).
-  image_t anchor = 0;
-  size_t anchor_count = 0;
-  for (const auto& [id, count] : num_image_obs) {
-    if (count > anchor_count) {
-      anchor = id;
-      anchor_count = count;
-    }
-  }
-  if (anchor_count > 0) problem.SetParameterBlockConstant(x->poses[anchor].data());
-  for (auto& [id, params] : x->cameras) {
-    if (!problem.HasParameterBlock(params.data())) continue;
-    ordering->AddElementToGroup(params.data(), 1);
-    const Camera& camera = model.GetCamera(id);
-    const bool refine_focal =
-        options.refine_focal_length && (!camera.has_prior_focal_length || options.refine_prior_focal_length);
-    // A fixed principal point lives in the residuals (its columns are zero).
-    std::vector<int> constant;
-    if (!refine_focal) constant.push_back(0);
-    const int num_params = static_cast<int>(camera.params.size());
-    if (!options.refine_extra_params) {
-      for (int k = 3; k < num_params; ++k) constant.push_back(k);
-    }
-    const int num_free = num_params - static_cast<int>(constant.size()) - (refine_principal_point ? 0 : 2);
-    if (num_free == 0) {
-      problem.SetParameterBlockConstant(params.data());
-    } else if (!constant.empty()) {
-      // Rare (fixed focal or distortion): a dynamic block structure.
-      for (int k = num_params; k < kCameraSize; ++k) constant.push_back(k);
-      if (!refine_principal_point) {
-        constant.push_back(1);
-        constant.push_back(2);
-      }
-      problem.SetManifold(params.data(), new ceres::SubsetManifold(kCameraSize, constant));
-    }
-  }
-  ceres::Solver::Options solver_options;
-  const bool direct = static_cast<int>(x->poses.size()) <= options.max_num_images_direct_solver;
-  // The shared intrinsics couple every camera: the reduced system is dense.
-  solver_options.linear_solver_type = direct ? ceres::DENSE_SCHUR : ceres::ITERATIVE_SCHUR;
-  solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
-  solver_options.linear_solver_ordering.reset(ordering);
-  solver_options.max_num_iterations = options.max_num_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.num_threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
-  solver_options.logging_type = ceres::SILENT;
-  std::string error;
-  THROW_CHECK_MSG(solver_options.IsValid(&error), "bundle adjustment: " << error);
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-  
-  return summary;
+  return name == "dense_schur" ? ceres::DENSE_SCHUR : name == "sparse_schur" ? ceres::SPARSE_SCHUR : ceres::ITERATIVE_SCHUR;
 }
+
+// The joint problem over the points flagged in_solve, built once and solved
+// with the principal point fixed or free (a flag its residuals read).
+class JointProblem {
+ public:
+  JointProblem(const BundleAdjustmentOptions& options, const Reconstruction& model, const std::vector<char>& in_solve,
+               Variables* x)
+      : options_(options), model_(model), x_(x), loss_(MakeLoss(options)), problem_(ProblemOptions()) {
+    // Per image, what its residuals need (one lookup per image, not per observation).
+    struct ImageRef {
+      double* pose;
+      double* camera;
+      int num_params;
+      const std::vector<Point2D>* points2D;
+      size_t num_obs = 0;
+    };
+    std::unordered_map<image_t, ImageRef> images;
+    images.reserve(model.NumImages());
+    for (const auto& [id, image] : model.Images()) {
+      images[id] = ImageRef{x->poses.at(id).data(), x->cameras.at(image.camera_id).data(), camera_size(image.camera_id),
+                            &image.points2D};
+    }
+    costs_.reserve(model.ComputeNumObservations());
+    for (size_t k = 0; k < x->point_ids.size(); ++k) {
+      if (!in_solve[k]) continue;
+      for (const TrackElement& el : model.GetPoint3D(x->point_ids[k]).track) {
+        ImageRef& image = images.at(el.image_id);
+        costs_.emplace_back(CreateCost(image.num_params, (*image.points2D)[el.point2D_idx].xy, &principal_point_fixed_));
+        problem_.AddResidualBlock(costs_.back().get(), loss_.get(), image.pose, x->points[k].data(), image.camera);
+        ++image.num_obs;
+      }
+      point_blocks_.push_back(x->points[k].data());
+    }
+    std::map<image_t, size_t> num_image_obs;  // ordered: a deterministic anchor
+    for (const auto& [id, image] : images) {
+      if (image.num_obs > 0) num_image_obs[id] = image.num_obs;
+    }
+    num_images_ = static_cast<int>(num_image_obs.size());
+    // Gauge: the image with most observations keeps its pose (6 dof); the
+    // scale is left to the LM damping (a SubsetManifold on a second pose would
+    // break the static block structure, and the start fixes the scale well).
+    image_t anchor = 0;
+    size_t anchor_count = 0;
+    for (const auto& [id, count] : num_image_obs) {
+      if (count > anchor_count) {
+        anchor = id;
+        anchor_count = count;
+      }
+    }
+    if (anchor_count > 0) problem_.SetParameterBlockConstant(x->poses.at(anchor).data());
+    for (auto& [id, params] : x->cameras) {
+      if (!problem_.HasParameterBlock(params.data())) continue;
+      const std::vector<int> constant = ConstantCameraParams(id);
+      if (!constant.empty() && static_cast<int>(constant.size()) < camera_size(id)) {
+        // Rare (fixed focal or distortion): a dynamic block structure.
+        std::vector<int> padded = constant;
+        for (int k = camera_size(id); k < kCameraBlockSize; ++k) padded.push_back(k);
+        problem_.SetManifold(params.data(), new ceres::SubsetManifold(kCameraBlockSize, padded));
+      }
+    }
+  }
+
+  int num_images() const { return num_images_; }
+  int num_residuals() const { return problem_.NumResiduals(); }
+
+  ceres::Solver::Summary Solve(bool refine_principal_point, int max_num_iterations,
+                               ceres::IterationCallback* callback = nullptr) {
+    principal_point_fixed_ = !refine_principal_point;
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (double* point : point_blocks_) ordering->AddElementToGroup(point, 0);
+    for (auto& [id, pose] : x_->poses) {
+      if (problem_.HasParameterBlock(pose.data())) ordering->AddElementToGroup(pose.data(), 1);
+    }
+    for (auto& [id, params] : x_->cameras) {
+      if (!problem_.HasParameterBlock(params.data())) continue;
+      ordering->AddElementToGroup(params.data(), 1);
+      // A fixed principal point has zero columns; without other free
+      // parameters the block is constant.
+      const int num_free = camera_size(id) - static_cast<int>(ConstantCameraParams(id).size()) -
+                           (refine_principal_point ? 0 : 2);
+      if (num_free == 0) {
+        problem_.SetParameterBlockConstant(params.data());
+      } else {
+        problem_.SetParameterBlockVariable(params.data());
+      }
+    }
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ChooseLinearSolver(options_, num_images_);
+    solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
+    solver_options.linear_solver_ordering = ordering;
+    solver_options.max_num_iterations = max_num_iterations;
+    solver_options.function_tolerance = options_.function_tolerance;
+    solver_options.num_threads = options_.num_threads > 0 ? options_.num_threads : omp_get_max_threads();
+    solver_options.logging_type = ceres::SILENT;
+    if (callback != nullptr) solver_options.callbacks.push_back(callback);
+    std::string error;
+    THROW_CHECK_MSG(solver_options.IsValid(&error), "bundle adjustment: " << error);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, &problem_, &summary);
+    return summary;
+  }
+
+ private:
+  static ceres::Problem::Options ProblemOptions() {
+    ceres::Problem::Options options;
+    // Costs and loss are owned here (Ceres would count references per cost).
+    options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    // The blocks are distinct arrays of the sizes declared by the costs.
+    options.disable_all_safety_checks = true;
+    return options;
+  }
+
+  int camera_size(camera_t id) const { return static_cast<int>(model_.GetCamera(id).params.size()); }
+
+  // Focal and distortion slots held constant by the options.
+  std::vector<int> ConstantCameraParams(camera_t id) const {
+    const Camera& camera = model_.GetCamera(id);
+    std::vector<int> constant;
+    if (!options_.refine_focal_length || (camera.has_prior_focal_length && !options_.refine_prior_focal_length)) {
+      constant.push_back(0);
+    }
+    if (!options_.refine_extra_params) {
+      for (int k = 3; k < camera_size(id); ++k) constant.push_back(k);
+    }
+    return constant;
+  }
+
+  const BundleAdjustmentOptions& options_;
+  const Reconstruction& model_;
+  Variables* x_;
+  bool principal_point_fixed_ = true;
+  const std::unique_ptr<ceres::LossFunction> loss_;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;  // outlive problem_
+  ceres::Problem problem_;
+  std::vector<double*> point_blocks_;
+  int num_images_ = 0;
+};
+
+// Stops the principal-point-free test solve once its decision is clear: the
+// likelihood-ratio statistic already beyond the threshold (keep), or, after
+// two steps, so far below it that ten more steps like the last could not
+// reach it (revert; the drop shrinks geometrically near the optimum).
+class PrincipalPointTestCallback : public ceres::IterationCallback {
+ public:
+  PrincipalPointTestCallback(double threshold, int num_residuals)
+      : threshold_(threshold), num_residuals_(std::max(1, num_residuals)) {}
+
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (it.iteration == 0) {
+      initial_cost_ = it.cost;
+      return ceres::SOLVER_CONTINUE;
+    }
+    const double sigma2 = 2.0 * it.cost / num_residuals_;
+    if (sigma2 <= 0) return ceres::SOLVER_CONTINUE;
+    const double statistic = 2.0 * (initial_cost_ - it.cost) / sigma2;
+    const double last = it.step_is_successful ? 2.0 * it.cost_change / sigma2 : 0.0;
+    if (statistic > threshold_ || (it.iteration >= 2 && statistic + 10 * last < threshold_)) {
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const double threshold_;
+  const int num_residuals_;
+  double initial_cost_ = 0;
+};
 
 // Gauss-Newton on one point with its cameras fixed (the points left out of the
 // joint solve), robustly weighted as the joint solve.
-void RefinePoint(const BundleAdjustmentOptions& options, const Reconstruction& model, const Problem& x,
+void RefinePoint(const BundleAdjustmentOptions& options, const Reconstruction& model, const Variables& x,
                  const Point3D& point, Eigen::Vector3d* xyz) {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   std::vector<const double*> poses, cameras;
@@ -317,17 +374,26 @@ size_t FilterObservations(double max_error, Reconstruction* model, size_t* num_d
   return removed;
 }
 
-void UpdatePointErrors(Reconstruction* model) {
+// Sets each point's mean error and returns the mean over all observations
+// (as Reconstruction::ComputeMeanReprojectionError, in one pass).
+double UpdatePointErrors(Reconstruction* model) {
+  double total = 0;
+  size_t count = 0;
   for (const point3D_t id : model->Point3DIds()) {
     Point3D& point = model->GetPoint3D(id);
     double sum = 0;
     for (const TrackElement& el : point.track) {
       const Image& image = model->GetImage(el.image_id);
       const auto proj = model->GetCamera(image.camera_id).ProjectPoint(image.cam_from_world * point.xyz);
-      sum += proj ? (*proj - image.points2D[el.point2D_idx].xy).norm() : 0.0;
+      if (!proj) continue;
+      const double error = (*proj - image.points2D[el.point2D_idx].xy).norm();
+      sum += error;
+      total += error;
+      ++count;
     }
     point.error = point.track.empty() ? -1.0 : sum / point.track.size();
   }
+  return count == 0 ? 0.0 : total / count;
 }
 
 }  // namespace
@@ -356,73 +422,106 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
                                                  << " (SIMPLE_PINHOLE, SIMPLE_RADIAL or RADIAL)");
   }
   s.initial_mean_error = reconstruction->ComputeMeanReprojectionError();
-  // One solve of the whole model (points outside the joint solve are refined
-  // afterwards with the cameras fixed); returns Ceres' summary.
-  auto solve = [&](bool refine_principal_point, size_t max_num_observations) {
-    Problem x = CopyVariables(*reconstruction);
-    x.in_solve = SelectSolvePoints(*reconstruction, x, max_num_observations);
-    const ceres::Solver::Summary solver_summary = SolveJoint(options, *reconstruction, refine_principal_point, &x);
+  if (reconstruction->NumPoints3D() == 0) return;
+  auto log_solve = [&](const ceres::Solver::Summary& solver_summary, bool refine_principal_point, const char* what) {
     ++s.num_solves;
     s.num_iterations += static_cast<int>(solver_summary.iterations.size());
-    LOG(INFO) << "Bundle adjustment solve " << s.num_solves << (refine_principal_point ? " (principal point free)" : "")
-              << ": " << solver_summary.num_residual_blocks << " observations, cost " << solver_summary.initial_cost
-              << " -> " << solver_summary.final_cost << " in " << solver_summary.iterations.size() << " iterations ("
-              << solver_summary.total_time_in_seconds << " s, " << solver_summary.message << ")";
-    const size_t num_in_solve = static_cast<size_t>(std::count(x.in_solve.begin(), x.in_solve.end(), 1));
-    if (max_num_observations == options.max_num_observations) s.num_points_in_solve = num_in_solve;
-    if (num_in_solve < x.point_ids.size()) {
+    LOG(INFO) << "Bundle adjustment solve " << s.num_solves << what
+              << (refine_principal_point ? " (principal point free)" : "") << ": " << solver_summary.num_residual_blocks
+              << " observations, " << ceres::LinearSolverTypeToString(solver_summary.linear_solver_type_used)
+              << ", cost " << solver_summary.initial_cost << " -> " << solver_summary.final_cost << " in "
+              << solver_summary.iterations.size() << " iterations (" << solver_summary.total_time_in_seconds
+              << " s, of which linear solver " << solver_summary.linear_solver_time_in_seconds << " s; "
+              << solver_summary.message << ")";
+  };
+  // A joint problem over the model's variables (or a point subset of them).
+  struct Joint {
+    Variables x;
+    std::vector<char> in_solve;
+    std::unique_ptr<JointProblem> problem;
+  };
+  auto build = [&](size_t max_num_observations) {
+    auto joint = std::make_unique<Joint>();
+    joint->x = CopyVariables(*reconstruction);
+    joint->in_solve = SelectSolvePoints(*reconstruction, joint->x, max_num_observations);
+    joint->problem = std::make_unique<JointProblem>(options, *reconstruction, joint->in_solve, &joint->x);
+    return joint;
+  };
+  // Writes a solution back; points outside the joint solve are first refined
+  // with the cameras fixed.
+  auto write_back = [&](Joint* joint) {
+    s.num_points_in_solve = static_cast<size_t>(std::count(joint->in_solve.begin(), joint->in_solve.end(), 1));
+    if (s.num_points_in_solve < joint->x.point_ids.size()) {
 #pragma omp parallel for schedule(dynamic, 64)
-      for (int k = 0; k < static_cast<int>(x.point_ids.size()); ++k) {
-        if (!x.in_solve[k]) {
-          RefinePoint(options, *reconstruction, x, reconstruction->GetPoint3D(x.point_ids[k]), &x.points[k]);
+      for (int k = 0; k < static_cast<int>(joint->x.point_ids.size()); ++k) {
+        if (!joint->in_solve[k]) {
+          RefinePoint(options, *reconstruction, joint->x, reconstruction->GetPoint3D(joint->x.point_ids[k]),
+                      &joint->x.points[k]);
         }
       }
     }
-    WriteBack(x, reconstruction);
-    return solver_summary;
+    WriteBack(joint->x, reconstruction);
   };
-  if (reconstruction->NumPoints3D() == 0) return;
   const bool free_pp = options.principal_point == "refine";
-  solve(free_pp, options.max_num_observations);
+  std::unique_ptr<Joint> joint = build(options.max_num_observations);
+  log_solve(joint->problem->Solve(free_pp, options.max_num_iterations), free_pp, "");
+  write_back(joint.get());
   if (options.max_reprojection_error > 0) {
     const size_t removed = FilterObservations(options.max_reprojection_error, reconstruction, &s.num_deleted_points);
     s.num_filtered_observations += removed;
     // Without removals a second solve would start where the first ended.
-    if (removed > 0 && reconstruction->NumPoints3D() > 0) solve(free_pp, options.max_num_observations);
+    if (removed > 0 && reconstruction->NumPoints3D() > 0) {
+      joint.reset();
+      joint = build(options.max_num_observations);
+      log_solve(joint->problem->Solve(free_pp, options.max_num_iterations), free_pp, "");
+      write_back(joint.get());
+    }
   }
   if (options.principal_point == "auto" && reconstruction->NumPoints3D() > 0) {
-    // Likelihood-ratio test from the converged fixed-centre solution: the
+    // Likelihood-ratio test at the converged fixed-centre solution: the
     // principal point stays free only when freeing it lowers the cost far
     // beyond what 2 extra parameters per camera fit out of pure noise (the
-    // noise variance is estimated from the residuals themselves).
+    // noise variance is estimated from the residuals themselves). The test
+    // solve continues the last problem, stopped as soon as the decision is
+    // clear (PrincipalPointTestCallback); the model is left as it is unless
+    // the principal point is kept, and then the same solve converges.
     // On large scenes the test runs on a point subset, first re-converged with
     // the centre fixed (a subset alone fits the poses a little better than the
     // whole, which must not count for the principal point); the full solve
     // with the principal point free follows only when it is kept.
-    const Reconstruction fixed = *reconstruction;
     const size_t test_observations = std::min(options.max_num_observations, options.principal_point_test_observations);
     const bool subset = reconstruction->ComputeNumObservations() > test_observations;
-    if (subset) solve(false, test_observations);
-    const ceres::Solver::Summary free = solve(true, test_observations);
+    const double threshold = options.principal_point_min_statistic * reconstruction->NumCameras();
+    if (subset) {
+      joint.reset();
+      joint = build(test_observations);
+      log_solve(joint->problem->Solve(false, options.max_num_iterations), false, " (test subset)");
+    }
+    PrincipalPointTestCallback callback(threshold, joint->problem->num_residuals());
+    const ceres::Solver::Summary free = joint->problem->Solve(true, options.max_num_iterations, &callback);
+    log_solve(free, true, subset ? " (test subset)" : " (test)");
     const double sigma2 = 2.0 * free.final_cost / std::max(1, free.num_residuals);
     const double statistic = sigma2 > 0 ? 2.0 * (free.initial_cost - free.final_cost) / sigma2 : 0.0;
     s.principal_point_statistic = statistic;
-    s.principal_point_refined = statistic > options.principal_point_min_statistic * reconstruction->NumCameras();
+    s.principal_point_refined = statistic > threshold;
     LOG(INFO) << "Bundle adjustment: freeing the principal point lowers the cost by " << statistic
-              << " noise variances (needed: " << options.principal_point_min_statistic * reconstruction->NumCameras()
+              << " noise variances (needed: " << threshold
               << "): " << (s.principal_point_refined ? "kept" : "reverted to the fixed centre");
-    if (!s.principal_point_refined) {
-      *reconstruction = fixed;
-    } else if (subset) {
-      solve(true, options.max_num_observations);
+    if (s.principal_point_refined) {
+      if (subset) {
+        joint.reset();
+        joint = build(options.max_num_observations);
+      }
+      log_solve(joint->problem->Solve(true, options.max_num_iterations), true, "");
+      write_back(joint.get());
     }
   } else {
     s.principal_point_refined = free_pp;
   }
-  UpdatePointErrors(reconstruction);
+  joint.reset();
+  s.final_mean_error = UpdatePointErrors(reconstruction);
   s.num_points = reconstruction->NumPoints3D();
   s.num_observations = reconstruction->ComputeNumObservations();
-  s.final_mean_error = reconstruction->ComputeMeanReprojectionError();
   s.seconds = timer.ElapsedSeconds();
 }
 

@@ -18,7 +18,10 @@
 namespace salientgs {
 
 struct BundleAdjustmentOptions {
-  int max_num_iterations = 10;  // LM iterations per solve (the start is already close)
+  // LM iterations per solve (the start is already close). Measured: 50 gain
+  // nothing on Strecha (AUC@1 fountain 91.0 either way), whose robust-loss
+  // tail lowers the cost by ~0.05 % an iteration for 20 more iterations.
+  int max_num_iterations = 10;
   // Robust loss on the pixel residual: "cauchy", "huber" or "trivial" (squared).
   std::string loss = "cauchy";
   // Measured: Cauchy at 2 px keeps synthetic Gaussian noise (0.5 px) nearly
@@ -29,10 +32,12 @@ struct BundleAdjustmentOptions {
   bool refine_extra_params = true;  // radial distortion
   bool refine_prior_focal_length = false;  // cameras with a trusted prior keep their focal
   // "fixed" (COLMAP's default: the DB value, usually the image centre),
-  // "refine", or "auto": after the fixed solve converged, one more solve with
-  // the principal point free, kept only when the likelihood-ratio statistic
+  // "refine", or "auto": after the fixed solve converged, the solve goes on
+  // with the principal point free, kept only when the likelihood-ratio statistic
   // 2 (cost_fixed - cost_free) / sigma^2 exceeds principal_point_min_statistic
-  // per camera (chi-square with 2 dof per camera under the null: 18 is p = 1e-4).
+  // per camera (chi-square with 2 dof per camera under the null: 18 is p = 1e-4),
+  // and stopped as soon as that is decided (measured after 2 iterations:
+  // Strecha 165-950, synthetic 0.5-2.3).
   // Measured: Strecha's principal points are ~8 px off centre, which alone
   // costs ~0.3 deg of rotation; a centred synthetic camera loses accuracy when
   // it is freed.
@@ -48,11 +53,18 @@ struct BundleAdjustmentOptions {
   // observations) enters the solve; the other points are then refined with the
   // poses and cameras fixed.
   size_t max_num_observations = 1500000;
-  // Above this many images the reduced camera system is solved iteratively
-  // (ITERATIVE_SCHUR), below by dense Cholesky (DENSE_SCHUR: the shared
-  // intrinsics couple all cameras).
-  // Measured on synth300 (890k observations, tracks of 30): DENSE_SCHUR 7.5 s
-  // per iteration vs 1.4 s for ITERATIVE_SCHUR; on synth80 dense is faster.
+  // Linear solver of the reduced camera system: "dense_schur",
+  // "sparse_schur" (SuiteSparse), "iterative_schur" (conjugate gradients,
+  // Schur-Jacobi preconditioner) or "auto": dense up to
+  // max_num_images_direct_solver images (the shared intrinsics couple all
+  // cameras), iterative beyond. Measured on a loaded 2-core VM, analytic
+  // Jacobians: synth80 (71k observations) solve of 4 iterations dense 0.53 s,
+  // iterative 0.57 s, sparse 0.77 s; synth300 (890k, tracks of 30) linear
+  // solver per iteration iterative 0.7 s, sparse 6.5 s, dense 7.5 s (the
+  // explicit Schur complement costs the squared track length per point);
+  // synth1000 (1.5M in the solve, a ring of 40 neighbours, tracks of 13) whole
+  // iteration iterative 5-8 s (30-70 CG steps), sparse 15-22 s.
+  std::string linear_solver = "auto";
   int max_num_images_direct_solver = 150;
   double function_tolerance = 1e-6;
   int num_threads = -1;  // -1 = all OpenMP threads

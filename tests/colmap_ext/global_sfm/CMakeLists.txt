@@ -22,3 +22,9 @@ salientgs_add_test(NAME global_sfm/pair_reductions_gpu_test SRCS pair_reductions
   LINK colmap_ext_global_sfm_reductions LABELS gpu TIMEOUT 120)
 salientgs_add_test(NAME global_sfm/intrinsics_test SRCS intrinsics_test.cc
   LINK colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_geometry TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/reprojection_cost_test SRCS reprojection_cost_test.cc
+  LINK Ceres::ceres Eigen3::Eigen TIMEOUT 60)
+# Development driver (not a test): bundle adjustment of a saved pre-BA model.
+add_executable(bundle_adjustment_driver bundle_adjustment_driver.cc)
+set_target_properties(bundle_adjustment_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(bundle_adjustment_driver PRIVATE colmap_ext_global_sfm)

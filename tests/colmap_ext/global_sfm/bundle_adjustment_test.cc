@@ -90,6 +90,77 @@ TEST(BundleAdjustment, RecoversAPerturbedSyntheticModel) {
   EXPECT_GE(summary.num_points, 0.95 * scene.ground_truth.NumPoints3D());
 }
 
+// The scene of RecoversAPerturbedSyntheticModel with poses, points and focal perturbed.
+Reconstruction PerturbedModel(const SyntheticDatabase& scene, unsigned seed) {
+  Reconstruction model = scene.ground_truth;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, 1);
+  for (const image_t id : model.ImageIds()) {
+    Image& image = model.GetImage(id);
+    const Eigen::Vector3d axis(noise(rng), noise(rng), noise(rng));
+    image.cam_from_world.rotation =
+        (Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * M_PI / 180, axis.normalized())) * image.cam_from_world.rotation).normalized();
+  }
+  for (const point3D_t id : model.Point3DIds()) {
+    model.GetPoint3D(id).xyz += 0.01 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  }
+  model.GetCamera(model.CameraIds()[0]).params[0] *= 1.01;
+  return model;
+}
+
+SyntheticDatabase SmallScene() {
+  SyntheticDatabaseOptions scene_options;
+  scene_options.num_images = 30;
+  scene_options.num_points = 2000;
+  scene_options.keep_probability = 0.3;
+  return SynthesizeDatabase(scene_options);
+}
+
+TEST(BundleAdjustment, AutoPrincipalPointFreesOnlyAnOffCentreOne) {
+  const SyntheticDatabase scene = SmallScene();
+  const Camera& truth = scene.ground_truth.Cameras().begin()->second;
+  // The data are centred: the test reverts.
+  Reconstruction centred = PerturbedModel(scene, 3);
+  BundleAdjustmentSummary summary;
+  RunBundleAdjustment(BundleAdjustmentOptions(), &centred, &summary);
+  EXPECT_FALSE(summary.principal_point_refined);
+  EXPECT_LT(summary.principal_point_statistic, 20);
+  EXPECT_EQ(centred.Cameras().begin()->second.params[1], truth.params[1]);
+  // The model's centre 10 px off the data's: freed and recovered.
+  Reconstruction off = PerturbedModel(scene, 3);
+  Camera& camera = off.GetCamera(off.CameraIds()[0]);
+  camera.params[1] += 8;
+  camera.params[2] -= 6;
+  RunBundleAdjustment(BundleAdjustmentOptions(), &off, &summary);
+  EXPECT_TRUE(summary.principal_point_refined);
+  EXPECT_GT(summary.principal_point_statistic, 200);
+  EXPECT_NEAR(camera.params[1], truth.params[1], 1.0);
+  EXPECT_NEAR(camera.params[2], truth.params[2], 1.0);
+  EXPECT_LT(summary.final_mean_error, 0.75);
+}
+
+TEST(BundleAdjustment, LinearSolversAgree) {
+  const SyntheticDatabase scene = SmallScene();
+  std::vector<double> errors, rotation_errors;
+  for (const std::string solver : {"dense_schur", "sparse_schur", "iterative_schur"}) {
+    Reconstruction model = PerturbedModel(scene, 5);
+    BundleAdjustmentOptions options;
+    options.linear_solver = solver;
+    BundleAdjustmentSummary summary;
+    RunBundleAdjustment(options, &model, &summary);
+    errors.push_back(summary.final_mean_error);
+    rotation_errors.push_back(EvaluatePoses(model, scene.ground_truth).median_rotation_error);
+    EXPECT_LT(rotation_errors.back(), 0.02) << solver;
+  }
+  for (size_t k = 1; k < errors.size(); ++k) {
+    EXPECT_NEAR(errors[k], errors[0], 1e-4);
+    EXPECT_NEAR(rotation_errors[k], rotation_errors[0], 1e-3);
+  }
+  BundleAdjustmentOptions bad;
+  bad.linear_solver = "cholesky";
+  EXPECT_FALSE(bad.Check());
+}
+
 TEST(BundleAdjustment, SubsetSolveStillRefinesEveryPoint) {
   SyntheticDatabaseOptions scene_options;
   scene_options.num_images = 20;
