@@ -1,6 +1,7 @@
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -40,10 +41,17 @@ class StageTimer {
   ~StageTimer() {
     const double seconds = timer_.ElapsedSeconds();
     summary_->stage_seconds.emplace_back(name_, seconds);
-    LOG(INFO) << "Stage " << name_ << " done in " << seconds << " s";
+    // The process CPU time too: on a shared machine the wall time says little.
+    LOG(INFO) << "Stage " << name_ << " done in " << seconds << " s (" << CpuSeconds() - cpu_start_ << " s CPU)";
   }
 
  private:
+  static double CpuSeconds() {
+    rusage usage;
+    getrusage(RUSAGE_SELF, &usage);
+    return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  }
+  double cpu_start_ = CpuSeconds();
   std::string name_;
   FirstOrderMapperSummary* summary_;
   Timer timer_;
@@ -96,7 +104,7 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
                     "no image pair has a usable relative translation (pure rotation or too little parallax?)");
     LOG(INFO) << "Translation averaging: best of " << options.translation_averaging.num_random_starts
               << " starts = " << ta.best_start << ", " << ta.num_pairs_used << " pairs (" << ta.num_pairs_dropped
-              << " dropped as inconsistent)";
+              << " dropped as inconsistent), " << ta.num_iterations << " LM iterations";
     if (ta.num_images_dropped > 0) LOG(WARNING) << ta.num_images_dropped << " images dropped in translation averaging";
   }
   if (!options.skip_epipolar_adjustment) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
@@ -117,6 +118,35 @@ Eigen::Matrix<double, 9, 1> SmallestEigenvector9(const Eigen::Matrix<double, 9, 
   return eig.eigenvectors().col(0).normalized();
 }
 
+Eigen::Matrix<double, 9, 1> SmallestEigenvector9(const EpipolarRows& rows, const Eigen::VectorXd& row_scales,
+                                                 const Eigen::Matrix<double, 9, 1>* guess) {
+  Eigen::Matrix<double, 9, 9> A;
+  if (row_scales.size() == 0) {
+    A.noalias() = rows.transpose() * rows;
+  } else {
+    const EpipolarRows scaled = row_scales.asDiagonal() * rows;
+    A.noalias() = scaled.transpose() * scaled;
+  }
+  if (guess != nullptr && guess->norm() > 0) {
+    // Inverse iteration converges by lambda_1 / lambda_2 per step, fast for a
+    // well-determined F. Accepted once the residual |A x - rho x| is at
+    // rounding level (the eigen solver's own accuracy), else the full solve.
+    const Eigen::LDLT<Eigen::Matrix<double, 9, 9>> ldlt(A);
+    const double tolerance = 1e-12 * A.norm();
+    if (ldlt.info() == Eigen::Success) {
+      Eigen::Matrix<double, 9, 1> x = guess->normalized();
+      for (int it = 0; it < 4; ++it) {
+        x = ldlt.solve(x);
+        if (!x.allFinite() || x.norm() == 0) break;
+        x.normalize();
+        const Eigen::Matrix<double, 9, 1> Ax = A * x;
+        if (it > 0 && (Ax - x.dot(Ax) * x).norm() <= tolerance) return x;
+      }
+    }
+  }
+  return SmallestEigenvector9(A);
+}
+
 Eigen::Matrix3d HartleyNormalization(const std::vector<Eigen::Vector2d>& points) {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const auto& p : points) centroid += p;
@@ -136,9 +166,9 @@ Eigen::Matrix3d FitFundamentalMatrixIrls(const std::vector<Eigen::Vector2d>& poi
   const Eigen::Matrix3d T1 = HartleyNormalization(points1);
   const Eigen::Matrix3d T2 = HartleyNormalization(points2);
   const size_t n = points1.size();
-  std::vector<Eigen::Matrix<double, 9, 1>> rows(n);
+  EpipolarRows rows(n, 9);
   for (size_t k = 0; k < n; ++k) {
-    rows[k] = EpipolarRow(T1 * points1[k].homogeneous(), T2 * points2[k].homogeneous());
+    rows.row(k) = EpipolarRow(T1 * points1[k].homogeneous(), T2 * points2[k].homogeneous()).transpose();
   }
   // F_norm = T2^-T F T1^-1.
   Eigen::Matrix3d Fn = T2.inverse().transpose() * initial * T1.inverse();
@@ -146,16 +176,14 @@ Eigen::Matrix3d FitFundamentalMatrixIrls(const std::vector<Eigen::Vector2d>& poi
   Eigen::Matrix<double, 9, 1> f;
   if (have_estimate) f << Fn(0, 0), Fn(0, 1), Fn(0, 2), Fn(1, 0), Fn(1, 1), Fn(1, 2), Fn(2, 0), Fn(2, 1), Fn(2, 2);
   const int iterations = have_estimate ? num_iterations : num_iterations + 1;
+  Eigen::VectorXd scales;
   for (int it = 0; it < iterations; ++it) {
-    Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
-    if (have_estimate) f.normalize();
-    for (size_t k = 0; k < n; ++k) {
+    if (have_estimate) {
       // Row scale 1/(sqrt|r| + 1e-4): an approximate L1 fit of the algebraic residual.
-      const double w = have_estimate ? 1.0 / (std::sqrt(std::abs(rows[k].dot(f))) + 1e-4) : 1.0;
-      A.selfadjointView<Eigen::Lower>().rankUpdate(rows[k], w * w);
+      f.normalize();
+      scales = ((rows * f).cwiseAbs().cwiseSqrt().array() + 1e-4).inverse().matrix();
     }
-    A = A.selfadjointView<Eigen::Lower>();
-    f = SmallestEigenvector9(A);
+    f = SmallestEigenvector9(rows, scales, have_estimate ? &f : nullptr);
     have_estimate = true;
   }
   const Eigen::Matrix3d F = T2.transpose() * MatrixFromRowMajor9(f) * T1;

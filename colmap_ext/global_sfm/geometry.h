@@ -53,6 +53,16 @@ std::vector<RelativePoseCandidate> DecomposeHomographyMatrix(const Eigen::Matrix
 
 // Smallest-eigenvalue eigenvector of a symmetric 9x9 matrix (unit norm).
 Eigen::Matrix<double, 9, 1> SmallestEigenvector9(const Eigen::Matrix<double, 9, 9>& A);
+// Rows a_k^T of an n x 9 design matrix (column-major, so the products below
+// run as blocked matrix products: a loop of 9x9 rank-one updates per match cost
+// more than the eigen solves in the per-pair F fits).
+using EpipolarRows = Eigen::Matrix<double, Eigen::Dynamic, 9>;
+// Smallest eigenvector of sum_k s_k^2 a_k a_k^T (s = row_scales; empty: all 1).
+// With a guess (an IRLS step's previous solution) by inverse iteration, checked
+// by its residual and otherwise left to the full eigen solver, which cost most
+// of the F re-fits.
+Eigen::Matrix<double, 9, 1> SmallestEigenvector9(const EpipolarRows& rows, const Eigen::VectorXd& row_scales,
+                                                 const Eigen::Matrix<double, 9, 1>* guess = nullptr);
 // Row-major vec of x2 x1^T: a^T vec(F) = x2^T F x1.
 inline Eigen::Matrix<double, 9, 1> EpipolarRow(const Eigen::Vector3d& x1, const Eigen::Vector3d& x2) {
   Eigen::Matrix<double, 9, 1> a;

@@ -130,28 +130,24 @@ double DistortionScore(const ViewGraph& graph, const std::vector<int>& pairs, in
     const double a1 = image1.group == group ? alpha : g1.alpha;
     const double a2 = image2.group == group ? alpha : g2.alpha;
     const std::vector<int> idxs = StridedMatches(pair.matches.size(), options.max_num_search_matches);
-    std::vector<Eigen::Matrix<double, 9, 1>> rows(idxs.size());
-    std::vector<double> norms(idxs.size());
+    EpipolarRows rows(idxs.size(), 9);
+    Eigen::VectorXd norms(idxs.size());
     for (size_t k = 0; k < idxs.size(); ++k) {
       const Eigen::Vector2i& m = pair.matches[idxs[k]];
       const Eigen::Vector3d x1 = DivisionUndistortNormalized(g1, a1, image1.keypoints[m(0)]);
       const Eigen::Vector3d x2 = DivisionUndistortNormalized(g2, a2, image2.keypoints[m(1)]);
-      rows[k] = EpipolarRow(x1, x2);
-      norms[k] = x1.norm() * x2.norm();
+      rows.row(k) = EpipolarRow(x1, x2).transpose();
+      norms(k) = x1.norm() * x2.norm();
     }
     Eigen::Matrix<double, 9, 1> f = Eigen::Matrix<double, 9, 1>::Zero();
+    Eigen::VectorXd scales;  // sqrt of the IRLS weights 1 / (|e| + 1e-4)
     for (int it = 0; it <= options.distortion_irls_iterations; ++it) {
-      Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
-      for (size_t k = 0; k < rows.size(); ++k) {
-        const double w = it == 0 ? 1.0 : 1.0 / (std::abs(rows[k].dot(f)) / norms[k] + 1e-4);
-        A.selfadjointView<Eigen::Lower>().rankUpdate(rows[k], w);
+      if (it > 0) {
+        scales = ((rows * f).cwiseAbs().cwiseQuotient(norms).array() + 1e-4).inverse().sqrt().matrix();
       }
-      A = A.selfadjointView<Eigen::Lower>();
-      f = SmallestEigenvector9(A);
+      f = SmallestEigenvector9(rows, scales, it > 0 ? &f : nullptr);
     }
-    double error = 0;
-    for (size_t k = 0; k < rows.size(); ++k) error += std::abs(rows[k].dot(f)) / norms[k];
-    total += error;
+    total += (rows * f).cwiseAbs().cwiseQuotient(norms).sum();
   }
   return total;
 }

@@ -1,5 +1,11 @@
 #include "colmap_ext/global_sfm/pair_reductions.h"
 
+#include <sys/mman.h>
+
+#include <cstdint>
+
+#include <Eigen/Eigenvalues>
+
 #include "colmap_ext/util/logging.h"
 #include "cuda/include/gs_cuda/device.h"
 #include "cuda/include/gs_cuda/sfm.h"
@@ -24,11 +30,28 @@ bool UseCudaForSfm(const std::string& device) {
   return available;
 }
 
+namespace {
+
+// Reserves a large array on transparent huge pages where the kernel allows them
+// (madvise mode): the reductions read the bearings at random, and with 4 KiB
+// pages the TLB misses of a 20 MB array cost more than the arithmetic.
+template <typename T>
+void ReserveOnHugePages(size_t n, std::vector<T>* v) {
+  v->reserve(n);
+  constexpr uintptr_t kHugePage = uintptr_t{1} << 21;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(v->data()) + kHugePage - 1) & ~(kHugePage - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(v->data() + n)) & ~(kHugePage - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
+
+}  // namespace
+
 PairMatchSet GatherPairMatches(const std::vector<std::vector<Eigen::Vector3d>>& bearings, const ViewGraph& graph,
                                const std::vector<int>& pairs) {
   PairMatchSet set;
   std::vector<int> image_offset(bearings.size() + 1, 0);
   for (size_t i = 0; i < bearings.size(); ++i) image_offset[i + 1] = image_offset[i] + static_cast<int>(bearings[i].size());
+  ReserveOnHugePages(3 * static_cast<size_t>(image_offset.back()), &set.bearings);
   set.bearings.resize(3 * static_cast<size_t>(image_offset.back()));
   for (size_t i = 0; i < bearings.size(); ++i) {
     for (size_t k = 0; k < bearings[i].size(); ++k) {
@@ -37,6 +60,7 @@ PairMatchSet GatherPairMatches(const std::vector<std::vector<Eigen::Vector3d>>& 
   }
   set.offsets.reserve(pairs.size() + 1);
   for (const int p : pairs) set.offsets.push_back(set.offsets.back() + static_cast<int64_t>(graph.pairs[p].matches.size()));
+  ReserveOnHugePages(2 * set.NumMatches(), &set.matches);
   set.matches.resize(2 * set.NumMatches());
   for (size_t q = 0; q < pairs.size(); ++q) {
     const ImagePair& pair = graph.pairs[pairs[q]];
@@ -48,6 +72,21 @@ PairMatchSet GatherPairMatches(const std::vector<std::vector<Eigen::Vector3d>>& 
   }
   return set;
 }
+
+namespace {
+
+// A pair's matches address keypoints of its second image at random: the loads
+// of the bearings miss the cache and dominated the reductions. Fetching a few
+// matches ahead overlaps those misses.
+constexpr int64_t kPrefetchDistance = 16;
+inline void PrefetchMatch(const PairMatchSet& set, int64_t k, int64_t end) {
+  if (k + kPrefetchDistance < end) {
+    __builtin_prefetch(&set.bearings[3 * set.matches[2 * (k + kPrefetchDistance)]]);
+    __builtin_prefetch(&set.bearings[3 * set.matches[2 * (k + kPrefetchDistance) + 1]]);
+  }
+}
+
+}  // namespace
 
 PairReducer::PairReducer(const PairMatchSet& set, bool use_cuda) : set_(set) {
   if (use_cuda) {
@@ -74,6 +113,7 @@ void PairReducer::EpipolarForms(const std::vector<double>& f, const std::vector<
     double W[kNumEpipolarFormEntries] = {0};
     int64_t count = 0;
     for (int64_t k = set_.offsets[p]; k < set_.offsets[p + 1]; ++k) {
+      PrefetchMatch(set_, k, set_.offsets[p + 1]);
       if (!active[k]) continue;
       double a[9];
       EpipolarRow(&set_.bearings[3 * set_.matches[2 * k]], &set_.bearings[3 * set_.matches[2 * k + 1]], a);
@@ -101,6 +141,7 @@ void PairReducer::EpipolarPrune(const std::vector<double>& f, const std::vector<
 #pragma omp parallel for schedule(dynamic, 8)
   for (int p = 0; p < num_pairs; ++p) {
     for (int64_t k = set_.offsets[p]; k < set_.offsets[p + 1]; ++k) {
+      PrefetchMatch(set_, k, set_.offsets[p + 1]);
       double a[9];
       EpipolarRow(&set_.bearings[3 * set_.matches[2 * k]], &set_.bearings[3 * set_.matches[2 * k + 1]], a);
       (*active)[k] = original[k] && std::abs(Dot9(a, &f[9 * p])) < threshold;
@@ -191,6 +232,117 @@ void PairReducer::TranslationSupport(const std::vector<double>& R, const std::ve
       count += (low && !small && cheiral) ? 1 : 0;
     }
     (*support)[p] = count;
+  }
+}
+
+namespace {
+
+// The unit smallest eigenvector of a translation form (the IRLS direction).
+void SmallestEigenvector3(const double* lower, double* t) {
+  const Eigen::Vector3d v =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(FormToMatrix<3>(lower)).eigenvectors().col(0).normalized();
+  for (int c = 0; c < 3; ++c) t[c] = v(c);
+}
+
+}  // namespace
+
+void PairReducer::EstimateTranslations(const std::vector<double>& R, const std::vector<uint8_t>& fit,
+                                       int num_irls_iterations, double min_sin, double irls_epsilon, double max_error,
+                                       std::vector<uint8_t>* active, std::vector<double>* t,
+                                       std::vector<int>* support) const {
+  const int num_pairs = set_.NumPairs();
+  THROW_CHECK_EQ(R.size(), 9 * static_cast<size_t>(num_pairs));
+  THROW_CHECK_EQ(fit.size(), set_.NumMatches());
+  THROW_CHECK_EQ(active->size(), set_.NumMatches());
+  t->assign(3 * static_cast<size_t>(num_pairs), 0.0);
+  if (device_) {
+    std::vector<double> forms;
+    for (int it = 0; it <= num_irls_iterations; ++it) {
+      TranslationForms(R, *t, fit, min_sin, /*unweighted=*/it == 0, irls_epsilon, &forms);
+      for (int p = 0; p < num_pairs; ++p) {
+        SmallestEigenvector3(&forms[static_cast<size_t>(kNumTranslationFormEntries) * p], &(*t)[3 * p]);
+      }
+    }
+    std::vector<int> positive, negative;
+    TranslationSigns(R, *t, *active, min_sin, max_error, &positive, &negative);
+    for (int p = 0; p < num_pairs; ++p) {
+      if (negative[p] > positive[p]) {
+        for (int c = 0; c < 3; ++c) (*t)[3 * p + c] = -(*t)[3 * p + c];
+      }
+    }
+    TranslationSupport(R, *t, min_sin, max_error, active, support);
+    return;
+  }
+  support->assign(num_pairs, 0);
+  // Same terms, order and arithmetic as the separate reductions.
+#pragma omp parallel
+  {
+    // Per active match of the pair: r1, m, x2 and |m| < min_sin; m of the voting fit matches.
+    std::vector<double> r1s, ms, x2s, fit_ms;
+    std::vector<uint8_t> small;
+#pragma omp for schedule(dynamic, 8)
+    for (int p = 0; p < num_pairs; ++p) {
+      const double* Rp = &R[9 * p];
+      double* tp = &(*t)[3 * p];
+      const int64_t begin = set_.offsets[p], end = set_.offsets[p + 1];
+      const size_t capacity = static_cast<size_t>(end - begin);
+      if (small.size() < capacity) {
+        r1s.resize(3 * capacity);
+        ms.resize(3 * capacity);
+        x2s.resize(3 * capacity);
+        fit_ms.resize(3 * capacity);
+        small.resize(capacity);
+      }
+      size_t num = 0, num_fit = 0;
+      for (int64_t k = begin; k < end; ++k) {
+        PrefetchMatch(set_, k, end);
+        if (!(*active)[k]) continue;
+        const double* x2 = &set_.bearings[3 * set_.matches[2 * k + 1]];
+        double* m = &ms[3 * num];
+        TranslationRow(Rp, &set_.bearings[3 * set_.matches[2 * k]], x2, &r1s[3 * num], m);
+        std::copy(x2, x2 + 3, &x2s[3 * num]);
+        small[num] = std::sqrt(Dot3(m, m)) < min_sin;
+        if (fit[k] && !small[num]) {
+          std::copy(m, m + 3, &fit_ms[3 * num_fit]);
+          ++num_fit;
+        }
+        ++num;
+      }
+      for (int it = 0; it <= num_irls_iterations; ++it) {
+        double A[kNumTranslationFormEntries] = {0};
+        for (size_t k = 0; k < num_fit; ++k) {
+          const double* m = &fit_ms[3 * k];
+          const double w = it == 0 ? 1.0 : IrlsWeight(Dot3(tp, m), irls_epsilon);
+          for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j <= i; ++j) A[LowerIndex(i, j)] += w * m[i] * m[j];
+          }
+        }
+        SmallestEigenvector3(A, tp);
+      }
+      // Sign: cheirality majority of the low-error voting matches.
+      const double tn[3] = {-tp[0], -tp[1], -tp[2]};
+      int pos = 0, neg = 0;
+      for (size_t k = 0; k < num; ++k) {
+        if (small[k] || std::abs(Dot3(tp, &ms[3 * k])) >= max_error) continue;
+        pos += RaysCheiral(&r1s[3 * k], &x2s[3 * k], tp) ? 1 : 0;
+        neg += RaysCheiral(&r1s[3 * k], &x2s[3 * k], tn) ? 1 : 0;
+      }
+      if (neg > pos) {
+        for (int c = 0; c < 3; ++c) tp[c] = -tp[c];
+      }
+      int count = 0;
+      size_t a = 0;
+      for (int64_t k = set_.offsets[p]; k < set_.offsets[p + 1]; ++k) {
+        if (!(*active)[k]) continue;
+        const double* m = &ms[3 * a];
+        const bool low = std::abs(Dot3(tp, m)) < max_error;
+        const bool cheiral = RaysCheiral(&r1s[3 * a], &x2s[3 * a], tp);
+        (*active)[k] = low && (cheiral || small[a]);
+        count += (low && !small[a] && cheiral) ? 1 : 0;
+        ++a;
+      }
+      (*support)[p] = count;
+    }
   }
 }
 

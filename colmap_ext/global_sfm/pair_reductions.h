@@ -57,6 +57,15 @@ class PairReducer {
                         double min_sin, double max_error, std::vector<int>* positive, std::vector<int>* negative) const;
   void TranslationSupport(const std::vector<double>& R, const std::vector<double>& t, double min_sin,
                           double max_error, std::vector<uint8_t>* active, std::vector<int>* support) const;
+  // Stage 6 in one call: IRLS on the fit matches (num_irls_iterations + 1
+  // TranslationForms, the first unweighted, each followed by the smallest
+  // eigenvector), the sign vote (TranslationSigns) and the support
+  // (TranslationSupport, narrowing active). The CPU path does it all in one
+  // pass per pair over cached per-match terms (the separate reductions re-read
+  // the matches 12 times); on the device it chains the reductions above.
+  void EstimateTranslations(const std::vector<double>& R, const std::vector<uint8_t>& fit, int num_irls_iterations,
+                            double min_sin, double irls_epsilon, double max_error, std::vector<uint8_t>* active,
+                            std::vector<double>* t, std::vector<int>* support) const;
 
  private:
   const PairMatchSet& set_;

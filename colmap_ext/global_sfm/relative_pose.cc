@@ -63,7 +63,7 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
     int best = -1, best_support = -1;
     // The candidate is chosen on an evenly strided subset (the four candidates
     // differ grossly), its support is then counted on all matches.
-    const size_t stride = std::max<size_t>(1, pair.matches.size() / options.max_num_selection_matches);
+    const size_t stride = (pair.matches.size() + options.max_num_selection_matches - 1) / options.max_num_selection_matches;
     for (size_t c = 0; c < candidates.size(); ++c) {
       int support = 0;
       for (size_t k = 0; k < pair.matches.size(); k += stride) {
@@ -87,6 +87,11 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
     pair.translation = candidates[best].translation;
     pair.num_inliers = 0;
     for (size_t k = 0; k < pair.matches.size(); ++k) {
+      // The keypoints are addressed at random: fetch ahead to overlap the cache misses.
+      if (k + 16 < pair.matches.size()) {
+        __builtin_prefetch(bearings[i1][pair.matches[k + 16](0)].data());
+        __builtin_prefetch(bearings[i2][pair.matches[k + 16](1)].data());
+      }
       const double e = SupportError(candidates[best], bearings[i1][pair.matches[k](0)], bearings[i2][pair.matches[k](1)]);
       pair.match_errors[k] = static_cast<float>(std::abs(e));
       pair.num_inliers += (e >= 0 && e < options.max_epipolar_error) ? 1 : 0;

@@ -13,8 +13,10 @@ struct RelativePoseOptions {
   double max_epipolar_error = 0.01;  // unit-sphere error of a supporter
   // A pair needs this many supporters for rotation averaging.
   int min_num_inliers = 16;
-  // Matches (evenly strided) on which the decomposition candidate is chosen.
-  int max_num_selection_matches = 500;
+  // Matches (evenly strided) on which the decomposition candidate is chosen:
+  // the candidates differ grossly (cheirality), a hundred matches tell them
+  // apart and the support is then counted on all matches once.
+  int max_num_selection_matches = 100;
 
   bool Check() const;
 };

@@ -3,13 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
 
 #include "colmap_ext/global_sfm/geometry.h"
 #include "colmap_ext/global_sfm/graph_utils.h"
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/util/logging.h"
-#include "cuda/include/gs_cuda/sfm_math.h"
 
 namespace salientgs {
 
@@ -39,7 +37,7 @@ void EstimatePairTranslations(const RelativeTranslationOptions& options,
   const int num_pairs = static_cast<int>(pairs.size());
   const double min_sin = std::sin(options.min_ray_angle * M_PI / 180.0);
   std::vector<uint8_t> active(set.NumMatches()), fit(set.NumMatches(), 0);
-  std::vector<double> R(9 * pairs.size()), t(3 * pairs.size(), 0.0);
+  std::vector<double> R(9 * pairs.size()), t;
 #pragma omp parallel for schedule(dynamic, 16)
   for (int q = 0; q < num_pairs; ++q) {
     const ImagePair& pair = graph->pairs[pairs[q]];
@@ -55,25 +53,9 @@ void EstimatePairTranslations(const RelativeTranslationOptions& options,
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rq(&R[9 * q]);
     Rq = rotation;
   }
-  std::vector<double> forms;
-  for (int it = 0; it <= options.num_irls_iterations; ++it) {
-    reducer.TranslationForms(R, t, fit, min_sin, /*unweighted=*/it == 0, 1e-4, &forms);
-#pragma omp parallel for schedule(static)
-    for (int q = 0; q < num_pairs; ++q) {
-      const Eigen::Matrix3d A = FormToMatrix<3>(&forms[static_cast<size_t>(sfm_math::kNumTranslationFormEntries) * q]);
-      Eigen::Map<Eigen::Vector3d> tq(&t[3 * q]);
-      tq = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvectors().col(0).normalized();
-    }
-  }
-  // Sign: cheirality majority of the low-error voting matches.
-  std::vector<int> positive, negative, support;
-  reducer.TranslationSigns(R, t, active, min_sin, options.max_epipolar_error, &positive, &negative);
-  for (int q = 0; q < num_pairs; ++q) {
-    if (negative[q] > positive[q]) {
-      for (int c = 0; c < 3; ++c) t[3 * q + c] = -t[3 * q + c];
-    }
-  }
-  reducer.TranslationSupport(R, t, min_sin, options.max_epipolar_error, &active, &support);
+  std::vector<int> support;
+  reducer.EstimateTranslations(R, fit, options.num_irls_iterations, min_sin, 1e-4, options.max_epipolar_error,
+                               &active, &t, &support);
   for (int q = 0; q < num_pairs; ++q) {
     ImagePair& pair = graph->pairs[pairs[q]];
     std::copy(active.begin() + set.offsets[q], active.begin() + set.offsets[q + 1], pair.match_active.begin());

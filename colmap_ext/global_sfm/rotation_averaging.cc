@@ -21,6 +21,8 @@ bool RotationAveragingOptions::Check() const {
   CHECK_OPTION_GT(angle_gate_step, 0.0);
   CHECK_OPTION_GT(loss_smoothing, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
+  CHECK_OPTION_GT(convergence_threshold, 0.0);
+  CHECK_OPTION_GE(gate_convergence_threshold, convergence_threshold);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   return true;
 }
@@ -89,8 +91,8 @@ double PairAngle(const ViewGraph& graph, const ImagePair& pair) {
 }
 
 // IRLS Gauss-Newton: w_j - Q w_i = log(R_12 Q^T) per pair, with Q = R_2 R_1^T.
-int RefineRotations(const RotationAveragingOptions& options, const std::vector<int>& pairs,
-                    const std::vector<char>& active, ViewGraph* graph) {
+int RefineRotations(const RotationAveragingOptions& options, double convergence_threshold,
+                    const std::vector<int>& pairs, const std::vector<char>& active, ViewGraph* graph) {
   const int n = static_cast<int>(graph->images.size());
   std::vector<int> var(n, -1);
   int num_vars = 0, gauge = -1;
@@ -104,6 +106,8 @@ int RefineRotations(const RotationAveragingOptions& options, const std::vector<i
   }
   if (num_vars == 0) return 0;
   const double delta = options.loss_smoothing * kDegToRad;
+  // The sparsity pattern is the same every iteration: order and analyse it once.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   int it = 0;
   for (; it < options.max_num_iterations; ++it) {
     std::vector<Eigen::Triplet<double>> triplets;
@@ -132,7 +136,8 @@ int RefineRotations(const RotationAveragingOptions& options, const std::vector<i
     }
     Eigen::SparseMatrix<double> H(3 * num_vars, 3 * num_vars);
     H.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(H);
+    if (it == 0) solver.analyzePattern(H);
+    solver.factorize(H);
     THROW_CHECK_MSG(solver.info() == Eigen::Success, "rotation averaging: the normal equations are singular");
     const Eigen::VectorXd x = solver.solve(b);
     double max_step = 0;
@@ -142,7 +147,7 @@ int RefineRotations(const RotationAveragingOptions& options, const std::vector<i
       max_step = std::max(max_step, w.norm());
       graph->images[i].rotation = ProjectToRotation(RotationExp(w) * graph->images[i].rotation);
     }
-    if (max_step < options.convergence_threshold) break;
+    if (max_step < convergence_threshold) break;
   }
   return it + 1;
 }
@@ -190,7 +195,7 @@ bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
     if (component[graph->pairs[p].image_idx1] && component[graph->pairs[p].image_idx2]) used.push_back(p);
   }
   InitializeFromSpanningTree(used, active, graph);
-  s.num_iterations += RefineRotations(options, used, active, graph);
+  s.num_iterations += RefineRotations(options, options.gate_convergence_threshold, used, active, graph);
 
   // Angle gating: re-select the pairs near the solution while the graph stays connected.
   for (double gate = options.max_angle_gate; gate >= options.min_angle_gate - 1e-9; gate -= options.angle_gate_step) {
@@ -206,8 +211,9 @@ bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
     if (LargestComponent(n, EdgesOf(*graph, gated), active, &gated_component) < num_active) break;
     used = gated;
     s.final_gate = gate;
-    s.num_iterations += RefineRotations(options, used, active, graph);
+    s.num_iterations += RefineRotations(options, options.gate_convergence_threshold, used, active, graph);
   }
+  s.num_iterations += RefineRotations(options, options.convergence_threshold, used, active, graph);
   s.num_pairs_used = static_cast<int>(used.size());
   return true;
 }

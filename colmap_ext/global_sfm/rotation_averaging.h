@@ -21,7 +21,11 @@ struct RotationAveragingOptions {
   int max_num_iterations = 50;     // Gauss-Newton steps per gate
   // Each image keeps its pairs with most inliers, at most this many (0 = all).
   int max_num_pairs_per_image = 50;
-  double convergence_threshold = 1e-7;  // radians, largest update
+  double convergence_threshold = 1e-7;  // radians, largest update of the final solve
+  // The solves before the last pair selection only decide which pairs pass the
+  // next angle gate (10-50 degrees): converging them as far as the final one
+  // cost most of the iterations (231 at 1000 images) and changes nothing.
+  double gate_convergence_threshold = 1e-4;
 
   bool Check() const;
 };

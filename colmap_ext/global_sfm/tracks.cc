@@ -21,40 +21,54 @@ TrackConflictPolicy TrackOptions::Policy() const {
 
 namespace {
 
-// Union-find whose sets remember their (image, keypoint) members sorted by image,
-// so a join that would put two keypoints of one image together can be refused.
+// Union-find whose sets remember their images (sorted), so a join that would
+// put two keypoints of one image together can be refused. A singleton's list is
+// left empty (its image is image_of[root]): most keypoints never join a set
+// with more than one member, so this saves an allocation per keypoint.
 class ConflictFreeUnionFind {
  public:
-  explicit ConflictFreeUnionFind(const std::vector<int>& image_of) : uf_(image_of.size()), members_(image_of.size()) {
-    for (size_t k = 0; k < image_of.size(); ++k) members_[k] = {{image_of[k], static_cast<int>(k)}};
-  }
+  explicit ConflictFreeUnionFind(const std::vector<int>& image_of)
+      : uf_(image_of.size()), image_of_(image_of), images_(image_of.size()) {}
   size_t Find(size_t x) { return uf_.Find(x); }
   // Returns false when the sets conflict (and leaves them apart).
   bool UnionIfConsistent(size_t a, size_t b) {
-    size_t ra = uf_.Find(a), rb = uf_.Find(b);
+    const size_t ra = uf_.Find(a), rb = uf_.Find(b);
     if (ra == rb) return true;
-    auto& ma = members_[ra];
-    auto& mb = members_[rb];
-    // Two-pointer scan for a shared image.
-    size_t p = 0, q = 0;
-    while (p < ma.size() && q < mb.size()) {
-      if (ma[p][0] == mb[q][0]) return false;
-      ma[p][0] < mb[q][0] ? ++p : ++q;
+    std::vector<int>& ia = images_[ra];
+    std::vector<int>& ib = images_[rb];
+    std::vector<int> merged;
+    if (ia.empty() && ib.empty()) {
+      const int x = image_of_[ra], y = image_of_[rb];
+      if (x == y) return false;
+      merged = {std::min(x, y), std::max(x, y)};
+    } else if (ia.empty() || ib.empty()) {
+      std::vector<int>& list = ia.empty() ? ib : ia;
+      const int image = image_of_[ia.empty() ? ra : rb];
+      const auto pos = std::lower_bound(list.begin(), list.end(), image);
+      if (pos != list.end() && *pos == image) return false;
+      list.insert(pos, image);
+      merged.swap(list);
+    } else {
+      // Two-pointer scan for a shared image.
+      size_t p = 0, q = 0;
+      while (p < ia.size() && q < ib.size()) {
+        if (ia[p] == ib[q]) return false;
+        ia[p] < ib[q] ? ++p : ++q;
+      }
+      merged.reserve(ia.size() + ib.size());
+      std::merge(ia.begin(), ia.end(), ib.begin(), ib.end(), std::back_inserter(merged));
     }
+    std::vector<int>().swap(ia);
+    std::vector<int>().swap(ib);
     uf_.Union(ra, rb);
-    const size_t root = uf_.Find(ra);
-    std::vector<std::array<int, 2>> merged;
-    merged.reserve(ma.size() + mb.size());
-    std::merge(ma.begin(), ma.end(), mb.begin(), mb.end(), std::back_inserter(merged));
-    std::vector<std::array<int, 2>>().swap(ma);
-    std::vector<std::array<int, 2>>().swap(mb);
-    members_[root] = std::move(merged);
+    images_[uf_.Find(ra)] = std::move(merged);
     return true;
   }
 
  private:
   UnionFind uf_;
-  std::vector<std::vector<std::array<int, 2>>> members_;
+  const std::vector<int>& image_of_;
+  std::vector<std::vector<int>> images_;
 };
 
 }  // namespace

@@ -43,7 +43,7 @@ Eigen::Vector3d PairDirection(const ViewGraph& graph, const ImagePair& pair) {
 }
 
 double Solve(const TranslationAveragingOptions& options, const ViewGraph& graph, const std::vector<int>& pairs,
-             std::vector<Eigen::Vector3d>* centers) {
+             std::vector<Eigen::Vector3d>* centers, int* num_iterations) {
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -82,6 +82,7 @@ double Solve(const TranslationAveragingOptions& options, const ViewGraph& graph,
   THROW_CHECK_MSG(solver_options.IsValid(&error), "translation averaging: " << error);
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
+  *num_iterations += static_cast<int>(summary.iterations.size());
   return summary.final_cost;
 }
 
@@ -117,7 +118,7 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
   for (int start = 0; start < options.num_random_starts; ++start) {
     std::vector<Eigen::Vector3d> centers(n);
     for (auto& c : centers) c = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
-    const double cost = Solve(options, *graph, pairs, &centers);
+    const double cost = Solve(options, *graph, pairs, &centers, &s.num_iterations);
     if (s.best_start < 0 || cost < s.best_cost) {
       s.best_start = start;
       s.best_cost = cost;
@@ -160,7 +161,7 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
     }
   }
   s.num_pairs_used = static_cast<int>(connected.size());
-  Solve(options, *graph, connected, &best);
+  Solve(options, *graph, connected, &best, &s.num_iterations);
   for (int i = 0; i < n; ++i) {
     if (graph->images[i].registered) graph->images[i].center = best[i];
   }

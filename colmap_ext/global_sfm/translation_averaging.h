@@ -30,6 +30,7 @@ struct TranslationAveragingSummary {
   int num_pairs_used = 0;
   int num_pairs_dropped = 0;
   int num_images_dropped = 0;
+  int num_iterations = 0;  // LM iterations of all solves
 };
 
 // Sets image.center of registered images (uses pairs with valid_translation).

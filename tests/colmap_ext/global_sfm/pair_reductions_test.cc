@@ -119,6 +119,55 @@ TEST(PairReductions, TrueTranslationWinsTheFormTheVoteAndTheSupport) {
   for (int k = 0; k < 400; ++k) EXPECT_EQ(mask[k], k == 3 || k == 11 ? 0 : 1) << k;
 }
 
+// The fused CPU pass equals the chained reductions it replaces (IRLS forms and
+// eigenvectors, sign vote, support), on two pairs with an outlier, a fit subset
+// and a sign flip to make.
+TEST(PairReductions, EstimateTranslationsEqualsTheChainedReductions) {
+  TwoViewScene s = MakeScene(400, 4);
+  s.bearings[1][11] = (s.bearings[1][11] + Eigen::Vector3d(0.0, 0.08, 0)).normalized();
+  s.graph.pairs.push_back(s.graph.pairs[0]);
+  s.graph.pairs[1].matches.resize(150);
+  const PairMatchSet set = GatherPairMatches(s.bearings, s.graph, {0, 1});
+  const PairReducer reducer(set, false);
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Rr = s.R;
+  std::vector<double> R(Rr.data(), Rr.data() + 9);
+  R.insert(R.end(), Rr.data(), Rr.data() + 9);
+  std::vector<uint8_t> active(set.NumMatches(), 1), fit(set.NumMatches(), 0);
+  active[3] = 0;
+  for (size_t k = 0; k < fit.size(); ++k) fit[k] = active[k] && k % 3 != 1;
+  const double min_sin = std::sin(0.5 * M_PI / 180);
+  const int num_irls = 4;
+
+  std::vector<double> t(6, 0.0), forms;
+  for (int it = 0; it <= num_irls; ++it) {
+    reducer.TranslationForms(R, t, fit, min_sin, it == 0, 1e-4, &forms);
+    for (int p = 0; p < 2; ++p) {
+      const Eigen::Vector3d v = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(FormToMatrix<3>(&forms[6 * p]))
+                                    .eigenvectors().col(0).normalized();
+      for (int c = 0; c < 3; ++c) t[3 * p + c] = v(c);
+    }
+  }
+  std::vector<int> positive, negative, support;
+  reducer.TranslationSigns(R, t, active, min_sin, 0.01, &positive, &negative);
+  for (int p = 0; p < 2; ++p) {
+    if (negative[p] > positive[p]) {
+      for (int c = 0; c < 3; ++c) t[3 * p + c] = -t[3 * p + c];
+    }
+  }
+  std::vector<uint8_t> mask = active;
+  reducer.TranslationSupport(R, t, min_sin, 0.01, &mask, &support);
+
+  std::vector<double> fused_t;
+  std::vector<int> fused_support;
+  std::vector<uint8_t> fused_mask = active;
+  reducer.EstimateTranslations(R, fit, num_irls, min_sin, 1e-4, 0.01, &fused_mask, &fused_t, &fused_support);
+  EXPECT_EQ(fused_t, t);
+  EXPECT_EQ(fused_support, support);
+  EXPECT_EQ(fused_mask, mask);
+  EXPECT_GT(Eigen::Map<const Eigen::Vector3d>(&fused_t[0]).dot(s.t), 1 - 1e-7);
+  EXPECT_EQ(fused_mask[11], 0);
+}
+
 TEST(PairReductions, DeviceOption) {
   EXPECT_TRUE(CheckSfmDevice("auto"));
   EXPECT_TRUE(CheckSfmDevice("cpu"));
