@@ -33,6 +33,8 @@ bool BundleAdjustmentOptions::Check() const {
                         linear_solver == "iterative_schur",
                     "linear_solver", "'" << linear_solver << "' is not one of auto, dense_schur, sparse_schur, iterative_schur");
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
+  CHECK_OPTION_IMPL(preconditioner == "schur_jacobi" || preconditioner == "jacobi", "preconditioner",
+                    "'" << preconditioner << "' is not one of schur_jacobi, jacobi");
   CHECK_OPTION_GT(function_tolerance, 0.0);
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
   return true;
@@ -231,7 +233,7 @@ class JointProblem {
     }
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ChooseLinearSolver(options_, num_images_);
-    solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
+    solver_options.preconditioner_type = options_.preconditioner == "jacobi" ? ceres::JACOBI : ceres::SCHUR_JACOBI;
     solver_options.linear_solver_ordering = ordering;
     solver_options.max_num_iterations = max_num_iterations;
     solver_options.function_tolerance = options_.function_tolerance;

@@ -66,6 +66,11 @@ struct BundleAdjustmentOptions {
   // iteration iterative 5-8 s (30-70 CG steps), sparse 15-22 s.
   std::string linear_solver = "auto";
   int max_num_images_direct_solver = 150;
+  // Preconditioner of iterative_schur: "schur_jacobi" (block diagonal of the
+  // Schur complement) or "jacobi" (of the camera blocks of J^T J: no
+  // elimination). Measured under load: synth300 jacobi 20-30 % less CPU
+  // time in the BA; synth1000 equal per iteration, slightly less progress.
+  std::string preconditioner = "schur_jacobi";
   double function_tolerance = 1e-6;
   int num_threads = -1;  // -1 = all OpenMP threads
 

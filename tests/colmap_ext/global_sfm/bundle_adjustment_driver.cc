@@ -2,7 +2,8 @@
 // pre-BA model (`first_order_mapper --FirstOrderMapper.skip_bundle_adjustment 1`)
 // and prints its summary and, with a ground truth, the pose accuracy.
 //   bundle_adjustment_driver MODEL_DIR [GT_DIR|-] [option=value ...]
-// Options: max_num_iterations, principal_point, linear_solver, function_tolerance, num_threads.
+// Options: max_num_iterations, principal_point, linear_solver, preconditioner,
+// function_tolerance, num_threads.
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     else if (key == "principal_point") options.principal_point = value;
     else if (key == "linear_solver") options.linear_solver = value;
     else if (key == "function_tolerance") options.function_tolerance = std::atof(value.c_str());
+    else if (key == "preconditioner") options.preconditioner = value;
     else if (key == "num_threads") options.num_threads = std::atoi(value.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
