@@ -207,7 +207,6 @@ class JointProblem {
     }
   }
 
-  int num_images() const { return num_images_; }
   int num_residuals() const { return problem_.NumResiduals(); }
 
   ceres::Solver::Summary Solve(bool refine_principal_point, int max_num_iterations,
