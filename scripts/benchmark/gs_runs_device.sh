@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # GPU-machine side of the gs_train benchmarks (ablation, pose accuracy, end to end): runs the
 # CUDA tests of the bundle, then every line of a runs file through `colmap gs_train`, each under
-# a wall-clock guard, and leaves per run in $OUT/<name>/: metrics.json, the log's tail and the
-# refined model's cameras.bin + images.bin (poses; points are the input's), appended run by run to
-# $OUT/runs.tar.
+# a wall-clock guard, and leaves per run in $OUT/<name>/: metrics.json, the log's tail, the refined
+# model's cameras.bin and poses.txt (name, qvec, tvec; the points are the input's) and, when the
+# model's scene folder holds a gt/ model, the input's and the refined model's pose accuracy
+# (poses_input.json, poses_refined.json), appended run by run to $OUT/runs.tar.
 # Runs file lines:  NAME|IMAGES (relative to the bundle's data/)|MODEL (same)|TIMEOUT_S|FLAGS...
 # Usage (device tool, .device_bundle carried):
 #   scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
@@ -46,9 +47,18 @@ while IFS='|' read -r name images model limit flags; do
   rc=$?
   t1=$(date +%s.%N)
   tr '\r' '\n' <"$dst.log" | grep -vE "^training \[" | tail -n 30 >"$out/$name/log_tail.txt"
-  for f in metrics.json sparse/0/cameras.bin sparse/0/images.bin; do
+  for f in metrics.json sparse/0/cameras.bin; do
     [[ -f "$dst/$f" ]] && cp "$dst/$f" "$out/$name/"
   done
+  # The refined poses without images.bin's 2D points (MBs per model: the call's files come back
+  # 16 MiB at most), and their accuracy when the model's folder holds a gt/ model.
+  [[ -f "$dst/sparse/0/images.bin" ]] && python3 "$(dirname "$0")/colmap_poses.py" \
+    "$dst/sparse/0/images.bin" >"$out/$name/poses.txt"
+  gt="$bundle/data/${model%/*}/gt"
+  if [[ -d "$gt" && -f "$dst/sparse/0/images.bin" ]]; then
+    colmap evaluate_poses --model_path "$bundle/data/$model" --gt_path "$gt" >"$out/$name/poses_input.json" 2>/dev/null
+    colmap evaluate_poses --model_path "$dst/sparse/0" --gt_path "$gt" >"$out/$name/poses_refined.json" 2>/dev/null
+  fi
   # One archive, grown run by run: the device tool returns only a handful of files per call, and
   # whatever is there when a call is cut short still comes back.
   (cd "$out" && tar rf runs.tar "$name" && rm -rf "$name")
