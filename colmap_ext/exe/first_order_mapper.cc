@@ -69,6 +69,7 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "ea_max_num_pairs_per_image", &o->epipolar_adjustment.max_num_pairs_per_image, "pairs kept per image (0 = all)");
   om->AddDefaultOption(s + "ea_final_round_least_squares", &o->epipolar_adjustment.final_round_least_squares, "last round with squared errors (0 = L1 as the reference)");
   om->AddDefaultOption(s + "ea_max_num_iterations", &o->epipolar_adjustment.max_num_iterations, "LM iterations per IRLS step");
+  om->AddDefaultOption(s + "ea_max_num_images_direct_solver", &o->epipolar_adjustment.max_num_images_direct_solver, "above this many images the LM steps are solved by CGNR");
   om->AddDefaultOption(s + "refine_focal_length", &o->epipolar_adjustment.refine_focal_length, "refine focal lengths in epipolar adjustment");
   om->AddDefaultOption(s + "refine_prior_focal_length", &o->epipolar_adjustment.refine_prior_focal_length, "also for cameras with a prior");
   om->AddDefaultOption(s + "max_reprojection_error", &o->triangulation.max_reprojection_error, "pixels");

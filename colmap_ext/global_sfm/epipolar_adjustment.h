@@ -16,12 +16,11 @@
 namespace salientgs {
 
 struct EpipolarAdjustmentOptions {
-  // W rebuilds per round (reference: 3). One: each round's solve already starts
-  // from the last one, and a second rebuild per round changed no measured result
-  // (median rotation error after BA: fountain 0.0632 vs 0.0632 deg, entry 0.091
-  // vs 0.099, synth80 0.0103 both; pre-BA synth300 0.0082 vs 0.0091) for twice
-  // the solves.
-  int num_irls_steps = 1;
+  // W rebuilds per round (reference: 3). One would halve the solves and is as
+  // good up to 300 images (synth300 pre-BA 0.0082 vs 0.0091 deg), but at 1000
+  // images the reweighting matters (0.279 -> 0.317 deg, more LM iterations do
+  // not recover it).
+  int num_irls_steps = 2;
   // One round per threshold plus a final one; after round r the active matches
   // are the stage-6 inliers with error < prune_thresholds[r].
   // (reference: 0.01, 0.0075, 0.005 with 3 IRLS steps per round)
@@ -40,6 +39,9 @@ struct EpipolarAdjustmentOptions {
   // dozen pairs per image, and the cost is linear in the pairs.
   int max_num_pairs_per_image = 20;
   // Above this many images the normal equations are solved iteratively (CGNR).
+  // (Measured: CGNR is faster on synth300, whose pairs couple all images and
+  // fill the factorisation in: EA 2.0 -> 1.3 s CPU; 2.5x slower on synth1000's
+  // local graph.)
   int max_num_images_direct_solver = 1000;
   int num_threads = -1;
   // Where the per-pair W builds and pruning run: "auto", "cpu" or "cuda" (pair_reductions.h).

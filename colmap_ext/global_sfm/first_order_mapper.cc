@@ -74,7 +74,7 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     THROW_CHECK_MSG(AverageRotations(options.rotation_averaging, &graph, &ra),
                     "rotation averaging left fewer than two connected images");
     LOG(INFO) << "Rotation averaging: inlier threshold " << ra.inlier_threshold << ", " << ra.num_pairs_used
-              << " pairs, last angle gate " << ra.final_gate << " deg, " << ra.num_iterations << " iterations";
+              << " pairs, last angle gate " << ra.final_gate << " deg, " << ra.num_iterations << " iterations (" << ra.num_final_iterations << " in the final solve)";
     if (ra.num_images_dropped > 0) {
       LOG(WARNING) << ra.num_images_dropped << " images of the component left out by rotation averaging";
     }

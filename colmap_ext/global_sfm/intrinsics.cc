@@ -166,12 +166,27 @@ double SearchAlpha(const ViewGraph& graph, const std::vector<int>& pairs, int gr
     hi = candidates[std::min(n - 1, best + 1)];
   }
   if (options.refine_distortion) {
+    // Golden section: each step keeps one inner point and its score, so it
+    // costs one score instead of two.
     double a = lo, b = hi;
     const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - ratio * (b - a), d = a + ratio * (b - a);
+    double score_c = DistortionScore(graph, pairs, group, c, options);
+    double score_d = DistortionScore(graph, pairs, group, d, options);
     for (int it = 0; it < 12; ++it) {
-      const double c = b - ratio * (b - a), d = a + ratio * (b - a);
-      const bool left = DistortionScore(graph, pairs, group, c, options) < DistortionScore(graph, pairs, group, d, options);
-      (left ? b : a) = left ? d : c;
+      if (score_c < score_d) {
+        b = d;
+        d = c;
+        score_d = score_c;
+        c = b - ratio * (b - a);
+        if (it + 1 < 12) score_c = DistortionScore(graph, pairs, group, c, options);
+      } else {
+        a = c;
+        c = d;
+        score_c = score_d;
+        d = a + ratio * (b - a);
+        if (it + 1 < 12) score_d = DistortionScore(graph, pairs, group, d, options);
+      }
     }
     best_alpha = 0.5 * (a + b);
   }

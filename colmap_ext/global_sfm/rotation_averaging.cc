@@ -213,7 +213,8 @@ bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
     s.final_gate = gate;
     s.num_iterations += RefineRotations(options, options.gate_convergence_threshold, used, active, graph);
   }
-  s.num_iterations += RefineRotations(options, options.convergence_threshold, used, active, graph);
+  s.num_final_iterations = RefineRotations(options, options.convergence_threshold, used, active, graph);
+  s.num_iterations += s.num_final_iterations;
   s.num_pairs_used = static_cast<int>(used.size());
   return true;
 }

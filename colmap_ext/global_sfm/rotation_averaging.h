@@ -35,6 +35,7 @@ struct RotationAveragingSummary {
   int num_pairs_used = 0;
   int num_images_dropped = 0;
   int num_iterations = 0;
+  int num_final_iterations = 0;  // of the last solve, on the final pairs
   double final_gate = 0;
 };
 

@@ -121,7 +121,11 @@ Tracks BuildTracks(const TrackOptions& options, ViewGraph* graph, TrackSummary* 
       for (const Eigen::Vector2i& m : pair.matches) plain.Union(node(pair.image_idx1, m(0)), node(pair.image_idx2, m(1)));
     }
   }
-  const auto root_of = [&](size_t x) { return drop ? plain.Find(x) : uf.Find(x); };
+  // Each keypoint's root once: the finds hop through a large array at random,
+  // so the grouping below and the match masks read this table instead.
+  std::vector<size_t> root(offset[n]);
+  for (size_t x = 0; x < offset[n]; ++x) root[x] = drop ? plain.Find(x) : uf.Find(x);
+  const auto root_of = [&](size_t x) { return root[x]; };
 
   // Group observations by root; keep nodes that are part of some match.
   std::vector<char> matched(offset[n], 0);

@@ -18,6 +18,8 @@ bool TranslationAveragingOptions::Check() const {
   CHECK_OPTION_GT(loss_scale, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
   CHECK_OPTION_GT(max_angle_error, 0.0);
+  CHECK_OPTION_GT(function_tolerance, 0.0);
+  CHECK_OPTION_GE(start_function_tolerance, function_tolerance);
   return true;
 }
 
@@ -42,8 +44,8 @@ Eigen::Vector3d PairDirection(const ViewGraph& graph, const ImagePair& pair) {
   return (-(graph.images[pair.image_idx2].rotation.transpose() * pair.translation)).normalized();
 }
 
-double Solve(const TranslationAveragingOptions& options, const ViewGraph& graph, const std::vector<int>& pairs,
-             std::vector<Eigen::Vector3d>* centers, int* num_iterations) {
+double Solve(const TranslationAveragingOptions& options, double function_tolerance, const ViewGraph& graph,
+             const std::vector<int>& pairs, std::vector<Eigen::Vector3d>* centers, int* num_iterations) {
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -76,7 +78,7 @@ double Solve(const TranslationAveragingOptions& options, const ViewGraph& graph,
   solver_options.linear_solver_ordering.reset(ordering);
   solver_options.max_num_iterations = options.max_num_iterations;
   solver_options.num_threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
-  solver_options.function_tolerance = 1e-9;
+  solver_options.function_tolerance = function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   std::string error;
   THROW_CHECK_MSG(solver_options.IsValid(&error), "translation averaging: " << error);
@@ -118,7 +120,7 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
   for (int start = 0; start < options.num_random_starts; ++start) {
     std::vector<Eigen::Vector3d> centers(n);
     for (auto& c : centers) c = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
-    const double cost = Solve(options, *graph, pairs, &centers, &s.num_iterations);
+    const double cost = Solve(options, options.start_function_tolerance, *graph, pairs, &centers, &s.num_iterations);
     if (s.best_start < 0 || cost < s.best_cost) {
       s.best_start = start;
       s.best_cost = cost;
@@ -161,7 +163,7 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
     }
   }
   s.num_pairs_used = static_cast<int>(connected.size());
-  Solve(options, *graph, connected, &best, &s.num_iterations);
+  Solve(options, options.function_tolerance, *graph, connected, &best, &s.num_iterations);
   for (int i = 0; i < n; ++i) {
     if (graph->images[i].registered) graph->images[i].center = best[i];
   }

@@ -17,6 +17,10 @@ struct TranslationAveragingOptions {
   int max_num_pairs_per_image = 30;
   double loss_scale = 0.1;        // Huber scale on the unit-direction residual
   int max_num_iterations = 200;   // per Ceres solve
+  // Relative cost change at which a solve stops: the random starts only pick
+  // the basin (and the start of the final solve), the final solve converges.
+  double start_function_tolerance = 1e-6;
+  double function_tolerance = 1e-9;
   double max_angle_error = 20.0;  // degrees; pairs beyond are dropped before the final solve
   int seed = 0;
   int num_threads = -1;  // -1 = all OpenMP threads
