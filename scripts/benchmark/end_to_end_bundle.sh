@@ -39,11 +39,16 @@ for l in open(d + "/cameras.txt"):
     if l.startswith("#") or not l.strip():
         out.append(l); continue
     p = l.split()
-    assert p[1] == "PINHOLE", "expected the undistorter's PINHOLE cameras, got " + p[1]
+    # The undistorter writes PINHOLE, or SIMPLE_PINHOLE (f, cx, cy) for a SIMPLE_* input camera.
+    assert p[1] in ("PINHOLE", "SIMPLE_PINHOLE"), "expected the undistorter's pinhole cameras, got " + p[1]
     w, h = int(p[2]), int(p[3])
     W, H = width, max(1, round(h * width / w))
     sx, sy = W / w, H / h
-    fx, fy, cx, cy = map(float, p[4:8])
+    if p[1] == "PINHOLE":
+        fx, fy, cx, cy = map(float, p[4:8])
+    else:
+        fx, cx, cy = map(float, p[4:7])
+        fy = fx
     scale[p[0]] = (sx, sy)
     out.append("%s PINHOLE %d %d %.10g %.10g %.10g %.10g\n" % (p[0], W, H, fx * sx, fy * sy, cx * sx, cy * sy))
 open(d + "/cameras.txt", "w").writelines(out)
