@@ -29,6 +29,7 @@ bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GE(principal_point_test_observations, size_t(100));
   CHECK_OPTION_GE(max_reprojection_error, 0.0);
   CHECK_OPTION_GE(max_num_observations, size_t(100));
+  CHECK_OPTION_GE(num_refinement_rounds, 0);
   CHECK_OPTION_IMPL(linear_solver == "auto" || linear_solver == "dense_schur" || linear_solver == "sparse_schur" ||
                         linear_solver == "iterative_schur",
                     "linear_solver", "'" << linear_solver << "' is not one of auto, dense_schur, sparse_schur, iterative_schur");
@@ -314,38 +315,88 @@ class PrincipalPointTestCallback : public ceres::IterationCallback {
   double initial_cost_ = 0;
 };
 
-// Gauss-Newton on one point with its cameras fixed (the points left out of the
-// joint solve), robustly weighted as the joint solve.
-void RefinePoint(const BundleAdjustmentOptions& options, const Reconstruction& model, const Variables& x,
-                 const Point3D& point, Eigen::Vector3d* xyz) {
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-  std::vector<const double*> poses, cameras;
-  for (const TrackElement& el : point.track) {
-    const Image& image = model.GetImage(el.image_id);
-    costs.emplace_back(CreateCost(static_cast<int>(model.GetCamera(image.camera_id).params.size()),
-                                  image.points2D[el.point2D_idx].xy));
-    poses.push_back(x.poses.at(el.image_id).data());
-    cameras.push_back(x.cameras.at(image.camera_id).data());
-  }
-  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
-  for (int it = 0; it < 3; ++it) {
-    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    for (size_t o = 0; o < costs.size(); ++o) {
-      const double* params[3] = {poses[o], xyz->data(), cameras[o]};
+// One observation's residual with its parameter blocks (pose, point, camera).
+struct Residual {
+  const ceres::CostFunction* cost;
+  const double* params[3];
+};
+
+// A few robustly weighted Gauss-Newton steps on one parameter block of size N
+// (slot `block` of its residuals' parameters, which all point at `values`),
+// the other blocks held fixed.
+template <int N>
+void RefineBlock(const ceres::LossFunction* loss, const std::vector<Residual>& residuals, int block, double* values,
+                 int num_steps) {
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+  Eigen::Map<Vector> x(values);
+  for (int step_index = 0; step_index < num_steps; ++step_index) {
+    Matrix H = Matrix::Zero();
+    Vector g = Vector::Zero();
+    for (const Residual& residual : residuals) {
       Eigen::Vector2d r;
-      Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J;
-      double* jacobians[3] = {nullptr, J.data(), nullptr};
-      if (!costs[o]->Evaluate(params, r.data(), jacobians)) return;
+      Eigen::Matrix<double, 2, N, Eigen::RowMajor> J;
+      double* jacobians[3] = {nullptr, nullptr, nullptr};
+      jacobians[block] = J.data();
+      if (!residual.cost->Evaluate(residual.params, r.data(), jacobians)) return;
       double rho[3] = {r.squaredNorm(), 1, 0};
       if (loss) loss->Evaluate(r.squaredNorm(), rho);
-      H += rho[1] * J.transpose() * J;
-      g += rho[1] * J.transpose() * r;
+      H.noalias() += rho[1] * J.transpose() * J;
+      g.noalias() += rho[1] * J.transpose() * r;
     }
-    const Eigen::Vector3d step = (H + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(-g);
+    const Vector step = (H + 1e-9 * (1 + H.diagonal().maxCoeff()) * Matrix::Identity()).ldlt().solve(-g);
     if (!step.allFinite()) return;
-    *xyz += step;
-    if (step.norm() < 1e-10 * (1 + xyz->norm())) return;
+    x += step;
+    if (step.norm() < 1e-10 * (1 + x.norm())) return;
+  }
+}
+
+// Brings the points left out of the joint solve (and the poses, from all
+// observations) to the joint solution: the subset fits the cameras with
+// fewer observations than the model holds, so its poses are refined in turn
+// with the points fixed (independent 6-parameter problems, the intrinsics
+// kept) and the points with the poses fixed (3-parameter problems).
+void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruction& model,
+                        const std::vector<char>& in_solve, Variables* x) {
+  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
+  std::unordered_map<image_t, size_t> image_index;
+  std::vector<image_t> image_ids;
+  for (const auto& [id, pose] : x->poses) {
+    image_index[id] = image_ids.size();
+    image_ids.push_back(id);
+  }
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  costs.reserve(model.ComputeNumObservations());
+  std::vector<std::vector<Residual>> point_residuals(x->point_ids.size()), image_residuals(image_ids.size());
+  for (size_t k = 0; k < x->point_ids.size(); ++k) {
+    for (const TrackElement& el : model.GetPoint3D(x->point_ids[k]).track) {
+      const Image& image = model.GetImage(el.image_id);
+      double* camera = x->cameras.at(image.camera_id).data();
+      costs.emplace_back(CreateCost(static_cast<int>(model.GetCamera(image.camera_id).params.size()),
+                                    image.points2D[el.point2D_idx].xy));
+      const Residual residual{costs.back().get(), {x->poses.at(el.image_id).data(), x->points[k].data(), camera}};
+      point_residuals[k].push_back(residual);
+      image_residuals[image_index.at(el.image_id)].push_back(residual);
+    }
+  }
+  const int num_points = static_cast<int>(x->point_ids.size());
+  const int num_images = static_cast<int>(image_ids.size());
+  // Gauss-Newton steps: from the cameras of the solve, each point starts off
+  // by a (small) triangulation update; later updates are tiny and one step
+  // each suffices (measured on synth300: 2/2 steps per round no better).
+  auto refine_points = [&](bool all) {
+#pragma omp parallel for schedule(dynamic, 256)
+    for (int k = 0; k < num_points; ++k) {
+      if (all || !in_solve[k]) RefineBlock<3>(loss.get(), point_residuals[k], 1, x->points[k].data(), all ? 1 : 2);
+    }
+  };
+  refine_points(false);
+  for (int round = 0; round < options.num_refinement_rounds; ++round) {
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int i = 0; i < num_images; ++i) {
+      RefineBlock<6>(loss.get(), image_residuals[i], 0, x->poses.at(image_ids[i]).data(), 1);
+    }
+    refine_points(true);
   }
 }
 
@@ -424,7 +475,9 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
   }
   s.initial_mean_error = reconstruction->ComputeMeanReprojectionError();
   if (reconstruction->NumPoints3D() == 0) return;
+  bool last_solve_converged = true;
   auto log_solve = [&](const ceres::Solver::Summary& solver_summary, bool refine_principal_point, const char* what) {
+    last_solve_converged = solver_summary.termination_type == ceres::CONVERGENCE;
     ++s.num_solves;
     s.num_iterations += static_cast<int>(solver_summary.iterations.size());
     LOG(INFO) << "Bundle adjustment solve " << s.num_solves << what
@@ -448,20 +501,18 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     joint->problem = std::make_unique<JointProblem>(options, *reconstruction, joint->in_solve, &joint->x);
     return joint;
   };
-  // Writes a solution back; points outside the joint solve are first refined
-  // with the cameras fixed.
+  // Writes a solution back; after a subset solve the other points and all
+  // poses are first refined (on a copy: the joint problem stays at its own
+  // optimum, from which the principal-point test may continue it).
   auto write_back = [&](Joint* joint) {
     s.num_points_in_solve = static_cast<size_t>(std::count(joint->in_solve.begin(), joint->in_solve.end(), 1));
     if (s.num_points_in_solve < joint->x.point_ids.size()) {
-#pragma omp parallel for schedule(dynamic, 64)
-      for (int k = 0; k < static_cast<int>(joint->x.point_ids.size()); ++k) {
-        if (!joint->in_solve[k]) {
-          RefinePoint(options, *reconstruction, joint->x, reconstruction->GetPoint3D(joint->x.point_ids[k]),
-                      &joint->x.points[k]);
-        }
-      }
+      Variables refined = joint->x;
+      RefineOutsideSolve(options, *reconstruction, joint->in_solve, &refined);
+      WriteBack(refined, reconstruction);
+    } else {
+      WriteBack(joint->x, reconstruction);
     }
-    WriteBack(joint->x, reconstruction);
   };
   const bool free_pp = options.principal_point == "refine";
   std::unique_ptr<Joint> joint = build(options.max_num_observations);
@@ -486,17 +537,25 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     // solve continues the last problem, stopped as soon as the decision is
     // clear (PrincipalPointTestCallback); the model is left as it is unless
     // the principal point is kept, and then the same solve converges.
-    // On large scenes the test runs on a point subset, first re-converged with
-    // the centre fixed (a subset alone fits the poses a little better than the
+    // A joint solve that is itself a subset (max_num_observations) is continued
+    // as it is (write_back leaves it at its optimum). On larger problems the
+    // test runs on a point subset, first re-converged with the centre fixed (a subset alone fits the poses a little better than the
     // whole, which must not count for the principal point); the full solve
     // with the principal point free follows only when it is kept.
-    const size_t test_observations = std::min(options.max_num_observations, options.principal_point_test_observations);
-    const bool subset = reconstruction->ComputeNumObservations() > test_observations;
+    const bool subset = options.principal_point_test_observations <
+                        std::min(options.max_num_observations, reconstruction->ComputeNumObservations());
     const double threshold = options.principal_point_min_statistic * reconstruction->NumCameras();
     if (subset) {
       joint.reset();
-      joint = build(test_observations);
+      joint = build(options.principal_point_test_observations);
       log_solve(joint->problem->Solve(false, options.max_num_iterations), false, " (test subset)");
+    } else if (!last_solve_converged && s.num_points_in_solve < reconstruction->NumPoints3D()) {
+      // A continued solve still converging would credit its progress to the
+      // principal point (synth1000: statistic 576 instead of 3.5): converge it
+      // with the centre fixed first, and keep that (on small scenes the old
+      // behaviour, continuing as it is, was measured and is left).
+      log_solve(joint->problem->Solve(false, options.max_num_iterations), false, " (converging for the test)");
+      write_back(joint.get());
     }
     PrincipalPointTestCallback callback(threshold, joint->problem->num_residuals());
     const ceres::Solver::Summary free = joint->problem->Solve(true, options.max_num_iterations, &callback);

@@ -43,16 +43,28 @@ struct BundleAdjustmentOptions {
   // it is freed.
   std::string principal_point = "auto";
   double principal_point_min_statistic = 50;
-  // The "auto" test solve uses a point subset of at most this many observations.
-  size_t principal_point_test_observations = 100000;
+  // The "auto" test continues the last joint solve unless that holds more
+  // observations than this, then it re-solves a point subset of this size
+  // (the default, max_num_observations, always continues: measured on
+  // synth300, that saves re-converging a 100k subset, ~1 s).
+  size_t principal_point_test_observations = 300000;
   // After the first solve observations with a larger error (or behind their
   // camera) are removed, points left with fewer than two go, and a second solve runs.
   double max_reprojection_error = 4.0;  // pixels; 0 = no filtering, one solve
   // Cost bound for large scenes: when the model holds more observations, only a
   // deterministic subset of the points (strided, at least this many
-  // observations) enters the solve; the other points are then refined with the
-  // poses and cameras fixed.
-  size_t max_num_observations = 1500000;
+  // observations) enters the joint solve. The other points are then refined
+  // with the cameras fixed, and num_refinement_rounds rounds refine every pose
+  // alone (points and intrinsics fixed) and then every point alone, so that
+  // the poses still use all observations (the subset alone loses accuracy as
+  // 1/sqrt(observations)). Measured on a 2-core VM (BA wall time, load ~1):
+  // synth300 (890k) all in the solve: 10.2 s, rotation error 0.00456 deg;
+  // 300k, no rounds: 0.00846 deg; 300k, 3 rounds of one Gauss-Newton step
+  // per block: 5.5 s, 0.00455 deg (the rounds ~0.6 s; 1 round: 0.00459).
+  // synth1000 (5.2M): 1.5M: 129 s, 0.259 deg; 300k: 45 s, 0.247 deg.
+  // Scenes below the bound (synth80, Strecha) are unchanged.
+  size_t max_num_observations = 300000;
+  int num_refinement_rounds = 3;
   // Linear solver of the reduced camera system: "dense_schur",
   // "sparse_schur" (SuiteSparse), "iterative_schur" (conjugate gradients,
   // Schur-Jacobi preconditioner) or "auto": dense up to

@@ -186,6 +186,28 @@ TEST(BundleAdjustment, SubsetSolveStillRefinesEveryPoint) {
   EXPECT_LT(num_bad, model.NumPoints3D() / 100);
 }
 
+// The poses of a subset solve are refined from all observations afterwards:
+// about as accurate as the full solve (the subset alone is ~sqrt(4) worse).
+TEST(BundleAdjustment, SubsetSolveKeepsThePoseAccuracy) {
+  const SyntheticDatabase scene = SmallScene();
+  BundleAdjustmentOptions options;
+  options.max_reprojection_error = 0;
+  Reconstruction full = PerturbedModel(scene, 5);
+  RunBundleAdjustment(options, &full);
+  options.max_num_observations = full.ComputeNumObservations() / 4;
+  Reconstruction subset = PerturbedModel(scene, 5), subset_alone = subset;
+  BundleAdjustmentSummary summary;
+  RunBundleAdjustment(options, &subset, &summary);
+  EXPECT_LT(summary.num_points_in_solve, summary.num_points / 2);
+  options.num_refinement_rounds = 0;
+  RunBundleAdjustment(options, &subset_alone);
+  const double full_error = EvaluatePoses(full, scene.ground_truth).median_rotation_error;
+  const double subset_error = EvaluatePoses(subset, scene.ground_truth).median_rotation_error;
+  const double alone_error = EvaluatePoses(subset_alone, scene.ground_truth).median_rotation_error;
+  EXPECT_LT(subset_error, 1.15 * full_error);
+  EXPECT_LT(subset_error, alone_error);
+}
+
 TEST(BundleAdjustment, LowersTheMapperErrors) {
   testing::TempDir dir;
   SyntheticDatabaseOptions scene_options;
