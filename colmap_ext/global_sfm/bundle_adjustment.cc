@@ -317,15 +317,25 @@ class PrincipalPointTestCallback : public ceres::IterationCallback {
 
 // One observation's residual with its parameter blocks (pose, point, camera).
 struct Residual {
-  const ceres::CostFunction* cost;
+  Eigen::Vector2d observed;
+  int num_params;
   const double* params[3];
+
+  // The cost is built on the stack: cheaper than one heap cost per observation.
+  bool Evaluate(double* residual, double** jacobians) const {
+    switch (num_params) {
+      case 3: return AnalyticReprojectionCost<3>(observed).Evaluate(params, residual, jacobians);
+      case 4: return AnalyticReprojectionCost<4>(observed).Evaluate(params, residual, jacobians);
+      default: return AnalyticReprojectionCost<5>(observed).Evaluate(params, residual, jacobians);
+    }
+  }
 };
 
 // A few robustly weighted Gauss-Newton steps on one parameter block of size N
-// (slot `block` of its residuals' parameters, which all point at `values`),
-// the other blocks held fixed.
-template <int N>
-void RefineBlock(const ceres::LossFunction* loss, const std::vector<Residual>& residuals, int block, double* values,
+// (slot `block` of the parameters of its residuals get(0..n-1), which all
+// point at `values`), the other blocks held fixed.
+template <int N, typename GetResidual>
+void RefineBlock(const ceres::LossFunction* loss, size_t n, const GetResidual& get, int block, double* values,
                  int num_steps) {
   using Matrix = Eigen::Matrix<double, N, N>;
   using Vector = Eigen::Matrix<double, N, 1>;
@@ -333,12 +343,12 @@ void RefineBlock(const ceres::LossFunction* loss, const std::vector<Residual>& r
   for (int step_index = 0; step_index < num_steps; ++step_index) {
     Matrix H = Matrix::Zero();
     Vector g = Vector::Zero();
-    for (const Residual& residual : residuals) {
+    for (size_t i = 0; i < n; ++i) {
       Eigen::Vector2d r;
       Eigen::Matrix<double, 2, N, Eigen::RowMajor> J;
       double* jacobians[3] = {nullptr, nullptr, nullptr};
       jacobians[block] = J.data();
-      if (!residual.cost->Evaluate(residual.params, r.data(), jacobians)) return;
+      if (!get(i).Evaluate(r.data(), jacobians)) return;
       double rho[3] = {r.squaredNorm(), 1, 0};
       if (loss) loss->Evaluate(r.squaredNorm(), rho);
       H.noalias() += rho[1] * J.transpose() * J;
@@ -359,42 +369,60 @@ void RefineBlock(const ceres::LossFunction* loss, const std::vector<Residual>& r
 void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruction& model,
                         const std::vector<char>& in_solve, Variables* x) {
   const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
-  std::unordered_map<image_t, size_t> image_index;
-  std::vector<image_t> image_ids;
-  for (const auto& [id, pose] : x->poses) {
-    image_index[id] = image_ids.size();
-    image_ids.push_back(id);
+  // Per image, what its residuals need (one lookup per image, not per observation).
+  struct ImageRef {
+    size_t index;
+    double* pose;
+    const double* camera;
+    int num_params;
+    const std::vector<Point2D>* points2D;
+  };
+  std::unordered_map<image_t, ImageRef> images;
+  images.reserve(model.NumImages());
+  std::vector<double*> poses;
+  for (const auto& [id, image] : model.Images()) {
+    images[id] = ImageRef{poses.size(), x->poses.at(id).data(), x->cameras.at(image.camera_id).data(),
+                          static_cast<int>(model.GetCamera(image.camera_id).params.size()), &image.points2D};
+    poses.push_back(x->poses.at(id).data());
   }
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-  costs.reserve(model.ComputeNumObservations());
-  std::vector<std::vector<Residual>> point_residuals(x->point_ids.size()), image_residuals(image_ids.size());
+  // Residuals ordered by point (point k owns [point_begin[k], point_begin[k + 1])),
+  // and per image the indices of its residuals.
+  std::vector<Residual> residuals;
+  residuals.reserve(model.ComputeNumObservations());
+  std::vector<size_t> point_begin(x->point_ids.size() + 1, 0);
+  std::vector<std::vector<size_t>> image_residuals(poses.size());
   for (size_t k = 0; k < x->point_ids.size(); ++k) {
+    point_begin[k] = residuals.size();
     for (const TrackElement& el : model.GetPoint3D(x->point_ids[k]).track) {
-      const Image& image = model.GetImage(el.image_id);
-      double* camera = x->cameras.at(image.camera_id).data();
-      costs.emplace_back(CreateCost(static_cast<int>(model.GetCamera(image.camera_id).params.size()),
-                                    image.points2D[el.point2D_idx].xy));
-      const Residual residual{costs.back().get(), {x->poses.at(el.image_id).data(), x->points[k].data(), camera}};
-      point_residuals[k].push_back(residual);
-      image_residuals[image_index.at(el.image_id)].push_back(residual);
+      const ImageRef& image = images.at(el.image_id);
+      image_residuals[image.index].push_back(residuals.size());
+      residuals.push_back(
+          Residual{(*image.points2D)[el.point2D_idx].xy, image.num_params, {image.pose, x->points[k].data(), image.camera}});
     }
   }
+  point_begin.back() = residuals.size();
   const int num_points = static_cast<int>(x->point_ids.size());
-  const int num_images = static_cast<int>(image_ids.size());
+  const int num_images = static_cast<int>(poses.size());
   // Gauss-Newton steps: from the cameras of the solve, each point starts off
   // by a (small) triangulation update; later updates are tiny and one step
   // each suffices (measured on synth300: 2/2 steps per round no better).
   auto refine_points = [&](bool all) {
 #pragma omp parallel for schedule(dynamic, 256)
     for (int k = 0; k < num_points; ++k) {
-      if (all || !in_solve[k]) RefineBlock<3>(loss.get(), point_residuals[k], 1, x->points[k].data(), all ? 1 : 2);
+      if (!all && in_solve[k]) continue;
+      const Residual* first = residuals.data() + point_begin[k];
+      RefineBlock<3>(
+          loss.get(), point_begin[k + 1] - point_begin[k], [first](size_t i) -> const Residual& { return first[i]; }, 1,
+          x->points[k].data(), all ? 1 : 2);
     }
   };
   refine_points(false);
   for (int round = 0; round < options.num_refinement_rounds; ++round) {
 #pragma omp parallel for schedule(dynamic, 4)
     for (int i = 0; i < num_images; ++i) {
-      RefineBlock<6>(loss.get(), image_residuals[i], 0, x->poses.at(image_ids[i]).data(), 1);
+      const std::vector<size_t>& indices = image_residuals[i];
+      RefineBlock<6>(
+          loss.get(), indices.size(), [&](size_t j) -> const Residual& { return residuals[indices[j]]; }, 0, poses[i], 1);
     }
     refine_points(true);
   }
