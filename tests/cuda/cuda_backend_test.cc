@@ -4,6 +4,7 @@
 // updates and the NaN guard. Skipped without a GPU.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "colmap_ext/util/logging.h"
@@ -328,20 +329,27 @@ TEST(CudaBackendParity, EmptyModelRendersBackground) {
 TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
   SKIP_WITHOUT_GPU();
   BackendPair b;
-  const GaussianParams scene = MakeParityScene(300, 1, 31);
+  // Every Gaussian behind the camera: nothing is rendered, so the photometric
+  // view-matrix gradient is exactly zero on both backends and the gradient read
+  // back is the BA term's alone. (Differencing two steps instead, with and without
+  // the term, mixes in the first step's parameter update: 1.8e-3 apart on the H100.)
+  GaussianParams scene = MakeParityScene(300, 1, 31);
+  for (int i = 0; i < 300; ++i) scene.means[i * 3 + 2] = -scene.means[i * 3 + 2];
   b.Initialize(scene, 300);
   const RenderCamera cam = MakeParityCamera();
   RenderOutput target;
   b.cpu->Render(cam, 1, {0, 0, 0}, &target);
-  // Observations: points in front of the camera projected with ~2 px of noise, one behind it
-  // (contributes 0 on both sides).
+  // Observations: points 1.5-6.5 in front of the camera in its field of view, projected with
+  // ~2 px of noise, and one behind it (contributes 0 on both sides). Points near the near plane
+  // would make the comparison a float-vs-double test of 1/z there (they put the two 1.8e-3 apart).
   std::vector<ReprojectionObservation> obs;
   const std::vector<float> noise = RandomVector(400, 2.f, 9), xyz = RandomVector(600, 1.f, 10);
   for (int j = 0; j < 200; ++j) {
     ReprojectionObservation o;
-    o.X = xyz[3 * j];
-    o.Y = xyz[3 * j + 1];
-    o.Z = xyz[3 * j + 2] + (j == 0 ? -50.f : 0.f);
+    const float depth = 4.f + std::max(-2.5f, std::min(2.5f, xyz[3 * j + 2]));
+    o.X = 0.3f * depth * xyz[3 * j];
+    o.Y = 0.3f * depth * xyz[3 * j + 1];
+    o.Z = depth + (j == 0 ? -50.f : 0.f);
     const float* m = cam.cam_from_world.data();
     const float px = m[0] * o.X + m[1] * o.Y + m[2] * o.Z + m[3];
     const float py = m[4] * o.X + m[5] * o.Y + m[6] * o.Z + m[7];
@@ -368,12 +376,16 @@ TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
   }
   EXPECT_GT(stats[0].reprojection_error, 1.0);  // ~2 px noise
   EXPECT_NEAR(stats[1].reprojection_error, stats[0].reprojection_error, 1e-4 * stats[0].reprojection_error);
-  // The BA part of the view-matrix gradient: with minus without the term.
   std::vector<float> ba_cpu(12), ba_gpu(12);
   for (int i = 0; i < 12; ++i) {
-    ba_cpu[i] = with_ba[0][i] - photometric[0][i];
-    ba_gpu[i] = with_ba[1][i] - photometric[1][i];
+    EXPECT_EQ(photometric[0][i], 0.f) << i;
+    EXPECT_EQ(photometric[1][i], 0.f) << i;
+    ba_cpu[i] = with_ba[0][i];
+    ba_gpu[i] = with_ba[1][i];
   }
+  float largest = 0.f;
+  for (float g : ba_cpu) largest = std::max(largest, std::abs(g));
+  EXPECT_GT(largest, 0.f);
   EXPECT_LE(RelL2(ba_gpu, ba_cpu), 1e-4);
 }
 
