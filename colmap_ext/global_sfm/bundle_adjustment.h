@@ -61,7 +61,8 @@ struct BundleAdjustmentOptions {
   // synth300 (890k) all in the solve: 10.2 s, rotation error 0.00456 deg;
   // 300k, no rounds: 0.00846 deg; 300k, 3 rounds of one Gauss-Newton step
   // per block: 5.5 s, 0.00455 deg (the rounds ~0.6 s; 1 round: 0.00459).
-  // synth1000 (5.2M): 1.5M: 129 s, 0.259 deg; 300k: 45 s, 0.247 deg.
+  // synth1000 (5.2M) from a bad pre-BA model (since fixed upstream): 1.5M:
+  // 129 s, 0.259 deg; 300k: 45 s, 0.247 deg. From the fixed one: 0.0058 deg.
   // Scenes below the bound (synth80, Strecha) are unchanged.
   size_t max_num_observations = 300000;
   int num_refinement_rounds = 3;
