@@ -3,6 +3,10 @@
 // rows x cols x element size; pairs are stored smaller-id-first.
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <unordered_map>
 
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/database_internal.h"
@@ -64,10 +68,35 @@ void BindRowMajor(Statement* stmt, int idx, const Matrix& m, bool null) {
   stmt->BindBlob(idx, row_major.data(), sizeof(double) * m.size(), /*copy=*/true);
 }
 
+// The keypoints row count of an image, if it has a keypoints row.
+using KeypointRowsOf = std::function<std::optional<int64_t>(image_t)>;
+
+KeypointRowsOf QueryKeypointRows(sqlite3* db, Database::Impl* impl, const std::string& path) {
+  return [=](image_t image_id) -> std::optional<int64_t> {
+    Statement kp(db, impl, path, "SELECT rows FROM keypoints WHERE image_id = ?;");
+    kp.BindInt64(1, image_id);
+    if (!kp.Step()) return std::nullopt;
+    return kp.ColumnInt64(0);
+  };
+}
+
+// For the bulk readers: every image's count in one query (one statement per
+// pair cost ~1 s of reading a 45k-pair database).
+KeypointRowsOf AllKeypointRows(sqlite3* db, Database::Impl* impl, const std::string& path) {
+  auto rows = std::make_shared<std::unordered_map<image_t, int64_t>>();
+  Statement kp(db, impl, path, "SELECT image_id, rows FROM keypoints;");
+  while (kp.Step()) (*rows)[static_cast<image_t>(kp.ColumnInt64(0))] = kp.ColumnInt64(1);
+  return [rows](image_t image_id) -> std::optional<int64_t> {
+    const auto it = rows->find(image_id);
+    if (it == rows->end()) return std::nullopt;
+    return it->second;
+  };
+}
+
 // Match indices must address existing keypoints (when those are stored), so
 // that no consumer indexes past a keypoint list.
-void CheckMatchIndices(sqlite3* db, Database::Impl* impl, const std::string& path, const char* table,
-                       image_pair_t pair_id, const FeatureMatches& matches) {
+void CheckMatchIndices(const std::string& path, const char* table, image_pair_t pair_id,
+                       const FeatureMatches& matches, const KeypointRowsOf& keypoint_rows) {
   if (matches.empty()) return;
   const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
   point2D_t max1 = 0, max2 = 0;
@@ -76,12 +105,11 @@ void CheckMatchIndices(sqlite3* db, Database::Impl* impl, const std::string& pat
     max2 = std::max(max2, m.point2D_idx2);
   }
   for (const auto& [image_id, max_idx] : {std::make_pair(id1, max1), std::make_pair(id2, max2)}) {
-    Statement kp(db, impl, path, "SELECT rows FROM keypoints WHERE image_id = ?;");
-    kp.BindInt64(1, image_id);
-    if (kp.Step() && static_cast<int64_t>(max_idx) >= kp.ColumnInt64(0)) {
+    const std::optional<int64_t> rows = keypoint_rows(image_id);
+    if (rows && static_cast<int64_t>(max_idx) >= *rows) {
       THROW_ERROR("Database " << path << ": " << table << " row of " << PairRowName(pair_id)
                               << " refers to keypoint " << max_idx << " of image " << image_id
-                              << ", which has only " << kp.ColumnInt64(0) << " keypoints");
+                              << ", which has only " << *rows << " keypoints");
     }
   }
 }
@@ -197,7 +225,7 @@ FeatureMatches Database::ReadMatches(image_t image_id1, image_t image_id2) const
   }
   FeatureMatches matches = MatchesFromBlob(path_, "matches", pair_id, stmt.ColumnInt64(0),
                                            stmt.ColumnInt64(1), stmt.ColumnBlob(2, "matches.data"));
-  CheckMatchIndices(db_, impl_.get(), path_, "matches", pair_id, matches);
+  CheckMatchIndices(path_, "matches", pair_id, matches, QueryKeypointRows(db_, impl_.get(), path_));
   if (SwapImagePair(image_id1, image_id2)) {
     for (FeatureMatch& m : matches) std::swap(m.point2D_idx1, m.point2D_idx2);
   }
@@ -206,13 +234,14 @@ FeatureMatches Database::ReadMatches(image_t image_id1, image_t image_id2) const
 
 std::vector<std::pair<image_pair_t, FeatureMatches>> Database::ReadAllMatches() const {
   SALIENTGS_DB_LOCK();
+  const KeypointRowsOf keypoint_rows = AllKeypointRows(db_, impl_.get(), path_);
   Statement stmt(db_, impl_.get(), path_, "SELECT pair_id, rows, cols, data FROM matches;");
   std::vector<std::pair<image_pair_t, FeatureMatches>> all;
   while (stmt.Step()) {
     const image_pair_t pair_id = static_cast<image_pair_t>(stmt.ColumnInt64(0));
     all.emplace_back(pair_id, MatchesFromBlob(path_, "matches", pair_id, stmt.ColumnInt64(1),
                                               stmt.ColumnInt64(2), stmt.ColumnBlob(3, "matches.data")));
-    CheckMatchIndices(db_, impl_.get(), path_, "matches", pair_id, all.back().second);
+    CheckMatchIndices(path_, "matches", pair_id, all.back().second, keypoint_rows);
   }
   return all;
 }
@@ -229,19 +258,20 @@ TwoViewGeometry Database::ReadTwoViewGeometry(image_t image_id1, image_t image_i
                             << "-" << image_id2);
   }
   TwoViewGeometry g = GeometryFromRow(stmt, path_, pair_id);
-  CheckMatchIndices(db_, impl_.get(), path_, "two_view_geometries", pair_id, g.inlier_matches);
+  CheckMatchIndices(path_, "two_view_geometries", pair_id, g.inlier_matches, QueryKeypointRows(db_, impl_.get(), path_));
   return SwapImagePair(image_id1, image_id2) ? g.Inverse() : g;
 }
 
 std::vector<std::pair<image_pair_t, TwoViewGeometry>> Database::ReadTwoViewGeometries() const {
   SALIENTGS_DB_LOCK();
+  const KeypointRowsOf keypoint_rows = AllKeypointRows(db_, impl_.get(), path_);
   Statement stmt(db_, impl_.get(), path_,
                  "SELECT rows, cols, data, config, F, E, H, qvec, tvec, pair_id FROM two_view_geometries;");
   std::vector<std::pair<image_pair_t, TwoViewGeometry>> all;
   while (stmt.Step()) {
     const image_pair_t pair_id = static_cast<image_pair_t>(stmt.ColumnInt64(9));
     all.emplace_back(pair_id, GeometryFromRow(stmt, path_, pair_id));
-    CheckMatchIndices(db_, impl_.get(), path_, "two_view_geometries", pair_id, all.back().second.inlier_matches);
+    CheckMatchIndices(path_, "two_view_geometries", pair_id, all.back().second.inlier_matches, keypoint_rows);
   }
   return all;
 }

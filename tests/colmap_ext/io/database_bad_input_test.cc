@@ -142,6 +142,7 @@ TEST(DatabaseBadInput, RowMismatchAndOutOfRangeMatchesOnWrite) {
   EXPECT_ERROR_CONTAINS(db.WriteKeypoints(1, FeatureKeypoints(5)), "UNIQUE");  // no silent overwrite
   db.WriteMatches(2, 1, {{1, 4}, {1, 7}});  // image 1 has 5 keypoints
   EXPECT_ERROR_CONTAINS(db.ReadMatches(1, 2), "keypoint 7 of image 1");
+  EXPECT_ERROR_CONTAINS(db.ReadAllMatches(), "keypoint 7 of image 1");  // the bulk reader's one-query counts
   EXPECT_ERROR_CONTAINS(db.WriteMatches(1, 1, {}), "itself");
   Camera bad = Camera::Create(0, CameraModelId::kPinhole, 1, 2, 2);
   bad.model_id = static_cast<CameraModelId>(12);
