@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <memory>
 #include <optional>
 #include <unordered_map>
+#include <utility>
 
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/database_internal.h"
@@ -83,12 +83,12 @@ KeypointRowsOf QueryKeypointRows(sqlite3* db, Database::Impl* impl, const std::s
 // For the bulk readers: every image's count in one query (one statement per
 // pair cost ~1 s of reading a 45k-pair database).
 KeypointRowsOf AllKeypointRows(sqlite3* db, Database::Impl* impl, const std::string& path) {
-  auto rows = std::make_shared<std::unordered_map<image_t, int64_t>>();
+  std::unordered_map<image_t, int64_t> rows;
   Statement kp(db, impl, path, "SELECT image_id, rows FROM keypoints;");
-  while (kp.Step()) (*rows)[static_cast<image_t>(kp.ColumnInt64(0))] = kp.ColumnInt64(1);
-  return [rows](image_t image_id) -> std::optional<int64_t> {
-    const auto it = rows->find(image_id);
-    if (it == rows->end()) return std::nullopt;
+  while (kp.Step()) rows[static_cast<image_t>(kp.ColumnInt64(0))] = kp.ColumnInt64(1);
+  return [rows = std::move(rows)](image_t image_id) -> std::optional<int64_t> {
+    const auto it = rows.find(image_id);
+    if (it == rows.end()) return std::nullopt;
     return it->second;
   };
 }
