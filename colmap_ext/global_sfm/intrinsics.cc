@@ -87,6 +87,33 @@ std::vector<int> PairsForGroup(const ViewGraph& graph, int group, const std::vec
 
 namespace {
 
+// Golden-section search for the minimum of a unimodal f on [a, b]: num_steps
+// interval reductions, one evaluation each (the surviving inner point keeps
+// its value); returns the final interval's midpoint.
+template <typename F>
+double GoldenSectionMinimize(const F& f, double a, double b, int num_steps) {
+  const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c = b - ratio * (b - a), d = a + ratio * (b - a);
+  double fc = f(c), fd = f(d);
+  for (int step = 0; step < num_steps; ++step) {
+    const bool last = step + 1 == num_steps;
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - ratio * (b - a);
+      if (!last) fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + ratio * (b - a);
+      if (!last) fd = f(d);
+    }
+  }
+  return 0.5 * (a + b);
+}
+
 // The next group: most usable epipolar pairs given the groups already done.
 int NextGroup(const ViewGraph& graph, const std::vector<char>& done) {
   int best = -1;
@@ -166,29 +193,8 @@ double SearchAlpha(const ViewGraph& graph, const std::vector<int>& pairs, int gr
     hi = candidates[std::min(n - 1, best + 1)];
   }
   if (options.refine_distortion) {
-    // Golden section: each step keeps one inner point and its score, so it
-    // costs one score instead of two.
-    double a = lo, b = hi;
-    const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
-    double c = b - ratio * (b - a), d = a + ratio * (b - a);
-    double score_c = DistortionScore(graph, pairs, group, c, options);
-    double score_d = DistortionScore(graph, pairs, group, d, options);
-    for (int it = 0; it < 12; ++it) {
-      if (score_c < score_d) {
-        b = d;
-        d = c;
-        score_d = score_c;
-        c = b - ratio * (b - a);
-        if (it + 1 < 12) score_c = DistortionScore(graph, pairs, group, c, options);
-      } else {
-        a = c;
-        c = d;
-        score_c = score_d;
-        d = a + ratio * (b - a);
-        if (it + 1 < 12) score_d = DistortionScore(graph, pairs, group, d, options);
-      }
-    }
-    best_alpha = 0.5 * (a + b);
+    best_alpha = GoldenSectionMinimize(
+        [&](double alpha) { return DistortionScore(graph, pairs, group, alpha, options); }, lo, hi, 12);
   }
   return best_alpha;
 }
@@ -333,16 +339,12 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
     const int best = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     double fov = fovs[best];
     if (options.refine_focal_vote) {
-      // Golden-section maximisation between the neighbouring samples.
-      double a = fovs[std::max(0, best - 1)], b = fovs[std::min(n - 1, best + 1)];
-      const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
-      for (int it = 0; it < 30; ++it) {
-        const double c = b - ratio * (b - a), d = a + ratio * (b - a);
-        const double vc = FocalVote(*graph, voting_pairs, g, focal_of_fov(c), focals, options.focal_vote_std);
-        const double vd = FocalVote(*graph, voting_pairs, g, focal_of_fov(d), focals, options.focal_vote_std);
-        (vc > vd ? b : a) = vc > vd ? d : c;
-      }
-      fov = 0.5 * (a + b);
+      // The vote's maximum between the neighbouring samples.
+      fov = GoldenSectionMinimize(
+          [&](double fov_deg) {
+            return -FocalVote(*graph, voting_pairs, g, focal_of_fov(fov_deg), focals, options.focal_vote_std);
+          },
+          fovs[std::max(0, best - 1)], fovs[std::min(n - 1, best + 1)], 30);
     }
     group.focal_length = focal_of_fov(fov);
     focals[g] = group.focal_length;
