@@ -1,9 +1,10 @@
 # COLMAP-facing code. Layers (a folder may use the ones before it):
-#   util -> io -> controllers -> synthetic, retrieval, global_sfm -> exe
+#   util -> io -> controllers -> synthetic, matching -> retrieval, global_sfm -> exe
 add_subdirectory(util)
 add_subdirectory(io)
 add_subdirectory(controllers)
 add_subdirectory(synthetic)
+add_subdirectory(matching)
 add_subdirectory(retrieval)
 add_subdirectory(global_sfm)
 
