@@ -7,6 +7,8 @@
 #include "colmap_ext/controllers/colmap_runner.h"
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/io/database.h"
+#include "colmap_ext/matching/pair_matching.h"
+#include "colmap_ext/matching/sift_matching_options.h"
 #include "colmap_ext/retrieval/collection_reader.h"
 #include "colmap_ext/retrieval/knn_index.h"
 #include "colmap_ext/retrieval/pair_list.h"
@@ -34,6 +36,8 @@ void AddFvMstMatchingOptions(OptionManager* om, FvMstMatchingOptions* o) {
                        "extra pairs with the next N images in name order (video; 0 = off)");
   om->AddDefaultOption(s + "seed", &o->seed, "random seed (sampling, GMM initialisation)");
   om->AddDefaultOption(s + "pairs_only", &o->pairs_only, "only write the pair list, do not match");
+  om->AddChoiceOption(s + "descriptor_matcher", &o->descriptor_matcher, {"salientgs", "colmap"},
+                      "who matches the pairs' descriptors (COLMAP verifies either way)");
   om->AddDefaultOption(s + "pair_list_path", &o->pair_list_path,
                        "pair list output (default: <database folder>/fv_mst_pairs.txt)");
   om->AddDefaultOption(s + "num_threads", &o->num_threads, "CPU threads (-1 = all)");
@@ -44,29 +48,13 @@ std::string FvMstPairListPath(const std::string& database_path, const FvMstMatch
   return JoinPaths(ParentPath(database_path), "fv_mst_pairs.txt");
 }
 
-namespace {
-
-int MinNumInliers(const std::vector<std::string>& sift_args) {
-  for (size_t i = 0; i + 1 < sift_args.size(); ++i) {
-    if (sift_args[i] == "--SiftMatching.min_num_inliers") {
-      try {
-        return std::stoi(sift_args[i + 1]);
-      } catch (...) {
-        THROW_ERROR("--SiftMatching.min_num_inliers must be an integer, got \"" << sift_args[i + 1] << "\"");
-      }
-    }
-  }
-  return 15;  // COLMAP 3.8's default
-}
-
-}  // namespace
-
 FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const FvMstMatchingOptions& options,
                                       const std::vector<std::string>& sift_matching_args) {
   if (!options.Check()) THROW_ERROR("Invalid --FvMstMatching options (see the messages above)");
   RequireFile(database_path, "--database_path");
   FvMstMatchingSummary summary;
-  summary.min_num_inliers = MinNumInliers(sift_matching_args);
+  const SiftMatchingOptions sift_matching = ReadSiftMatchingOptions(sift_matching_args);
+  summary.min_num_inliers = sift_matching.min_num_inliers;
   summary.pair_list_path = FvMstPairListPath(database_path, options);
   if (!ExistsDir(ParentPath(summary.pair_list_path))) {
     THROW_ERROR("Cannot write the pair list " << summary.pair_list_path << ": its folder does not exist");
@@ -104,12 +92,33 @@ FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const Fv
   LOG(INFO) << "Wrote " << names.size() << " pairs to " << summary.pair_list_path;
   if (options.pairs_only) return summary;
 
+  // With raw matches in the database, matches_importer only verifies.
+  bool ours = options.descriptor_matcher == "salientgs";
+  if (ours && sift_matching.guided_matching) {
+    LOG(WARNING) << "--SiftMatching.guided_matching 1: COLMAP's matcher matches the pairs (ours is not guided)";
+    ours = false;
+  }
+  if (ours) {
+    std::vector<std::pair<image_t, image_t>> id_pairs;
+    id_pairs.reserve(retrieval.pairs.size());
+    for (const auto& p : retrieval.pairs) {
+      id_pairs.emplace_back(collection.image_ids[p.image1], collection.image_ids[p.image2]);
+    }
+    Database database(database_path, /*create=*/false);
+    const PairMatchingSummary matching = MatchImagePairs(&database, id_pairs, sift_matching);
+    summary.matching_s = matching.read_s + matching.match_s + matching.write_s;
+    summary.descriptor_matcher = matching.used_avx2 ? "salientgs (AVX2)" : "salientgs";
+    LOG(INFO) << "Matched " << matching.num_pairs_matched << " pairs (" << matching.num_matches << " matches, "
+              << matching.num_pairs_skipped << " pairs already matched) in " << FormatDuration(summary.matching_s);
+  } else {
+    summary.descriptor_matcher = "colmap";
+  }
   timer.Restart();
   std::vector<std::string> args = {"--database_path", database_path, "--match_list_path",
                                    summary.pair_list_path, "--match_type", "pairs"};
   args.insert(args.end(), sift_matching_args.begin(), sift_matching_args.end());
   RunColmapCommand("matches_importer", args);
-  summary.matching_s = timer.ElapsedSeconds();
+  (ours ? summary.verification_s : summary.matching_s) = timer.ElapsedSeconds();
   summary.matched = true;
 
   // 7. Verified pairs among the selected ones.
@@ -151,7 +160,13 @@ std::string FormatFvMstSummary(const FvMstMatchingSummary& s) {
       << s.retrieval.Total() << " s)\n"
       << "  time pair list:       " << FormatDuration(s.write_s) << "\n";
   if (s.matched) {
-    out << "  time COLMAP matching: " << FormatDuration(s.matching_s) << "\n"
+    if (s.descriptor_matcher == "colmap") {
+      out << "  time COLMAP matching: " << FormatDuration(s.matching_s) << " (and verification)\n";
+    } else {
+      out << "  time matching:        " << FormatDuration(s.matching_s) << " (" << s.descriptor_matcher << ")\n"
+          << "  time COLMAP verification: " << FormatDuration(s.verification_s) << "\n";
+    }
+    out
         << "  verified pairs:       " << s.num_verified_pairs << " of " << s.num_pairs << " with >= "
         << s.min_num_inliers << " inliers\n";
   } else {

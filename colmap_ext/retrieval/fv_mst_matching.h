@@ -1,7 +1,8 @@
 // The body of `colmap fv_mst_matcher`: read SIFT from the database, select
 // pairs by Fisher-vector retrieval + maximum spanning tree, write the pair
-// list, let COLMAP's `matches_importer --match_type pairs` match and verify
-// exactly those pairs, then count the verified ones.
+// list, match those pairs (our matcher, colmap_ext/matching, or COLMAP's), let
+// COLMAP's `matches_importer --match_type pairs` verify them, then count the
+// verified ones.
 #pragma once
 
 #include <string>
@@ -27,7 +28,11 @@ struct FvMstMatchingSummary {
   std::string index_name;
   double read_s = 0;       // descriptors from the database
   double write_s = 0;      // pair list
-  double matching_s = 0;   // COLMAP matches_importer (0 with pairs_only)
+  // Descriptor matching: ours, or COLMAP's matches_importer (then its verification
+  // too, verification_s = 0); 0 with pairs_only.
+  double matching_s = 0;
+  double verification_s = 0;  // COLMAP matches_importer on our raw matches
+  std::string descriptor_matcher;  // who matched: "salientgs" (+ " (AVX2)") or "colmap"
   bool matched = false;
   int min_num_inliers = 15;
   int64_t num_verified_pairs = 0;  // selected pairs with >= min_num_inliers inliers
@@ -39,8 +44,9 @@ struct FvMstMatchingSummary {
 std::string FvMstPairListPath(const std::string& database_path, const FvMstMatchingOptions& options);
 
 // `sift_matching_args`: ["--SiftMatching.key", "value", ...] forwarded to COLMAP.
-// Throws salientgs::Error on bad input or a COLMAP failure; the database is
-// only written by COLMAP (in its own transactions).
+// Throws salientgs::Error on bad input or a COLMAP failure. The database gains
+// rows only: raw matches (ours, in batched transactions, or COLMAP's) and
+// COLMAP's verified geometries.
 FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const FvMstMatchingOptions& options,
                                       const std::vector<std::string>& sift_matching_args);
 

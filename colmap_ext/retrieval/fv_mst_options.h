@@ -36,8 +36,14 @@ struct FvMstMatchingOptions {
   int sequential_overlap = 0;
   // Seed of every random choice (descriptor sampling, GMM initialisation).
   int seed = 42;
-  // Only write the pair list; do not run COLMAP's matcher.
+  // Only write the pair list; do not match.
   bool pairs_only = false;
+  // Who matches the descriptors of the selected pairs (COLMAP verifies either way):
+  // "salientgs": our matcher (colmap_ext/matching: COLMAP 3.8's CPU matches,
+  //   found ~10x faster), then `matches_importer` only verifies;
+  // "colmap": COLMAP's `matches_importer` matches and verifies.
+  // --SiftMatching.guided_matching 1 always uses COLMAP's (only it re-matches guided).
+  std::string descriptor_matcher = "salientgs";
   // Where the pair list is written; empty = "<database_path>.fv_mst_pairs.txt".
   std::string pair_list_path;
   // Threads for encoding and search (-1 = all cores).

@@ -11,9 +11,11 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <set>
 
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
+#include "colmap_ext/matching/sift_matcher.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/controllers/colmap_runner.h"
 #include "colmap_ext/synthetic/synthetic_database.h"
@@ -149,6 +151,35 @@ TEST(ColmapPipeline, DatabaseCountsMatchTheExtractorAndGeometriesHold) {
   for (const auto& [config, count] : configs) std::cout << " " << config << ": " << count;
   std::cout << std::endl;
   EXPECT_GE(verified, static_cast<size_t>(run->options.num_views));
+}
+
+// fv_mst_matcher's own descriptor matcher finds the exact two nearest
+// neighbours (COLMAP's brute-force criteria); COLMAP 3.8's CPU matcher finds
+// them approximately (FLANN kd-trees), so on real SIFT the two must agree on
+// nearly every match, and ours must not find fewer.
+TEST(ColmapPipeline, OurDescriptorMatcherAgreesWithColmapsRawMatches) {
+  GET_RUN_OR_SKIP(run);
+  Database database(run->database_path, /*create=*/false);
+  const auto all = database.ReadAllMatches();
+  ASSERT_EQ(all.size(), static_cast<size_t>(run->options.num_views * (run->options.num_views - 1) / 2));
+  size_t num_ours = 0, num_colmap = 0, num_shared = 0;
+  for (const auto& [pair_id, colmap_matches] : all) {
+    const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
+    const FeatureMatches ours = MatchSiftDescriptors(MatchingDescriptors(database.ReadDescriptors(id1)),
+                                                     MatchingDescriptors(database.ReadDescriptors(id2)),
+                                                     SiftMatchingOptions());
+    // As sets: the cross-checked set does not depend on the direction COLMAP
+    // matched the pair in, its order does.
+    std::set<std::pair<point2D_t, point2D_t>> colmap_set;
+    for (const FeatureMatch& m : colmap_matches) colmap_set.emplace(m.point2D_idx1, m.point2D_idx2);
+    for (const FeatureMatch& m : ours) num_shared += colmap_set.count({m.point2D_idx1, m.point2D_idx2});
+    num_ours += ours.size();
+    num_colmap += colmap_matches.size();
+  }
+  std::cout << "raw matches: ours " << num_ours << ", COLMAP " << num_colmap << ", shared " << num_shared << std::endl;
+  EXPECT_GT(num_colmap, 1000u);
+  EXPECT_GE(num_ours, num_colmap * 98 / 100);
+  EXPECT_GE(num_shared, std::max(num_ours, num_colmap) * 93 / 100);  // measured: 95.6 %
 }
 
 TEST(ColmapPipeline, AllImagesRegisteredAndOurReprojectionErrorsMatchColmap) {

@@ -122,6 +122,8 @@ TEST(FvMstMatching, OptionsParseFromTheCommandLine) {
   EXPECT_TRUE(o.pairs_only);
   EXPECT_EQ(o.num_components, 64);
   EXPECT_EQ(om.PassThroughArgs("SiftMatching"), (std::vector<std::string>{"--SiftMatching.max_ratio", "0.7"}));
+  EXPECT_EQ(o.descriptor_matcher, "salientgs");
+  EXPECT_FALSE(om.Parse({"--FvMstMatching.descriptor_matcher", "flann"}));
 }
 
 TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
@@ -135,9 +137,27 @@ TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
   o.pairs_only = false;
   const FvMstMatchingSummary s = RunFvMstMatching(dir.File("db.db"), o, {"--SiftMatching.num_threads", "1"});
   EXPECT_TRUE(s.matched);
+  EXPECT_EQ(s.descriptor_matcher.rfind("salientgs", 0), 0u) << s.descriptor_matcher;
   EXPECT_LE(s.num_verified_pairs, s.num_pairs);
-  Database db(dir.File("db.db"), false);
-  EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
+  {
+    // Our raw matches for every selected pair, COLMAP's verification of each.
+    Database db(dir.File("db.db"), false);
+    EXPECT_EQ(static_cast<int64_t>(db.NumMatchedPairs()), s.num_pairs);
+    EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
+  }
+  // COLMAP's matcher instead (and guided matching, which only it does): same pairs.
+  for (const bool guided : {false, true}) {
+    WriteSyntheticDatabase(dir.File(guided ? "guided.db" : "colmap.db"), places);
+    FvMstMatchingOptions c = o;
+    c.descriptor_matcher = guided ? "salientgs" : "colmap";
+    const FvMstMatchingSummary sc = RunFvMstMatching(
+        dir.File(guided ? "guided.db" : "colmap.db"), c,
+        {"--SiftMatching.num_threads", "1", "--SiftMatching.guided_matching", guided ? "1" : "0"});
+    EXPECT_EQ(sc.descriptor_matcher, "colmap");
+    EXPECT_EQ(sc.num_pairs, s.num_pairs);
+    Database db(dir.File(guided ? "guided.db" : "colmap.db"), false);
+    EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
+  }
   // A COLMAP failure (bad forwarded option) is an error, not a crash.
   EXPECT_THROW(RunFvMstMatching(dir.File("db.db"), o, {"--SiftMatching.no_such_option", "1"}), Error);
 }
