@@ -44,8 +44,9 @@ Eigen::Vector3d PairDirection(const ViewGraph& graph, const ImagePair& pair) {
   return (-(graph.images[pair.image_idx2].rotation.transpose() * pair.translation)).normalized();
 }
 
-double Solve(const TranslationAveragingOptions& options, double function_tolerance, const ViewGraph& graph,
-             const std::vector<int>& pairs, std::vector<Eigen::Vector3d>* centers, int* num_iterations) {
+double Solve(const TranslationAveragingOptions& options, double function_tolerance, int num_threads,
+             const ViewGraph& graph, const std::vector<int>& pairs, std::vector<Eigen::Vector3d>* centers,
+             int* num_iterations) {
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -77,7 +78,7 @@ double Solve(const TranslationAveragingOptions& options, double function_toleran
   solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
   solver_options.linear_solver_ordering.reset(ordering);
   solver_options.max_num_iterations = options.max_num_iterations;
-  solver_options.num_threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+  solver_options.num_threads = num_threads;
   solver_options.function_tolerance = function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   std::string error;
@@ -116,17 +117,32 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
   const int n = static_cast<int>(graph->images.size());
   std::mt19937 rng(options.seed);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-  std::vector<Eigen::Vector3d> best;
-  for (int start = 0; start < options.num_random_starts; ++start) {
-    std::vector<Eigen::Vector3d> centers(n);
+  const int num_threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+  // The starts are drawn in order (the same starts for any thread count) and
+  // solved side by side, one thread each: the sparse factorisation of a solve
+  // is sequential, so parallel solves keep the cores busier than one solve on
+  // all of them.
+  const int num_starts = options.num_random_starts;
+  std::vector<std::vector<Eigen::Vector3d>> starts(num_starts, std::vector<Eigen::Vector3d>(n));
+  for (auto& centers : starts) {
     for (auto& c : centers) c = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
-    const double cost = Solve(options, options.start_function_tolerance, *graph, pairs, &centers, &s.num_iterations);
-    if (s.best_start < 0 || cost < s.best_cost) {
+  }
+  const int num_parallel = std::max(1, std::min(num_threads, num_starts));
+  std::vector<double> costs(num_starts);
+  std::vector<int> iterations(num_starts, 0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(num_parallel)
+  for (int start = 0; start < num_starts; ++start) {
+    costs[start] = Solve(options, options.start_function_tolerance, std::max(1, num_threads / num_parallel), *graph,
+                         pairs, &starts[start], &iterations[start]);
+  }
+  for (int start = 0; start < num_starts; ++start) {
+    s.num_iterations += iterations[start];
+    if (s.best_start < 0 || costs[start] < s.best_cost) {
       s.best_start = start;
-      s.best_cost = cost;
-      best = centers;
+      s.best_cost = costs[start];
     }
   }
+  std::vector<Eigen::Vector3d> best = std::move(starts[s.best_start]);
   // Drop pairs that disagree with the solution, then solve once more from it.
   const double max_cos = std::cos(options.max_angle_error * M_PI / 180.0);
   std::vector<int> kept;
@@ -163,7 +179,7 @@ bool AverageTranslations(const TranslationAveragingOptions& options, ViewGraph* 
     }
   }
   s.num_pairs_used = static_cast<int>(connected.size());
-  Solve(options, options.function_tolerance, *graph, connected, &best, &s.num_iterations);
+  Solve(options, options.function_tolerance, num_threads, *graph, connected, &best, &s.num_iterations);
   for (int i = 0; i < n; ++i) {
     if (graph->images[i].registered) graph->images[i].center = best[i];
   }
