@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCholesky>
 
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/util/logging.h"
@@ -24,6 +25,7 @@ bool EpipolarAdjustmentOptions::Check() const {
   CHECK_OPTION_GT(irls_epsilon, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
+  CHECK_OPTION_GT(max_direct_solver_coupling, 0.0);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   if (!CheckSfmDevice(device)) return false;
   return true;
@@ -120,6 +122,31 @@ Matrix9d FactorForm(const double* lower) {
 
 }  // namespace
 
+double CholeskyCoupling(int num_images, const std::vector<std::pair<int, int>>& edges) {
+  if (num_images <= 0) return 0;
+  // Any SPD matrix of the pattern will do: the graph Laplacian plus the identity.
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<double> diagonal(num_images, 1.0);
+  for (const auto& [a, b] : edges) {
+    if (a == b) continue;
+    entries.emplace_back(std::max(a, b), std::min(a, b), -1.0);
+    diagonal[a] += 1;
+    diagonal[b] += 1;
+  }
+  for (int i = 0; i < num_images; ++i) entries.emplace_back(i, i, diagonal[i]);
+  Eigen::SparseMatrix<double> A(num_images, num_images);
+  A.setFromTriplets(entries.begin(), entries.end());  // duplicates add up: still SPD
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt(A);
+  if (llt.info() != Eigen::Success) return num_images;
+  const Eigen::SparseMatrix<double>& L = llt.matrixL().nestedExpression();
+  double sum_squares = 0;
+  for (int j = 0; j < L.outerSize(); ++j) {
+    const double count = L.outerIndexPtr()[j + 1] - L.outerIndexPtr()[j];
+    sum_squares += count * count;
+  }
+  return std::sqrt(sum_squares / num_images);
+}
+
 void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
                            const std::vector<std::vector<Eigen::Vector3d>>& bearings, ViewGraph* graph,
                            EpipolarAdjustmentSummary* summary) {
@@ -147,6 +174,13 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
   }
   s.num_pairs = static_cast<int>(pairs.size());
   if (pairs.empty()) return;
+  {
+    std::vector<std::pair<int, int>> edges;
+    for (int p : pairs) edges.emplace_back(graph->pairs[p].image_idx1, graph->pairs[p].image_idx2);
+    s.coupling = CholeskyCoupling(n, edges);
+  }
+  s.used_direct_solver = graph->NumRegistered() <= options.max_num_images_direct_solver &&
+                         s.coupling <= options.max_direct_solver_coupling;
 
   Parameters x;
   x.quaternions.resize(n);
@@ -252,9 +286,7 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
         else problem.SetParameterLowerBound(block, 0, 0.2);
       }
       ceres::Solver::Options solver_options;
-      solver_options.linear_solver_type = graph->NumRegistered() <= options.max_num_images_direct_solver
-                                              ? ceres::SPARSE_NORMAL_CHOLESKY
-                                              : ceres::CGNR;
+      solver_options.linear_solver_type = s.used_direct_solver ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::CGNR;
       solver_options.preconditioner_type = ceres::JACOBI;
       solver_options.max_num_iterations = options.max_num_iterations;
       solver_options.num_threads = num_threads;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "colmap_ext/global_sfm/view_graph.h"
@@ -38,11 +39,15 @@ struct EpipolarAdjustmentOptions {
   // (0 = all, the reference): the loss is already well determined by a few
   // dozen pairs per image, and the cost is linear in the pairs.
   int max_num_pairs_per_image = 20;
-  // Above this many images the normal equations are solved iteratively (CGNR).
-  // (Measured: CGNR is faster on synth300, whose pairs couple all images and
-  // fill the factorisation in: EA 2.0 -> 1.3 s CPU; 2.5x slower on synth1000's
-  // local graph.)
+  // The normal equations are solved by sparse Cholesky unless the images are
+  // more than this many, or their coupling (CholeskyCoupling) exceeds
+  // max_direct_solver_coupling; then iteratively (CGNR). Graph density decides,
+  // not the image count: synth300's pairs couple all images and fill the
+  // factorisation in (CGNR: EA solves 2.9 -> 1.3 s, same result), while CGNR is
+  // 2.5x slower on synth1000's local graph and slower on synth80 (0.52 -> 0.70 s).
   int max_num_images_direct_solver = 1000;
+  // Measured coupling: synth80 33 and synth1000 48 (direct faster), synth300 102.
+  double max_direct_solver_coupling = 70;
   int num_threads = -1;
   // Where the per-pair W builds and pruning run: "auto", "cpu" or "cuda" (pair_reductions.h).
   std::string device = "auto";
@@ -59,7 +64,15 @@ struct EpipolarAdjustmentSummary {
   double build_seconds = 0;
   double solve_seconds = 0;
   bool used_cuda = false;
+  double coupling = 0;  // CholeskyCoupling of the pair graph
+  bool used_direct_solver = true;
 };
+
+// How many images each image is coupled to once the others are eliminated:
+// the root mean square column count of the Cholesky factor of a matrix with
+// the pattern of the image graph (AMD ordering). About the number of images on
+// a complete graph, the ordering's band on a local one (exposed for tests).
+double CholeskyCoupling(int num_images, const std::vector<std::pair<int, int>>& edges);
 
 // Refines rotations, centres and focal lengths of the registered images over
 // the pairs with valid_translation; narrows match_active to the final inliers.

@@ -113,7 +113,8 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     RunEpipolarAdjustment(epipolar_adjustment, bearings, &graph, &ea);
     LOG(INFO) << "Epipolar adjustment: " << ea.num_pairs << " pairs, " << ea.num_active_matches
               << " active matches, cost " << ea.initial_cost << " -> " << ea.final_cost << ", " << ea.num_lm_iterations
-              << " LM iterations (W builds " << ea.build_seconds << " s, solves " << ea.solve_seconds << " s)";
+              << " LM iterations (" << (ea.used_direct_solver ? "sparse Cholesky" : "CGNR") << ", coupling "
+              << ea.coupling << "; W builds " << ea.build_seconds << " s, solves " << ea.solve_seconds << " s)";
     for (size_t g = 0; g < graph.groups.size(); ++g) {
       LOG(INFO) << "Camera group " << g << ": focal length " << graph.groups[g].focal_length << " px";
     }
