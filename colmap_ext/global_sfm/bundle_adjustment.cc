@@ -315,27 +315,11 @@ class PrincipalPointTestCallback : public ceres::IterationCallback {
   double initial_cost_ = 0;
 };
 
-// One observation's residual with its parameter blocks (pose, point, camera).
-struct Residual {
-  Eigen::Vector2d observed;
-  int num_params;
-  const double* params[3];
-
-  // The cost is built on the stack: cheaper than one heap cost per observation.
-  bool Evaluate(double* residual, double** jacobians) const {
-    switch (num_params) {
-      case 3: return AnalyticReprojectionCost<3>(observed).Evaluate(params, residual, jacobians);
-      case 4: return AnalyticReprojectionCost<4>(observed).Evaluate(params, residual, jacobians);
-      default: return AnalyticReprojectionCost<5>(observed).Evaluate(params, residual, jacobians);
-    }
-  }
-};
-
 // A few robustly weighted Gauss-Newton steps on one parameter block of size N
-// (slot `block` of the parameters of its residuals get(0..n-1), which all
-// point at `values`), the other blocks held fixed.
-template <int N, typename GetResidual>
-void RefineBlock(const ceres::LossFunction* loss, size_t n, const GetResidual& get, int block, double* values,
+// from its n residuals, linearize(i, &r, &J) evaluating residual i and its
+// Jacobian at the current values (the other blocks held fixed).
+template <int N, typename Linearize>
+void RefineBlock(const ceres::LossFunction* loss, size_t n, const Linearize& linearize, double* values,
                  int num_steps) {
   using Matrix = Eigen::Matrix<double, N, N>;
   using Vector = Eigen::Matrix<double, N, 1>;
@@ -345,10 +329,8 @@ void RefineBlock(const ceres::LossFunction* loss, size_t n, const GetResidual& g
     Vector g = Vector::Zero();
     for (size_t i = 0; i < n; ++i) {
       Eigen::Vector2d r;
-      Eigen::Matrix<double, 2, N, Eigen::RowMajor> J;
-      double* jacobians[3] = {nullptr, nullptr, nullptr};
-      jacobians[block] = J.data();
-      if (!get(i).Evaluate(r.data(), jacobians)) return;
+      Eigen::Matrix<double, 2, N> J;
+      linearize(i, &r, &J);
       double rho[3] = {r.squaredNorm(), 1, 0};
       if (loss) loss->Evaluate(r.squaredNorm(), rho);
       H.noalias() += rho[1] * J.transpose() * J;
@@ -361,58 +343,89 @@ void RefineBlock(const ceres::LossFunction* loss, size_t n, const GetResidual& g
   }
 }
 
+// The pixel residual of an observation of the camera-frame point p and its
+// derivative by p, for the camera's parameter count.
+void ProjectObservation(int num_params, const double* camera, const Eigen::Vector3d& p, const Eigen::Vector2d& observed,
+                        Eigen::Vector2d* residual, Eigen::Matrix<double, 2, 3>* J_p) {
+  const auto project = [&](const auto& projection) {
+    *residual = projection.residual;
+    *J_p = projection.PointJacobian();
+  };
+  switch (num_params) {
+    case 3: return project(CameraProjection<3>(camera, p, observed));
+    case 4: return project(CameraProjection<4>(camera, p, observed));
+    default: return project(CameraProjection<5>(camera, p, observed));
+  }
+}
+
 // Brings the points left out of the joint solve (and the poses, from all
 // observations) to the joint solution: the subset fits the cameras with
 // fewer observations than the model holds, so its poses are refined in turn
 // with the points fixed (independent 6-parameter problems, the intrinsics
-// kept) and the points with the poses fixed (3-parameter problems).
+// kept) and the points with the poses fixed (3-parameter problems). Each
+// pose's rotation is computed once per step, not once per observation
+// (measured on synth300, 890k observations, 3 rounds: 1.34 -> 0.85 s).
 void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruction& model,
                         const std::vector<char>& in_solve, Variables* x) {
   const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
-  // Per image, what its residuals need (one lookup per image, not per observation).
   struct ImageRef {
-    size_t index;
     double* pose;
     const double* camera;
     int num_params;
     const std::vector<Point2D>* points2D;
   };
-  std::unordered_map<image_t, ImageRef> images;
-  images.reserve(model.NumImages());
-  std::vector<double*> poses;
+  std::vector<ImageRef> images;
+  std::unordered_map<image_t, int> index_of_image;
+  index_of_image.reserve(model.NumImages());
   for (const auto& [id, image] : model.Images()) {
-    images[id] = ImageRef{poses.size(), x->poses.at(id).data(), x->cameras.at(image.camera_id).data(),
-                          static_cast<int>(model.GetCamera(image.camera_id).params.size()), &image.points2D};
-    poses.push_back(x->poses.at(id).data());
+    index_of_image[id] = static_cast<int>(images.size());
+    images.push_back(ImageRef{x->poses.at(id).data(), x->cameras.at(image.camera_id).data(),
+                              static_cast<int>(model.GetCamera(image.camera_id).params.size()), &image.points2D});
   }
-  // Residuals ordered by point (point k owns [point_begin[k], point_begin[k + 1])),
-  // and per image the indices of its residuals.
-  std::vector<Residual> residuals;
-  residuals.reserve(model.ComputeNumObservations());
+  // Observations ordered by point (point k owns [point_begin[k], point_begin[k + 1])),
+  // and per image the indices of its observations.
+  struct Observation {
+    Eigen::Vector2d xy;
+    int image;
+    int point;
+  };
+  std::vector<Observation> observations;
+  observations.reserve(model.ComputeNumObservations());
   std::vector<size_t> point_begin(x->point_ids.size() + 1, 0);
-  std::vector<std::vector<size_t>> image_residuals(poses.size());
+  std::vector<std::vector<size_t>> image_observations(images.size());
   for (size_t k = 0; k < x->point_ids.size(); ++k) {
-    point_begin[k] = residuals.size();
+    point_begin[k] = observations.size();
     for (const TrackElement& el : model.GetPoint3D(x->point_ids[k]).track) {
-      const ImageRef& image = images.at(el.image_id);
-      image_residuals[image.index].push_back(residuals.size());
-      residuals.push_back(
-          Residual{(*image.points2D)[el.point2D_idx].xy, image.num_params, {image.pose, x->points[k].data(), image.camera}});
+      const int i = index_of_image.at(el.image_id);
+      image_observations[i].push_back(observations.size());
+      observations.push_back(Observation{(*images[i].points2D)[el.point2D_idx].xy, i, static_cast<int>(k)});
     }
   }
-  point_begin.back() = residuals.size();
+  point_begin.back() = observations.size();
   const int num_points = static_cast<int>(x->point_ids.size());
-  const int num_images = static_cast<int>(poses.size());
+  const int num_images = static_cast<int>(images.size());
+  std::vector<Eigen::Matrix3d> rotations(num_images);
   // Gauss-Newton steps: from the cameras of the solve, each point starts off
   // by a (small) triangulation update; later updates are tiny and one step
   // each suffices (measured on synth300: 2/2 steps per round no better).
   auto refine_points = [&](bool all) {
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < num_images; ++i) rotations[i] = AngleAxisRotation(images[i].pose).R;
 #pragma omp parallel for schedule(dynamic, 256)
     for (int k = 0; k < num_points; ++k) {
       if (!all && in_solve[k]) continue;
-      const Residual* first = residuals.data() + point_begin[k];
+      const Observation* first = observations.data() + point_begin[k];
+      const Eigen::Map<const Eigen::Vector3d> X(x->points[k].data());
       RefineBlock<3>(
-          loss.get(), point_begin[k + 1] - point_begin[k], [first](size_t i) -> const Residual& { return first[i]; }, 1,
+          loss.get(), point_begin[k + 1] - point_begin[k],
+          [&](size_t j, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 3>* J) {
+            const ImageRef& image = images[first[j].image];
+            const Eigen::Matrix3d& R = rotations[first[j].image];
+            Eigen::Matrix<double, 2, 3> J_p;
+            ProjectObservation(image.num_params, image.camera, R * X + Eigen::Map<const Eigen::Vector3d>(image.pose + 3),
+                               first[j].xy, r, &J_p);
+            *J = J_p * R;
+          },
           x->points[k].data(), all ? 1 : 2);
     }
   };
@@ -420,60 +433,105 @@ void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruc
   for (int round = 0; round < options.num_refinement_rounds; ++round) {
 #pragma omp parallel for schedule(dynamic, 4)
     for (int i = 0; i < num_images; ++i) {
-      const std::vector<size_t>& indices = image_residuals[i];
+      const ImageRef& image = images[i];
+      const std::vector<size_t>& indices = image_observations[i];
+      const AngleAxisRotation rotation(image.pose);
+      const Eigen::Map<const Eigen::Vector3d> t(image.pose + 3);
       RefineBlock<6>(
-          loss.get(), indices.size(), [&](size_t j) -> const Residual& { return residuals[indices[j]]; }, 0, poses[i], 1);
+          loss.get(), indices.size(),
+          [&](size_t j, Eigen::Vector2d* r, Eigen::Matrix<double, 2, 6>* J) {
+            const Observation& obs = observations[indices[j]];
+            const Eigen::Map<const Eigen::Vector3d> X(x->points[obs.point].data());
+            const Eigen::Vector3d RX = rotation.R * X;
+            Eigen::Matrix<double, 2, 3> J_p;
+            ProjectObservation(image.num_params, image.camera, RX + t, obs.xy, r, &J_p);
+            J->leftCols<3>() = J_p * rotation.RotatedPointJacobian(X, RX);
+            J->rightCols<3>() = J_p;
+          },
+          image.pose, 1);
     }
     refine_points(true);
   }
 }
 
+// The reprojection error (pixels) of every observation, point by point in
+// Point3DIds() order (point k's in [begin[k], begin[k + 1])); -1 behind the
+// camera. In parallel: one pass costs ~0.2 s at 900k observations.
+struct ObservationErrors {
+  std::vector<point3D_t> point_ids;
+  std::vector<size_t> begin;
+  std::vector<double> errors;
+};
+
+ObservationErrors ComputeObservationErrors(const Reconstruction& model) {
+  ObservationErrors e;
+  e.point_ids = model.Point3DIds();
+  const int num_points = static_cast<int>(e.point_ids.size());
+  e.begin.assign(num_points + 1, 0);
+  for (int k = 0; k < num_points; ++k) e.begin[k + 1] = e.begin[k] + model.GetPoint3D(e.point_ids[k]).track.size();
+  e.errors.resize(e.begin.back());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int k = 0; k < num_points; ++k) {
+    const Point3D& point = model.GetPoint3D(e.point_ids[k]);
+    for (size_t j = 0; j < point.track.size(); ++j) {
+      const TrackElement& el = point.track[j];
+      const Image& image = model.GetImage(el.image_id);
+      const auto proj = model.GetCamera(image.camera_id).ProjectPoint(image.cam_from_world * point.xyz);
+      e.errors[e.begin[k] + j] = proj ? (*proj - image.points2D[el.point2D_idx].xy).norm() : -1.0;
+    }
+  }
+  return e;
+}
+
+// Mean of the finite errors (as Reconstruction::ComputeMeanReprojectionError).
+double MeanError(const ObservationErrors& e) {
+  double total = 0;
+  size_t count = 0;
+  for (const double error : e.errors) {
+    if (error < 0) continue;
+    total += error;
+    ++count;
+  }
+  return count == 0 ? 0.0 : total / count;
+}
+
 // Removes observations with an error above the threshold (or behind the
 // camera) and points left with fewer than two; returns the removed observations.
 size_t FilterObservations(double max_error, Reconstruction* model, size_t* num_deleted_points) {
+  const ObservationErrors e = ComputeObservationErrors(*model);
   size_t removed = 0;
   std::vector<point3D_t> to_delete;
-  for (const point3D_t id : model->Point3DIds()) {
-    Point3D& point = model->GetPoint3D(id);
+  for (size_t k = 0; k < e.point_ids.size(); ++k) {
+    Point3D& point = model->GetPoint3D(e.point_ids[k]);
     std::vector<TrackElement> kept;
-    for (const TrackElement& el : point.track) {
-      Image& image = model->GetImage(el.image_id);
-      const auto proj = model->GetCamera(image.camera_id).ProjectPoint(image.cam_from_world * point.xyz);
-      if (proj && (*proj - image.points2D[el.point2D_idx].xy).norm() <= max_error) {
+    for (size_t j = 0; j < point.track.size(); ++j) {
+      const TrackElement& el = point.track[j];
+      const double error = e.errors[e.begin[k] + j];
+      if (error >= 0 && error <= max_error) {
         kept.push_back(el);
       } else {
-        image.points2D[el.point2D_idx].point3D_id = kInvalidPoint3DId;
+        model->GetImage(el.image_id).points2D[el.point2D_idx].point3D_id = kInvalidPoint3DId;
         ++removed;
       }
     }
-    point.track = std::move(kept);
-    if (point.track.size() < 2) to_delete.push_back(id);
+    if (kept.size() < point.track.size()) point.track = std::move(kept);
+    if (point.track.size() < 2) to_delete.push_back(e.point_ids[k]);
   }
   for (const point3D_t id : to_delete) model->DeletePoint3D(id);
   *num_deleted_points += to_delete.size();
   return removed;
 }
 
-// Sets each point's mean error and returns the mean over all observations
-// (as Reconstruction::ComputeMeanReprojectionError, in one pass).
+// Sets each point's mean error and returns the mean over all observations.
 double UpdatePointErrors(Reconstruction* model) {
-  double total = 0;
-  size_t count = 0;
-  for (const point3D_t id : model->Point3DIds()) {
-    Point3D& point = model->GetPoint3D(id);
+  const ObservationErrors e = ComputeObservationErrors(*model);
+  for (size_t k = 0; k < e.point_ids.size(); ++k) {
+    Point3D& point = model->GetPoint3D(e.point_ids[k]);
     double sum = 0;
-    for (const TrackElement& el : point.track) {
-      const Image& image = model->GetImage(el.image_id);
-      const auto proj = model->GetCamera(image.camera_id).ProjectPoint(image.cam_from_world * point.xyz);
-      if (!proj) continue;
-      const double error = (*proj - image.points2D[el.point2D_idx].xy).norm();
-      sum += error;
-      total += error;
-      ++count;
-    }
+    for (size_t j = e.begin[k]; j < e.begin[k + 1]; ++j) sum += std::max(0.0, e.errors[j]);
     point.error = point.track.empty() ? -1.0 : sum / point.track.size();
   }
-  return count == 0 ? 0.0 : total / count;
+  return MeanError(e);
 }
 
 }  // namespace
@@ -501,7 +559,7 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
                     "bundle adjustment: camera " << id << " has the unsupported model " << camera.ModelName()
                                                  << " (SIMPLE_PINHOLE, SIMPLE_RADIAL or RADIAL)");
   }
-  s.initial_mean_error = reconstruction->ComputeMeanReprojectionError();
+  s.initial_mean_error = MeanError(ComputeObservationErrors(*reconstruction));
   if (reconstruction->NumPoints3D() == 0) return;
   bool last_solve_converged = true;
   auto log_solve = [&](const ceres::Solver::Summary& solver_summary, bool refine_principal_point, const char* what) {
@@ -543,7 +601,9 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     }
   };
   const bool free_pp = options.principal_point == "refine";
-  std::unique_ptr<Joint> joint = build(options.max_num_observations);
+  const size_t max_solve_observations =
+      std::max(options.max_num_observations, options.max_num_observations_per_image * reconstruction->NumImages());
+  std::unique_ptr<Joint> joint = build(max_solve_observations);
   log_solve(joint->problem->Solve(free_pp, options.max_num_iterations), free_pp, "");
   write_back(joint.get());
   if (options.max_reprojection_error > 0) {
@@ -552,7 +612,7 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     // Without removals a second solve would start where the first ended.
     if (removed > 0 && reconstruction->NumPoints3D() > 0) {
       joint.reset();
-      joint = build(options.max_num_observations);
+      joint = build(max_solve_observations);
       log_solve(joint->problem->Solve(free_pp, options.max_num_iterations), free_pp, "");
       write_back(joint.get());
     }
@@ -565,13 +625,13 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     // solve continues the last problem, stopped as soon as the decision is
     // clear (PrincipalPointTestCallback); the model is left as it is unless
     // the principal point is kept, and then the same solve converges.
-    // A joint solve that is itself a subset (max_num_observations) is continued
+    // A joint solve that is itself a subset (max_solve_observations) is continued
     // as it is (write_back leaves it at its optimum). On larger problems the
     // test runs on a point subset, first re-converged with the centre fixed (a subset alone fits the poses a little better than the
     // whole, which must not count for the principal point); the full solve
     // with the principal point free follows only when it is kept.
     const bool subset = options.principal_point_test_observations <
-                        std::min(options.max_num_observations, reconstruction->ComputeNumObservations());
+                        std::min(max_solve_observations, reconstruction->ComputeNumObservations());
     const double threshold = options.principal_point_min_statistic * reconstruction->NumCameras();
     if (subset) {
       joint.reset();
@@ -598,7 +658,7 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
     if (s.principal_point_refined) {
       if (subset) {
         joint.reset();
-        joint = build(options.max_num_observations);
+        joint = build(max_solve_observations);
       }
       log_solve(joint->problem->Solve(true, options.max_num_iterations), true, "");
       write_back(joint.get());

@@ -51,20 +51,25 @@ struct BundleAdjustmentOptions {
   // After the first solve observations with a larger error (or behind their
   // camera) are removed, points left with fewer than two go, and a second solve runs.
   double max_reprojection_error = 4.0;  // pixels; 0 = no filtering, one solve
-  // Cost bound for large scenes: when the model holds more observations, only a
-  // deterministic subset of the points (strided, at least this many
-  // observations) enters the joint solve. The other points are then refined
-  // with the cameras fixed, and num_refinement_rounds rounds refine every pose
-  // alone (points and intrinsics fixed) and then every point alone, so that
-  // the poses still use all observations (the subset alone loses accuracy as
-  // 1/sqrt(observations)). Measured on a 2-core VM (BA wall time, load ~1):
+  // Cost bound for large scenes: when the model holds more observations than
+  // max(max_num_observations, max_num_observations_per_image x images), only a
+  // deterministic subset of the points (strided, about that many observations)
+  // enters the joint solve. The other points are then refined with the cameras
+  // fixed, and num_refinement_rounds rounds refine every pose alone (points and
+  // intrinsics fixed) and then every point alone, so that the poses still use
+  // all observations (the subset alone loses accuracy as 1/sqrt(observations)).
+  // Measured on a 2-core VM (BA wall time, load ~1):
   // synth300 (890k) all in the solve: 10.2 s, rotation error 0.00456 deg;
   // 300k, no rounds: 0.00846 deg; 300k, 3 rounds of one Gauss-Newton step
   // per block: 5.5 s, 0.00455 deg (the rounds ~0.6 s; 1 round: 0.00459).
-  // synth1000 (5.2M) from a bad pre-BA model (since fixed upstream): 1.5M:
-  // 129 s, 0.259 deg; 300k: 45 s, 0.247 deg. From the fixed one: 0.0058 deg.
+  // On today's synth300 database (pre-BA 0.009 deg) 300k / 150k / 100k give
+  // 0.00477 / 0.00470 / 0.00474 deg (BA CPU 5.4 / 4.5 / 3.7 s, jacobi), but
+  // synth1000 (5.8M, 1000 images, pre-BA 0.28 deg: the joint solve has to
+  // move every pose) needs its 300k: 0.0058 deg, 100k: 0.0094. Hence a bound
+  // that grows with the images.
   // Scenes below the bound (synth80, Strecha) are unchanged.
-  size_t max_num_observations = 300000;
+  size_t max_num_observations = 100000;
+  size_t max_num_observations_per_image = 300;
   int num_refinement_rounds = 3;
   // Linear solver of the reduced camera system: "dense_schur",
   // "sparse_schur" (SuiteSparse), "iterative_schur" (conjugate gradients,

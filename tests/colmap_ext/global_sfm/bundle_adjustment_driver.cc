@@ -3,7 +3,8 @@
 // and prints its summary and, with a ground truth, the pose accuracy.
 //   bundle_adjustment_driver MODEL_DIR [GT_DIR|-] [option=value ...]
 // Options: max_num_iterations, principal_point, linear_solver, preconditioner,
-// function_tolerance, num_threads, max_num_observations.
+// function_tolerance, num_threads, num_refinement_rounds, max_num_observations,
+// max_num_observations_per_image.
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
@@ -36,6 +37,9 @@ int main(int argc, char** argv) {
     else if (key == "num_threads") options.num_threads = std::atoi(value.c_str());
     else if (key == "num_refinement_rounds") options.num_refinement_rounds = std::atoi(value.c_str());
     else if (key == "max_num_observations") options.max_num_observations = std::strtoull(value.c_str(), nullptr, 10);
+    else if (key == "max_num_observations_per_image") {
+      options.max_num_observations_per_image = std::strtoull(value.c_str(), nullptr, 10);
+    }
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;

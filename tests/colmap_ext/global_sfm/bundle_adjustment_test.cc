@@ -175,6 +175,7 @@ TEST(BundleAdjustment, SubsetSolveStillRefinesEveryPoint) {
   }
   BundleAdjustmentOptions options;
   options.max_num_observations = model.ComputeNumObservations() / 4;
+  options.max_num_observations_per_image = 0;
   BundleAdjustmentSummary summary;
   RunBundleAdjustment(options, &model, &summary);
   EXPECT_LT(summary.num_points_in_solve, summary.num_points / 2);
@@ -195,6 +196,7 @@ TEST(BundleAdjustment, SubsetSolveKeepsThePoseAccuracy) {
   Reconstruction full = PerturbedModel(scene, 5);
   RunBundleAdjustment(options, &full);
   options.max_num_observations = full.ComputeNumObservations() / 4;
+  options.max_num_observations_per_image = 0;
   Reconstruction subset = PerturbedModel(scene, 5), subset_alone = subset;
   BundleAdjustmentSummary summary;
   RunBundleAdjustment(options, &subset, &summary);
@@ -206,6 +208,27 @@ TEST(BundleAdjustment, SubsetSolveKeepsThePoseAccuracy) {
   const double alone_error = EvaluatePoses(subset_alone, scene.ground_truth).median_rotation_error;
   EXPECT_LT(subset_error, 1.15 * full_error);
   EXPECT_LT(subset_error, alone_error);
+}
+
+// The joint solve's bound grows with the images: max(max_num_observations,
+// max_num_observations_per_image x images).
+TEST(BundleAdjustment, SubsetBoundGrowsWithTheImages) {
+  const SyntheticDatabase scene = SmallScene();
+  Reconstruction model = PerturbedModel(scene, 5);
+  const size_t total = model.ComputeNumObservations();
+  BundleAdjustmentOptions options;
+  options.max_reprojection_error = 0;
+  options.max_num_observations = 100;
+  options.max_num_observations_per_image = total / (4 * model.NumImages());
+  BundleAdjustmentSummary summary;
+  RunBundleAdjustment(options, &model, &summary);
+  EXPECT_LT(summary.num_points_in_solve, summary.num_points / 2);
+  EXPECT_GT(summary.num_points_in_solve, summary.num_points / 8);
+  // A per-image bound beyond the model's observations: all points in the solve.
+  Reconstruction whole = PerturbedModel(scene, 5);
+  options.max_num_observations_per_image = total;
+  RunBundleAdjustment(options, &whole, &summary);
+  EXPECT_EQ(summary.num_points_in_solve, summary.num_points);
 }
 
 TEST(BundleAdjustment, LowersTheMapperErrors) {
