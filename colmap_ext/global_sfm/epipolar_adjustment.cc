@@ -10,7 +10,6 @@
 #include <omp.h>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SparseCholesky>
 
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/util/logging.h"
@@ -121,31 +120,6 @@ Matrix9d FactorForm(const double* lower) {
 }
 
 }  // namespace
-
-double CholeskyCoupling(int num_images, const std::vector<std::pair<int, int>>& edges) {
-  if (num_images <= 0) return 0;
-  // Any SPD matrix of the pattern will do: the graph Laplacian plus the identity.
-  std::vector<Eigen::Triplet<double>> entries;
-  std::vector<double> diagonal(num_images, 1.0);
-  for (const auto& [a, b] : edges) {
-    if (a == b) continue;
-    entries.emplace_back(std::max(a, b), std::min(a, b), -1.0);
-    diagonal[a] += 1;
-    diagonal[b] += 1;
-  }
-  for (int i = 0; i < num_images; ++i) entries.emplace_back(i, i, diagonal[i]);
-  Eigen::SparseMatrix<double> A(num_images, num_images);
-  A.setFromTriplets(entries.begin(), entries.end());  // duplicates add up: still SPD
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt(A);
-  if (llt.info() != Eigen::Success) return num_images;
-  const Eigen::SparseMatrix<double>& L = llt.matrixL().nestedExpression();
-  double sum_squares = 0;
-  for (int j = 0; j < L.outerSize(); ++j) {
-    const double count = L.outerIndexPtr()[j + 1] - L.outerIndexPtr()[j];
-    sum_squares += count * count;
-  }
-  return std::sqrt(sum_squares / num_images);
-}
 
 void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
                            const std::vector<std::vector<Eigen::Vector3d>>& bearings, ViewGraph* graph,

@@ -9,7 +9,6 @@
 #pragma once
 
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "colmap_ext/global_sfm/view_graph.h"
@@ -40,7 +39,7 @@ struct EpipolarAdjustmentOptions {
   // dozen pairs per image, and the cost is linear in the pairs.
   int max_num_pairs_per_image = 20;
   // The normal equations are solved by sparse Cholesky unless the images are
-  // more than this many, or their coupling (CholeskyCoupling) exceeds
+  // more than this many, or their coupling (CholeskyCoupling, view_graph.h) exceeds
   // max_direct_solver_coupling; then iteratively (CGNR). Graph density decides,
   // not the image count: synth300's pairs couple all images and fill the
   // factorisation in (CGNR: EA solves 2.9 -> 1.3 s, same result), while CGNR is
@@ -67,12 +66,6 @@ struct EpipolarAdjustmentSummary {
   double coupling = 0;  // CholeskyCoupling of the pair graph
   bool used_direct_solver = true;
 };
-
-// How many images each image is coupled to once the others are eliminated:
-// the root mean square column count of the Cholesky factor of a matrix with
-// the pattern of the image graph (AMD ordering). About the number of images on
-// a complete graph, the ordering's band on a local one (exposed for tests).
-double CholeskyCoupling(int num_images, const std::vector<std::pair<int, int>>& edges);
 
 // Refines rotations, centres and focal lengths of the registered images over
 // the pairs with valid_translation; narrows match_active to the final inliers.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <queue>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 
@@ -24,6 +25,7 @@ bool RotationAveragingOptions::Check() const {
   CHECK_OPTION_GT(convergence_threshold, 0.0);
   CHECK_OPTION_GE(gate_convergence_threshold, convergence_threshold);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
+  CHECK_OPTION_GE(min_dense_coupling_fraction, 0.0);
   return true;
 }
 
@@ -106,6 +108,13 @@ int RefineRotations(const RotationAveragingOptions& options, double convergence_
   }
   if (num_vars == 0) return 0;
   const double delta = options.loss_smoothing * kDegToRad;
+  std::vector<std::pair<int, int>> edges;
+  for (int p : pairs) {
+    const int vi = var[graph->pairs[p].image_idx1], vj = var[graph->pairs[p].image_idx2];
+    if (vi >= 0 && vj >= 0) edges.emplace_back(vi, vj);
+  }
+  const double coupling = CholeskyCoupling(num_vars, edges);
+  const bool dense = coupling > options.min_dense_coupling_fraction * num_vars;
   // The sparsity pattern is the same every iteration: order and analyse it once.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   int it = 0;
@@ -136,10 +145,17 @@ int RefineRotations(const RotationAveragingOptions& options, double convergence_
     }
     Eigen::SparseMatrix<double> H(3 * num_vars, 3 * num_vars);
     H.setFromTriplets(triplets.begin(), triplets.end());
-    if (it == 0) solver.analyzePattern(H);
-    solver.factorize(H);
-    THROW_CHECK_MSG(solver.info() == Eigen::Success, "rotation averaging: the normal equations are singular");
-    const Eigen::VectorXd x = solver.solve(b);
+    Eigen::VectorXd x;
+    if (dense) {
+      const Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(H)};
+      THROW_CHECK_MSG(llt.info() == Eigen::Success, "rotation averaging: the normal equations are singular");
+      x = llt.solve(b);
+    } else {
+      if (it == 0) solver.analyzePattern(H);
+      solver.factorize(H);
+      THROW_CHECK_MSG(solver.info() == Eigen::Success, "rotation averaging: the normal equations are singular");
+      x = solver.solve(b);
+    }
     double max_step = 0;
     for (int i = 0; i < n; ++i) {
       if (var[i] < 0) continue;

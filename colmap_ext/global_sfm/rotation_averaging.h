@@ -2,7 +2,7 @@
 // section 5). Graph selection by inlier count and angle gating follow the
 // reference; the optimiser differs on purpose: a maximum-spanning-tree start
 // and iteratively reweighted Gauss-Newton on the smoothed geodesic (L1) loss in
-// the tangent space (sparse LDLT per step), which converges in a few dozen
+// the tangent space (sparse LDLT per step, dense LLT on dense graphs), which converges in a few dozen
 // solves instead of thousands of Adam steps on the 6-D parameterisation.
 #pragma once
 
@@ -26,6 +26,13 @@ struct RotationAveragingOptions {
   // next angle gate (10-50 degrees): converging them as far as the final one
   // cost most of the iterations (231 at 1000 images) and changes nothing.
   double gate_convergence_threshold = 1e-4;
+  // The Gauss-Newton normal equations are factored densely (blocked LLT) when
+  // the pairs' CholeskyCoupling exceeds this fraction of the images: the
+  // sparse factor then fills in anyway, and the simplicial LDLT is several
+  // times slower on it. Measured: synth300 coupling 138 of 299 variables
+  // (RA 0.69 -> 0.33 s CPU, same result), synth80 39-43 of 79; synth1000's
+  // ring, 42 of 999, stays sparse.
+  double min_dense_coupling_fraction = 0.2;
 
   bool Check() const;
 };

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <functional>
+#include <cmath>
 #include <map>
+
+#include <Eigen/SparseCholesky>
 
 #include "colmap_ext/global_sfm/graph_utils.h"
 #include "colmap_ext/util/logging.h"
@@ -115,6 +118,31 @@ std::vector<ViewGraph> SplitViewGraph(ViewGraph&& graph, const std::vector<std::
   }
   graph = ViewGraph();
   return subgraphs;
+}
+
+double CholeskyCoupling(int num_images, const std::vector<std::pair<int, int>>& edges) {
+  if (num_images <= 0) return 0;
+  // Any SPD matrix of the pattern will do: the graph Laplacian plus the identity.
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<double> diagonal(num_images, 1.0);
+  for (const auto& [a, b] : edges) {
+    if (a == b) continue;
+    entries.emplace_back(std::max(a, b), std::min(a, b), -1.0);
+    diagonal[a] += 1;
+    diagonal[b] += 1;
+  }
+  for (int i = 0; i < num_images; ++i) entries.emplace_back(i, i, diagonal[i]);
+  Eigen::SparseMatrix<double> A(num_images, num_images);
+  A.setFromTriplets(entries.begin(), entries.end());  // duplicates add up: still SPD
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt(A);
+  if (llt.info() != Eigen::Success) return num_images;
+  const Eigen::SparseMatrix<double>& L = llt.matrixL().nestedExpression();
+  double sum_squares = 0;
+  for (int j = 0; j < L.outerSize(); ++j) {
+    const double count = L.outerIndexPtr()[j + 1] - L.outerIndexPtr()[j];
+    sum_squares += count * count;
+  }
+  return std::sqrt(sum_squares / num_images);
 }
 
 }  // namespace salientgs

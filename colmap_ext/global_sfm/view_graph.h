@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -88,6 +89,14 @@ std::vector<int> SelectStrongestPairsPerImage(const ViewGraph& graph, const std:
 // graph.pairs), largest first (ties: lowest image index first), each listing
 // image indices in ascending order. Unregistered images belong to none.
 std::vector<std::vector<int>> ImageComponents(const ViewGraph& graph, const std::vector<int>& pairs);
+
+// How many images each image is coupled to once the others are eliminated:
+// the root mean square column count of the Cholesky factor of a matrix with
+// the pattern of the image graph (edges: image index pairs; AMD ordering).
+// About n / sqrt(3) on a complete graph of n images, the ordering's band on a
+// local one. Tells the global stages whether their normal equations are
+// better factored sparse or dense, or solved iteratively.
+double CholeskyCoupling(int num_images, const std::vector<std::pair<int, int>>& edges);
 
 // Moves the subgraphs induced by disjoint image sets (ascending indices) out of
 // `graph`, which is left moved-from. Subgraph k holds images[components[k]] in

@@ -22,6 +22,8 @@ salientgs_add_test(NAME global_sfm/pair_reductions_gpu_test SRCS pair_reductions
   LINK colmap_ext_global_sfm_reductions LABELS gpu TIMEOUT 120)
 salientgs_add_test(NAME global_sfm/intrinsics_test SRCS intrinsics_test.cc
   LINK colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_geometry TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/view_graph_test SRCS view_graph_test.cc
+  LINK colmap_ext_global_sfm_geometry TIMEOUT 60)
 salientgs_add_test(NAME global_sfm/epipolar_adjustment_test SRCS epipolar_adjustment_test.cc
   LINK colmap_ext_global_sfm_epipolar TIMEOUT 60)
 salientgs_add_test(NAME global_sfm/reprojection_cost_test SRCS reprojection_cost_test.cc

@@ -74,6 +74,27 @@ TEST(RotationAveraging, NoiseAndOutliers) {
   EXPECT_EQ(graph.NumRegistered(), 100);
 }
 
+// The dense and the sparse factorisation of the normal equations reach the
+// same rotations (the graph is dense enough for the default to go dense).
+TEST(RotationAveraging, DenseAndSparseSolvesAgree) {
+  std::vector<Eigen::Matrix3d> truth;
+  const ViewGraph input = MakeRotationGraph(100, 0.5, 0.1, &truth);
+  RotationAveragingOptions options;
+  ViewGraph dense = input, sparse = input;
+  options.min_dense_coupling_fraction = 0;
+  ASSERT_TRUE(AverageRotations(options, &dense, nullptr));
+  options.min_dense_coupling_fraction = 1e9;
+  ASSERT_TRUE(AverageRotations(options, &sparse, nullptr));
+  double max_difference_deg = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    max_difference_deg = std::max(
+        max_difference_deg,
+        RotationAngle(dense.images[i].rotation * sparse.images[i].rotation.transpose()) * 180.0 / M_PI);
+  }
+  EXPECT_LT(max_difference_deg, 1e-6);
+  EXPECT_LT(AlignedErrorsDeg(dense, truth)[truth.size() / 2], 0.3);
+}
+
 TEST(RotationAveraging, DisconnectedGraphKeepsLargestComponent) {
   std::vector<Eigen::Matrix3d> truth;
   ViewGraph graph = MakeRotationGraph(30, 0.0, 0.0, &truth);
