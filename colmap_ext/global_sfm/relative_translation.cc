@@ -18,6 +18,7 @@ bool RelativeTranslationOptions::Check() const {
   CHECK_OPTION_GE(min_degree, 1);
   CHECK_OPTION_GE(num_irls_iterations, 0);
   CHECK_OPTION_GE(max_num_fit_matches, 10);
+  CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   if (!CheckSfmDevice(device)) return false;
   return true;
 }
@@ -76,13 +77,18 @@ void EstimateRelativeTranslations(const RelativeTranslationOptions& options,
   const int n = static_cast<int>(graph->images.size());
   // Pairs between registered images with enough active (track) matches.
   std::vector<int> pairs;
+  std::vector<size_t> scores;
   for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
     ImagePair& pair = graph->pairs[p];
     pair.valid_translation = false;
     if (!graph->images[pair.image_idx1].registered || !graph->images[pair.image_idx2].registered) continue;
     const auto num_active = std::count(pair.match_active.begin(), pair.match_active.end(), 1);
-    if (num_active >= options.min_num_inliers) pairs.push_back(p);
+    if (num_active >= options.min_num_inliers) {
+      pairs.push_back(p);
+      scores.push_back(static_cast<size_t>(num_active));
+    }
   }
+  pairs = SelectStrongestPairsPerImage(*graph, pairs, scores, options.max_num_pairs_per_image);
   EstimatePairTranslations(options, bearings, pairs, graph);
   // Degree pruning, then the largest connected component.
   const int before = graph->NumRegistered();

@@ -24,6 +24,13 @@ struct RelativeTranslationOptions {
   // The direction is fitted on at most this many (evenly strided) matches of a
   // pair; the masks and the support use all of them.
   int max_num_fit_matches = 1000;
+  // Only each image's pairs with the most active (track) matches get a
+  // translation, at most this many (0 = all): translation averaging keeps 30
+  // per image and epipolar adjustment 20 (ranked again after this stage), so
+  // the other pairs of a dense graph would be estimated for nothing.
+  // Measured: synth300 (44,850 pairs) stage 1.84 -> 0.36 s CPU; synth80,
+  // synth300 and synth1000 keep the same TA and EA pair sets and results.
+  int max_num_pairs_per_image = 40;
   // Where the per-pair reductions run: "auto", "cpu" or "cuda" (pair_reductions.h).
   std::string device = "auto";
 
