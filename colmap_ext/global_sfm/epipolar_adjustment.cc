@@ -23,6 +23,8 @@ bool EpipolarAdjustmentOptions::Check() const {
   for (double thr : prune_thresholds) CHECK_OPTION_GT(thr, 0.0);
   CHECK_OPTION_GT(irls_epsilon, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
+  CHECK_OPTION_GT(function_tolerance, 0.0);
+  CHECK_OPTION_GE(pruning_round_function_tolerance, function_tolerance);
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
   CHECK_OPTION_GT(max_direct_solver_coupling, 0.0);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
@@ -264,7 +266,8 @@ void RunEpipolarAdjustment(const EpipolarAdjustmentOptions& options,
       solver_options.preconditioner_type = ceres::JACOBI;
       solver_options.max_num_iterations = options.max_num_iterations;
       solver_options.num_threads = num_threads;
-      solver_options.function_tolerance = 1e-10;
+      solver_options.function_tolerance =
+          round + 1 < num_rounds ? options.pruning_round_function_tolerance : options.function_tolerance;
       solver_options.parameter_tolerance = 1e-10;
       solver_options.logging_type = ceres::SILENT;
       std::string error;

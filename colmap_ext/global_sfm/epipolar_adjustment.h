@@ -34,6 +34,15 @@ struct EpipolarAdjustmentOptions {
   // Groups with a trusted prior keep their focal (unless use_prior is off upstream).
   bool refine_prior_focal_length = false;
   int max_num_iterations = 6;  // LM iterations per IRLS step
+  // Relative cost change at which an LM solve stops: the rounds before the
+  // last only set the weights and the pruned match set, the last one converges.
+  // Measured (loose / 1e-10 everywhere): synth300 26 / 42 LM iterations (EA
+  // solves 1.1 / 1.8 s CPU), rotation error 0.004745 either way; synth80 and
+  // fountain-P11 (AUC@1 90.17) unchanged; synth1000 0.0053 / 0.0058 deg (its
+  // BA result moves by ~10 % with any change of the pre-BA model). Loose in
+  // every round too: synth300 16 iterations, synth1000 0.0064 deg.
+  double function_tolerance = 1e-10;
+  double pruning_round_function_tolerance = 1e-5;
   // Each image keeps its pairs with the most inliers, at most this many
   // (0 = all, the reference): the loss is already well determined by a few
   // dozen pairs per image, and the cost is linear in the pairs.

@@ -12,5 +12,13 @@ TEST(EpipolarAdjustmentOptions, CouplingBoundMustBePositive) {
   EXPECT_FALSE(options.Check());
 }
 
+TEST(EpipolarAdjustmentOptions, PruningRoundsConvergeNoTighterThanTheLast) {
+  EpipolarAdjustmentOptions options;
+  options.pruning_round_function_tolerance = 0.1 * options.function_tolerance;
+  EXPECT_FALSE(options.Check());
+  options.pruning_round_function_tolerance = options.function_tolerance;
+  EXPECT_TRUE(options.Check());
+}
+
 }  // namespace
 }  // namespace salientgs
