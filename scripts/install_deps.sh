@@ -11,6 +11,7 @@ PACKAGES=(
   libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev
   libjpeg-dev libpng-dev
   python3 python3-numpy
+  imagemagick
   chromium
 )
 

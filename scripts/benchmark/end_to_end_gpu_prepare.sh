@@ -1,35 +1,46 @@
 #!/usr/bin/env bash
 # Device bundle for the GPU half of the end-to-end benchmark: the `colmap` front-end of a CUDA
-# build (and the mapper's GPU parity test) with the models packed by end_to_end_bundle.sh, plus
-# runs_e2e.txt for scripts/benchmark/gs_runs_device.sh: per scene COLMAP's model with poses frozen
-# and ours with joint pose refinement, then extra seeds of full vs vanilla MCMC on fountain-P11.
+# build (and the mapper's GPU parity test) with the models packed by end_to_end_bundle.sh (each
+# with its scene's gt/ model beside it, so that gs_runs_device.sh scores the input and refined
+# poses), plus two runs files for scripts/benchmark/gs_runs_device.sh, one device call each:
+#   runs_e2e.txt: per scene COLMAP's model with poses frozen and ours with joint pose refinement
+#                 (issue 7's PSNR comparison; ours' pose accuracy before/after is issue 6's);
+#   runs_caps.txt: full vs vanilla MCMC on fountain-P11 at caps 0.25M / 0.5M / 1M, and a second
+#                 seed of entry-P10's two columns.
 # Reduced schedule as the issue-6 ablation (10K iterations, refine_stop 8K, first importance pass
-# at 1K, cap 0.5M). Usage: scripts/benchmark/end_to_end_gpu_prepare.sh BUILD_DIR
+# at 1K; cap 0.5M unless the line says). Usage: scripts/benchmark/end_to_end_gpu_prepare.sh BUILD_DIR
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 build="$1"
 src="${BUNDLE:-$root/.device_bundle_e2e}"
 args=()
-for s in fountain-P11 Herz-Jesus-P8 entry-P10; do
-  for c in colmap ours; do args+=(-d "$src/$s/$c:${s}_$c"); done
+gt_of() { case "$1" in lego) echo "$root/../shared/data/nerf-synthetic-lego/gt" ;; *) echo "$root/../shared/data/$1/gt" ;; esac; }
+for s in fountain-P11 Herz-Jesus-P8 entry-P10 lego; do
+  for c in colmap ours; do
+    [[ -d "$src/$s/$c" ]] || continue
+    rm -rf "$src/$s/$c/gt"
+    cp -r "$(gt_of "$s")" "$src/$s/$c/gt"
+    args+=(-d "$src/$s/$c:${s}_$c")
+  done
 done
-[[ -d "$src/lego/colmap" ]] && args+=(-d "$src/lego/colmap:lego_colmap")
-[[ -d "$src/lego/ours" ]] && args+=(-d "$src/lego/ours:lego_ours")
 BUNDLE_LIMIT_MIB="${BUNDLE_LIMIT_MIB:-62}" "$root/scripts/make_device_bundle.sh" -o "$root/.device_bundle" "${args[@]}" \
-  "$build/bin/colmap" "$build/tests/test_global_sfm_pair_reductions_gpu_test"
-sched="--GsTrain.eval 1 --GsTrain.iterations 10000 --GsTrain.refine_stop 8000 --GsTrain.pose_warmup 1000 --GsTrain.cap_max 500000"
+  "$build/bin/colmap" "$build/tests/test_global_sfm_pair_reductions_gpu_test" "$build/tests/test_cuda_cuda_backend_test" \
+  "$build/tests/test_cuda_kernel_parity_test" "$build/tests/test_cuda_device_test"
+sched="--GsTrain.eval 1 --GsTrain.iterations 10000 --GsTrain.refine_stop 8000 --GsTrain.pose_warmup 1000"
 vanilla="--GsTrain.importance_guidance 0 --GsTrain.pose_opt 0"
 {
-  for s in fountain-P11 Herz-Jesus-P8 entry-P10; do
-    echo "e2e_${s}_colmap_frozen|${s}_colmap/images|${s}_colmap/sparse|120|$sched --GsTrain.pose_opt 0"
-    echo "e2e_${s}_ours|${s}_ours/images|${s}_ours/sparse|120|$sched"
-  done
-  echo "e2e_lego_colmap_frozen|lego_colmap/images|lego_colmap/sparse|120|$sched --GsTrain.pose_opt 0 --GsTrain.background white"
-  [[ -d "$src/lego/ours" ]] && echo "e2e_lego_ours|lego_ours/images|lego_ours/sparse|120|$sched --GsTrain.background white"
-  echo "seed0_vanilla_500000|fountain-P11_ours/images|fountain-P11_ours/sparse|120|$sched --GsTrain.seed 0 $vanilla"
-  for seed in 1 2; do
-    echo "seed${seed}_full_500000|fountain-P11_ours/images|fountain-P11_ours/sparse|120|$sched --GsTrain.seed $seed"
-    echo "seed${seed}_vanilla_500000|fountain-P11_ours/images|fountain-P11_ours/sparse|120|$sched --GsTrain.seed $seed $vanilla"
+  for s in fountain-P11 Herz-Jesus-P8 entry-P10 lego; do
+    bg=""; [[ $s == lego ]] && bg="--GsTrain.background white"
+    [[ -d "$src/$s/ours" ]] && echo "e2e_${s}_ours|${s}_ours/images|${s}_ours/sparse|100|$sched --GsTrain.cap_max 500000 $bg"
+    [[ -d "$src/$s/colmap" ]] && echo "e2e_${s}_colmap_frozen|${s}_colmap/images|${s}_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.pose_opt 0 $bg"
   done
 } >"$root/.device_bundle/runs_e2e.txt"
+{
+  for cap in 250000 500000 1000000; do
+    echo "cap_full_$cap|fountain-P11_ours/images|fountain-P11_ours/sparse|100|$sched --GsTrain.cap_max $cap --GsTrain.seed 0"
+    echo "cap_vanilla_$cap|fountain-P11_ours/images|fountain-P11_ours/sparse|100|$sched --GsTrain.cap_max $cap --GsTrain.seed 0 $vanilla"
+  done
+  echo "seed1_entry-P10_ours|entry-P10_ours/images|entry-P10_ours/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1"
+  echo "seed1_entry-P10_colmap_frozen|entry-P10_colmap/images|entry-P10_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1 --GsTrain.pose_opt 0"
+} >"$root/.device_bundle/runs_caps.txt"
 du -sh "$root/.device_bundle"
