@@ -120,13 +120,16 @@ Eigen::Matrix<double, 9, 1> SmallestEigenvector9(const Eigen::Matrix<double, 9, 
 
 Eigen::Matrix<double, 9, 1> SmallestEigenvector9(const EpipolarRows& rows, const Eigen::VectorXd& row_scales,
                                                  const Eigen::Matrix<double, 9, 1>* guess) {
-  Eigen::Matrix<double, 9, 9> A;
+  // Only the lower triangle of rows^T rows is accumulated (a symmetric rank
+  // update: half the products of the full one, which dominated the F re-fits).
+  Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
   if (row_scales.size() == 0) {
-    A.noalias() = rows.transpose() * rows;
+    A.selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
   } else {
     const EpipolarRows scaled = row_scales.asDiagonal() * rows;
-    A.noalias() = scaled.transpose() * scaled;
+    A.selfadjointView<Eigen::Lower>().rankUpdate(scaled.transpose());
   }
+  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
   if (guess != nullptr && guess->norm() > 0) {
     // Inverse iteration converges by lambda_1 / lambda_2 per step, fast for a
     // well-determined F. Accepted once the residual |A x - rho x| is at
