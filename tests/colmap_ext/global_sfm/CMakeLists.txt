@@ -24,6 +24,8 @@ salientgs_add_test(NAME global_sfm/intrinsics_test SRCS intrinsics_test.cc
   LINK colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_geometry TIMEOUT 60)
 salientgs_add_test(NAME global_sfm/view_graph_test SRCS view_graph_test.cc
   LINK colmap_ext_global_sfm_geometry TIMEOUT 60)
+salientgs_add_test(NAME global_sfm/relative_translation_test SRCS relative_translation_test.cc
+  LINK colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 120)
 salientgs_add_test(NAME global_sfm/epipolar_adjustment_test SRCS epipolar_adjustment_test.cc
   LINK colmap_ext_global_sfm_epipolar TIMEOUT 60)
 salientgs_add_test(NAME global_sfm/reprojection_cost_test SRCS reprojection_cost_test.cc
