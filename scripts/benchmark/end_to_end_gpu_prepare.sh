@@ -8,14 +8,18 @@
 #   runs_caps.txt: full vs vanilla MCMC on fountain-P11 at caps 0.25M / 0.5M / 1M, and a second
 #                 seed of entry-P10's two columns.
 # Reduced schedule as the issue-6 ablation (10K iterations, refine_stop 8K, first importance pass
-# at 1K; cap 0.5M unless the line says). Usage: scripts/benchmark/end_to_end_gpu_prepare.sh BUILD_DIR
+# at 1K; cap 0.5M unless the line says). Usage: [SCENES="fountain-P11 lego"] scripts/benchmark/end_to_end_gpu_prepare.sh BUILD_DIR
+# (SCENES: the scenes packed, default all four; the bundle holds at most 64 MiB, so two calls may
+# need two bundles; runs whose models are not packed are left out of the runs files).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 build="$1"
 src="${BUNDLE:-$root/.device_bundle_e2e}"
 args=()
 gt_of() { case "$1" in lego) echo "$root/../shared/data/nerf-synthetic-lego/gt" ;; *) echo "$root/../shared/data/$1/gt" ;; esac; }
-for s in fountain-P11 Herz-Jesus-P8 entry-P10 lego; do
+scenes=(${SCENES:-fountain-P11 Herz-Jesus-P8 entry-P10 lego})
+packed() { [[ -d "$root/.device_bundle/data/$1" ]]; }
+for s in "${scenes[@]}"; do
   for c in colmap ours; do
     [[ -d "$src/$s/$c" ]] || continue
     rm -rf "$src/$s/$c/gt"
@@ -31,16 +35,17 @@ vanilla="--GsTrain.importance_guidance 0 --GsTrain.pose_opt 0"
 {
   for s in fountain-P11 Herz-Jesus-P8 entry-P10 lego; do
     bg=""; [[ $s == lego ]] && bg="--GsTrain.background white"
-    [[ -d "$src/$s/ours" ]] && echo "e2e_${s}_ours|${s}_ours/images|${s}_ours/sparse|100|$sched --GsTrain.cap_max 500000 $bg"
-    [[ -d "$src/$s/colmap" ]] && echo "e2e_${s}_colmap_frozen|${s}_colmap/images|${s}_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.pose_opt 0 $bg"
+    packed "${s}_ours" && echo "e2e_${s}_ours|${s}_ours/images|${s}_ours/sparse|100|$sched --GsTrain.cap_max 500000 $bg"
+    packed "${s}_colmap" && echo "e2e_${s}_colmap_frozen|${s}_colmap/images|${s}_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.pose_opt 0 $bg"
   done
 } >"$root/.device_bundle/runs_e2e.txt"
 {
   for cap in 250000 500000 1000000; do
+    packed fountain-P11_ours || break
     echo "cap_full_$cap|fountain-P11_ours/images|fountain-P11_ours/sparse|100|$sched --GsTrain.cap_max $cap --GsTrain.seed 0"
     echo "cap_vanilla_$cap|fountain-P11_ours/images|fountain-P11_ours/sparse|100|$sched --GsTrain.cap_max $cap --GsTrain.seed 0 $vanilla"
   done
-  echo "seed1_entry-P10_ours|entry-P10_ours/images|entry-P10_ours/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1"
-  echo "seed1_entry-P10_colmap_frozen|entry-P10_colmap/images|entry-P10_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1 --GsTrain.pose_opt 0"
+  packed entry-P10_ours && echo "seed1_entry-P10_ours|entry-P10_ours/images|entry-P10_ours/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1"
+  packed entry-P10_colmap && echo "seed1_entry-P10_colmap_frozen|entry-P10_colmap/images|entry-P10_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1 --GsTrain.pose_opt 0"
 } >"$root/.device_bundle/runs_caps.txt"
 du -sh "$root/.device_bundle"
