@@ -27,8 +27,12 @@ struct IntrinsicsOptions {
   int max_num_search_matches = 200;
 
   // IRLS iterations of the F and H re-fits, on at most refit_max_num_matches
-  // evenly strided inliers per pair (0 = all).
-  int refit_num_iterations = 3;
+  // evenly strided inliers per pair (0 = all). Measured, 2 vs 3 iterations:
+  // synth300 re-fit stage 2.2 -> 1.6 s CPU, final rotation error 0.004750 vs
+  // 0.004745 deg; AUC@1 fountain-P11 90.37 vs 90.17, Herz-Jesus-P8 92.71 vs
+  // 92.69, entry-P10 91.41 vs 91.41; synth80 0.009575 vs 0.009574, synth1000
+  // 0.00536 vs 0.00532 deg. (250 instead of 500 matches: fountain 90.08.)
+  int refit_num_iterations = 2;
   int refit_max_num_matches = 500;
 
   // Focal vote for groups without a trusted prior (or all groups when
