@@ -92,7 +92,8 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     StageTimer t("relative translations", s);
     RelativeTranslationSummary rt;
     EstimateRelativeTranslations(relative_translation, bearings, &graph, &rt);
-    LOG(INFO) << rt.num_valid_pairs << " pairs with a valid translation";
+    LOG(INFO) << rt.num_valid_pairs << " pairs with a valid translation (" << rt.num_fallback_pairs
+              << " estimated for images with few valid pairs among their strongest)";
     if (rt.num_images_dropped > 0) {
       LOG(WARNING) << rt.num_images_dropped << " images dropped for lack of valid translation pairs";
     }

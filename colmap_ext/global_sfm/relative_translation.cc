@@ -19,6 +19,7 @@ bool RelativeTranslationOptions::Check() const {
   CHECK_OPTION_GE(num_irls_iterations, 0);
   CHECK_OPTION_GE(max_num_fit_matches, 10);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
+  CHECK_OPTION_GE(min_num_valid_pairs_per_image, 0);
   if (!CheckSfmDevice(device)) return false;
   return true;
 }
@@ -88,8 +89,30 @@ void EstimateRelativeTranslations(const RelativeTranslationOptions& options,
       scores.push_back(static_cast<size_t>(num_active));
     }
   }
-  pairs = SelectStrongestPairsPerImage(*graph, pairs, scores, options.max_num_pairs_per_image);
-  EstimatePairTranslations(options, bearings, pairs, graph);
+  const std::vector<int> strongest = SelectStrongestPairsPerImage(*graph, pairs, scores, options.max_num_pairs_per_image);
+  EstimatePairTranslations(options, bearings, strongest, graph);
+  if (strongest.size() < pairs.size()) {
+    // Images left with few valid pairs among their strongest (e.g. short
+    // baselines to many neighbours of a video) get their other pairs too.
+    std::vector<int> num_valid(n, 0);
+    std::vector<char> estimated(graph->pairs.size(), 0);
+    for (int p : strongest) {
+      estimated[p] = 1;
+      if (!graph->pairs[p].valid_translation) continue;
+      ++num_valid[graph->pairs[p].image_idx1];
+      ++num_valid[graph->pairs[p].image_idx2];
+    }
+    std::vector<int> rest;
+    for (int p : pairs) {
+      const ImagePair& pair = graph->pairs[p];
+      if (!estimated[p] && (num_valid[pair.image_idx1] < options.min_num_valid_pairs_per_image ||
+                            num_valid[pair.image_idx2] < options.min_num_valid_pairs_per_image)) {
+        rest.push_back(p);
+      }
+    }
+    EstimatePairTranslations(options, bearings, rest, graph);
+    s.num_fallback_pairs = static_cast<int>(rest.size());
+  }
   // Degree pruning, then the largest connected component.
   const int before = graph->NumRegistered();
   for (bool changed = true; changed;) {

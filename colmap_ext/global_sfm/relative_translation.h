@@ -31,6 +31,9 @@ struct RelativeTranslationOptions {
   // Measured: synth300 (44,850 pairs) stage 1.84 -> 0.36 s CPU; synth80,
   // synth300 and synth1000 keep the same TA and EA pair sets and results.
   int max_num_pairs_per_image = 40;
+  // An image with fewer valid pairs among its strongest gets all its other
+  // pairs estimated too (none on synth80/300/1000).
+  int min_num_valid_pairs_per_image = 10;
   // Where the per-pair reductions run: "auto", "cpu" or "cuda" (pair_reductions.h).
   std::string device = "auto";
 
@@ -40,6 +43,7 @@ struct RelativeTranslationOptions {
 struct RelativeTranslationSummary {
   int num_valid_pairs = 0;
   int num_images_dropped = 0;
+  int num_fallback_pairs = 0;  // estimated for images with too few valid strongest pairs
 };
 
 // Uses pair.match_active (tracks) and the images' rotations; sets

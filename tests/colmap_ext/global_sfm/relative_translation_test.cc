@@ -55,6 +55,7 @@ TEST(RelativeTranslations, OnlyTheStrongestPairsPerImage) {
   }
   RelativeTranslationOptions options;
   options.max_num_pairs_per_image = k;
+  options.min_num_valid_pairs_per_image = 0;  // no fallback
   ViewGraph selected = input.graph;
   EstimateRelativeTranslations(options, input.bearings, &selected, nullptr);
   int num_valid = 0;
@@ -74,6 +75,27 @@ TEST(RelativeTranslations, OnlyTheStrongestPairsPerImage) {
   int num_valid_all = 0;
   for (const ImagePair& pair : all.pairs) num_valid_all += pair.valid_translation ? 1 : 0;
   EXPECT_GT(num_valid_all, 2 * num_valid);
+}
+
+// An image with fewer valid pairs among its strongest than
+// min_num_valid_pairs_per_image gets its other pairs estimated too.
+TEST(RelativeTranslations, ImagesWithFewValidPairsGetTheRest) {
+  const TrackedGraph input = MakeTrackedGraph();
+  const int n = static_cast<int>(input.graph.images.size());
+  RelativeTranslationOptions options;
+  options.max_num_pairs_per_image = 1;
+  options.min_num_valid_pairs_per_image = 3;
+  ViewGraph graph = input.graph;
+  RelativeTranslationSummary summary;
+  EstimateRelativeTranslations(options, input.bearings, &graph, &summary);
+  EXPECT_GT(summary.num_fallback_pairs, 0);
+  std::vector<int> num_valid(n, 0);
+  for (const ImagePair& pair : graph.pairs) {
+    if (!pair.valid_translation) continue;
+    ++num_valid[pair.image_idx1];
+    ++num_valid[pair.image_idx2];
+  }
+  for (int i = 0; i < n; ++i) EXPECT_GE(num_valid[i], options.min_num_valid_pairs_per_image) << "image " << i;
 }
 
 }  // namespace
