@@ -76,6 +76,10 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "min_triangulation_angle", &o->triangulation.min_triangulation_angle, "degrees");
   om->AddChoiceOption(s + "camera_model", &o->triangulation.camera_model, {"auto", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL"},
                       "model of the written cameras (auto: SIMPLE_RADIAL, SIMPLE_PINHOLE when distortion is negligible)");
+  om->AddDefaultOption(s + "resection", &o->resection.enabled, "register left-over images by resection (P3P RANSAC) before BA");
+  om->AddDefaultOption(s + "resection_min_num_inliers", &o->resection.min_num_inliers, "inliers of an accepted pose (COLMAP's abs_pose_min_num_inliers)");
+  om->AddDefaultOption(s + "resection_min_inlier_ratio", &o->resection.min_inlier_ratio, "inlier ratio of an accepted pose");
+  om->AddDefaultOption(s + "resection_max_error", &o->resection.max_error, "RANSAC threshold, pixels (COLMAP's abs_pose_max_error)");
   om->AddDefaultOption(s + "min_num_registered_images", &o->min_num_registered_images, "a model with fewer is discarded");
   om->AddDefaultOption(s + "min_model_size", &o->min_model_size, "smaller view-graph components are not reconstructed (except the largest)");
   om->AddDefaultOption(s + "max_num_models", &o->max_num_models, "models written at most (largest components first)");

@@ -29,6 +29,10 @@ salientgs_add_library(colmap_ext_global_sfm_epipolar
 salientgs_add_library(colmap_ext_global_sfm_triangulation
   SRCS triangulation.cc
   PUBLIC_LINK colmap_ext_global_sfm_tracks colmap_ext_io)
+# Stage 9b: resection of the images the global stages left out.
+salientgs_add_library(colmap_ext_global_sfm_resection
+  SRCS absolute_pose.cc resection.cc
+  PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
 salientgs_add_library(colmap_ext_global_sfm_bundle
   SRCS bundle_adjustment.cc
   PUBLIC_LINK colmap_ext_io colmap_ext_util Ceres::ceres OpenMP::OpenMP_CXX)
@@ -39,6 +43,7 @@ salientgs_add_library(colmap_ext_global_sfm
   SRCS first_order_mapper.cc point_colors.cc
   PUBLIC_LINK colmap_ext_global_sfm_view_graph colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_rotation
               colmap_ext_global_sfm_tracks colmap_ext_global_sfm_translation colmap_ext_global_sfm_epipolar
-              colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_bundle colmap_ext_global_sfm_evaluation)
+              colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_resection colmap_ext_global_sfm_bundle
+              colmap_ext_global_sfm_evaluation)
 
 # Pose accuracy of a model against a ground truth: the front-end's `colmap evaluate_poses`.

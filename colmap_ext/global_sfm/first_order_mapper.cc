@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "colmap_ext/global_sfm/pair_reductions.h"
@@ -20,7 +21,7 @@ namespace salientgs {
 bool FirstOrderMapperOptions::Check() const {
   if (!read.Check() || !intrinsics.Check() || !relative_pose.Check() || !rotation_averaging.Check() ||
       !tracks.Check() || !relative_translation.Check() || !translation_averaging.Check() ||
-      !epipolar_adjustment.Check() || !triangulation.Check() || !bundle_adjustment.Check()) {
+      !epipolar_adjustment.Check() || !triangulation.Check() || !resection.Check() || !bundle_adjustment.Check()) {
     return false;
   }
   CHECK_OPTION_GE(min_num_registered_images, 2);
@@ -132,6 +133,16 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     m->num_points = tri.num_points;
     m->mean_reprojection_error = tri.mean_reprojection_error;
   }
+  if (options.resection.enabled) {
+    StageTimer t("resection", s);
+    ResectionSummary rs;
+    RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
+    if (rs.num_candidates > 0) {
+      LOG(INFO) << "Resection: " << rs.num_registered << " of " << rs.num_candidates
+                << " left-over images registered, " << rs.num_observations_added << " observations added";
+    }
+    m->num_resected_images = rs.num_registered;
+  }
   if (!options.skip_bundle_adjustment) {
     StageTimer t("bundle adjustment", s);
     BundleAdjustmentSummary ba;
@@ -151,6 +162,40 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
   THROW_CHECK_MSG(m->num_registered_images >= options.min_num_registered_images,
                   "only " << m->num_registered_images << " images could be registered");
   return reconstruction;
+}
+
+// Adds each image of no component (keypoints, but no usable relative rotation
+// to a component) to the component it has most verified matches with, when
+// they are at least min_num_matches (resection needs that many 2D-3D
+// correspondences). Returns their image ids, sorted.
+std::vector<image_t> AttachLeftOverImages(const ViewGraph& graph, int min_num_matches,
+                                          std::vector<std::vector<int>>* components) {
+  const int n = static_cast<int>(graph.images.size());
+  std::vector<int> component_of(n, -1);
+  for (size_t k = 0; k < components->size(); ++k) {
+    for (int i : (*components)[k]) component_of[i] = static_cast<int>(k);
+  }
+  std::vector<std::map<int, size_t>> matches_to(n);  // left-over image -> component -> matches
+  for (const ImagePair& pair : graph.pairs) {
+    const int c1 = component_of[pair.image_idx1], c2 = component_of[pair.image_idx2];
+    if (c1 < 0 && c2 >= 0 && graph.images[pair.image_idx1].registered) matches_to[pair.image_idx1][c2] += pair.matches.size();
+    if (c2 < 0 && c1 >= 0 && graph.images[pair.image_idx2].registered) matches_to[pair.image_idx2][c1] += pair.matches.size();
+  }
+  std::vector<image_t> attached;
+  for (int i = 0; i < n; ++i) {
+    if (matches_to[i].empty()) continue;
+    const auto best = std::max_element(matches_to[i].begin(), matches_to[i].end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (best->second < static_cast<size_t>(min_num_matches)) continue;
+    std::vector<int>& component = (*components)[best->first];
+    component.insert(std::upper_bound(component.begin(), component.end(), i), i);
+    attached.push_back(graph.images[i].image_id);
+  }
+  std::sort(attached.begin(), attached.end());
+  if (!attached.empty()) {
+    LOG(INFO) << attached.size() << " images outside the components join one for resection";
+  }
+  return attached;
 }
 
 }  // namespace
@@ -241,6 +286,9 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   for (const std::vector<int>& component : components) {
     s.num_images_in_small_components -= static_cast<int>(component.size());
   }
+  const std::vector<image_t> attached =
+      options.resection.enabled ? AttachLeftOverImages(graph, options.resection.min_num_inliers, &components)
+                                : std::vector<image_t>();
   if (s.num_components > 1 || s.num_images_in_small_components > 0) {
     LOG(WARNING) << "The view graph has " << s.num_components << " components of >= 2 images (" << sizes.str()
                  << "): reconstructing the " << num_kept << " with >= " << options.min_model_size
@@ -253,6 +301,12 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   }
   bearings.clear();
   std::vector<ViewGraph> subgraphs = SplitViewGraph(std::move(graph), components);
+  // The attached images wait for resection: the global stages skip them.
+  for (ViewGraph& sub : subgraphs) {
+    for (SfmImage& image : sub.images) {
+      if (std::binary_search(attached.begin(), attached.end(), image.image_id)) image.registered = false;
+    }
+  }
 
   std::vector<std::pair<Reconstruction, FirstOrderModelSummary>> models;
   std::string first_error;
@@ -288,6 +342,7 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   for (auto& [model, m] : models) {
     s.models.push_back(m);
     s.num_registered_images += m.num_registered_images;
+    s.num_resected_images += m.num_resected_images;
     s.num_tracks += m.num_tracks;
     s.num_points += m.num_points;
     const size_t obs = model.ComputeNumObservations();
@@ -300,7 +355,8 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   if (s.num_registered_images < s.num_images) {
     LOG(WARNING) << s.num_images - s.num_registered_images << " of " << s.num_images << " images are not registered";
   }
-  LOG(INFO) << "Registered " << s.num_registered_images << " / " << s.num_images << " images in "
+  LOG(INFO) << "Registered " << s.num_registered_images << " / " << s.num_images << " images ("
+            << s.num_resected_images << " by resection) in "
             << reconstructions.size() << " model(s), " << s.num_points << " points, in " << s.total_seconds << " s";
   return reconstructions;
 }

@@ -1,6 +1,6 @@
 // The first-order global mapper (paper section 3.2, FastMap-style): database ->
 // intrinsics -> rotations -> tracks -> translations -> epipolar adjustment ->
-// triangulation -> bundle adjustment -> COLMAP reconstruction. Each stage is timed and logged.
+// triangulation -> resection of the images left out -> bundle adjustment -> COLMAP reconstruction. Each stage is timed and logged.
 // Stages 1-3 run on the whole view graph; stages 4-10 on each connected component
 // of it (one model per component, as COLMAP's mapper writes one per sub-model).
 #pragma once
@@ -13,6 +13,7 @@
 #include "colmap_ext/global_sfm/intrinsics.h"
 #include "colmap_ext/global_sfm/relative_pose.h"
 #include "colmap_ext/global_sfm/relative_translation.h"
+#include "colmap_ext/global_sfm/resection.h"
 #include "colmap_ext/global_sfm/rotation_averaging.h"
 #include "colmap_ext/global_sfm/tracks.h"
 #include "colmap_ext/global_sfm/translation_averaging.h"
@@ -32,6 +33,10 @@ struct FirstOrderMapperOptions {
   TranslationAveragingOptions translation_averaging;
   EpipolarAdjustmentOptions epipolar_adjustment;
   TriangulationOptions triangulation;
+  // Images without a usable relative rotation to the model (or dropped by the
+  // averaging stages) are registered by resection after triangulation. An image
+  // outside every reconstructed component joins the one it has most matches with.
+  ResectionOptions resection;
   BundleAdjustmentOptions bundle_adjustment;
   bool skip_epipolar_adjustment = false;
   bool skip_bundle_adjustment = false;
@@ -57,6 +62,7 @@ struct FirstOrderMapperOptions {
 struct FirstOrderModelSummary {
   int num_component_images = 0;  // images of its view-graph component
   int num_registered_images = 0;
+  int num_resected_images = 0;  // of the registered ones
   size_t num_tracks = 0;
   size_t num_points = 0;
   double mean_reprojection_error = 0;
@@ -73,6 +79,7 @@ struct FirstOrderMapperSummary {
   std::vector<FirstOrderModelSummary> models;  // same order as the models
   // Totals over the models; the error is the mean over all their observations.
   int num_registered_images = 0;
+  int num_resected_images = 0;
   size_t num_tracks = 0;
   size_t num_points = 0;
   double mean_reprojection_error = 0;

@@ -11,6 +11,8 @@ salientgs_add_test(NAME global_sfm/first_order_mapper_test SRCS first_order_mapp
   LINK colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 300)
 salientgs_add_test(NAME global_sfm/real_data_test SRCS real_data_test.cc
   LINK colmap_ext_global_sfm colmap_ext_controllers LABELS shared_data TIMEOUT 900)
+salientgs_add_test(NAME global_sfm/resection_test SRCS resection_test.cc
+  LINK colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 120)
 salientgs_add_test(NAME global_sfm/bad_input_test SRCS bad_input_test.cc
   LINK colmap_ext_exe colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 300)
 salientgs_add_test(NAME global_sfm/bundle_adjustment_test SRCS bundle_adjustment_test.cc

@@ -1,0 +1,61 @@
+// Calibrated absolute pose (camera resection) from 2D-3D correspondences:
+// a minimal three-point solver, RANSAC around it and a Gauss-Newton refinement
+// of the reprojection error. Used to register the images the global stages
+// left out (resection.h).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace salientgs {
+
+// x_cam = rotation * X + translation.
+struct AbsolutePose {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
+// Every pose (up to four) that puts the world points X[k] on the rays of the
+// unit bearings f[k] in front of the camera. Empty for degenerate input
+// (collinear points, coincident rays).
+std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearings,
+                                   const std::array<Eigen::Vector3d, 3>& points);
+
+struct AbsolutePoseRansacOptions {
+  // Inlier threshold on the reprojection error in normalised image
+  // coordinates (pixels / focal length).
+  double max_error = 0.01;
+  double confidence = 0.9999;
+  int min_num_trials = 100;
+  int max_num_trials = 10000;
+  int num_refinement_rounds = 3;  // refine on the inliers, re-select them, repeat
+  uint32_t seed = 0;
+};
+
+struct AbsolutePoseRansacResult {
+  bool success = false;
+  AbsolutePose pose;
+  std::vector<char> inliers;  // per correspondence, of the refined pose
+  int num_inliers = 0;
+  int num_trials = 0;
+};
+
+// Normalised reprojection error of one correspondence (infinite behind the camera).
+double NormalizedReprojectionError(const AbsolutePose& pose, const Eigen::Vector2d& normalized,
+                                   const Eigen::Vector3d& point);
+
+// normalized[k] (x/z, y/z of the undistorted ray) sees points[k]. Needs >= 4
+// correspondences (three to solve, the rest to choose).
+AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& options,
+                                              const std::vector<Eigen::Vector2d>& normalized,
+                                              const std::vector<Eigen::Vector3d>& points);
+
+// Gauss-Newton (Levenberg-damped) on the normalised reprojection error of the
+// correspondences with mask[k] set; returns false when fewer than 4 are set.
+bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const std::vector<Eigen::Vector3d>& points,
+                        const std::vector<char>& mask, int num_iterations, AbsolutePose* pose);
+
+}  // namespace salientgs
