@@ -10,14 +10,16 @@
 
 namespace salientgs {
 
+// Messages name the --FirstOrderMapper flags (min_num_inliers alone would read as the reader's).
 bool ResectionOptions::Check() const {
-  CHECK_OPTION_GE(min_num_inliers, 4);
-  CHECK_OPTION_GE(min_inlier_ratio, 0.0);
-  CHECK_OPTION_LE(min_inlier_ratio, 1.0);
-  CHECK_OPTION_GT(max_error, 0.0);
-  CHECK_OPTION_GT(max_observation_error, 0.0);
-  CHECK_OPTION_GE(max_num_trials, 1);
-  CHECK_OPTION_GE(max_num_rounds, 1);
+  CHECK_OPTION_IMPL(min_num_inliers >= 4, "resection_min_num_inliers", min_num_inliers << " must be >= 4");
+  CHECK_OPTION_IMPL(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0, "resection_min_inlier_ratio",
+                    min_inlier_ratio << " must be in [0, 1]");
+  CHECK_OPTION_IMPL(max_error > 0.0, "resection_max_error", max_error << " must be > 0");
+  CHECK_OPTION_IMPL(max_observation_error > 0.0, "resection max_observation_error",
+                    max_observation_error << " must be > 0");
+  CHECK_OPTION_IMPL(max_num_trials >= 1, "resection max_num_trials", max_num_trials << " must be >= 1");
+  CHECK_OPTION_IMPL(max_num_rounds >= 1, "resection max_num_rounds", max_num_rounds << " must be >= 1");
   return true;
 }
 
