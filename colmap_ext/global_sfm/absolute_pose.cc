@@ -93,6 +93,8 @@ std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearing
   const double c12 = f[0].dot(f[1]), c13 = f[0].dot(f[2]), c23 = f[1].dot(f[2]);
   const double d12_raw = (points[0] - points[1]).squaredNorm();
   if (!(d12_raw > 0)) return {};
+  // Collinear points fix no roll about their line.
+  if ((points[1] - points[0]).cross(points[2] - points[0]).squaredNorm() <= 1e-20 * d12_raw * d12_raw) return {};
   // Scale-free: distances relative to D12.
   const double a = 1.0;
   const double b = (points[0] - points[2]).squaredNorm() / d12_raw;  // D13^2
@@ -134,7 +136,11 @@ double NormalizedReprojectionError(const AbsolutePose& pose, const Eigen::Vector
 }
 
 bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const std::vector<Eigen::Vector3d>& points,
-                        const std::vector<char>& mask, int num_iterations, AbsolutePose* pose) {
+                        const std::vector<char>& mask, int num_iterations, double loss_scale, AbsolutePose* pose) {
+  // Cauchy: rho(r^2) = s^2 log(1 + r^2 / s^2), IRLS weight 1 / (1 + r^2 / s^2).
+  const double s2 = loss_scale * loss_scale;
+  auto rho = [&](double r2) { return s2 > 0 ? s2 * std::log1p(r2 / s2) : r2; };
+  auto weight = [&](double r2) { return s2 > 0 ? 1.0 / (1.0 + r2 / s2) : 1.0; };
   int count = 0;
   for (char m : mask) count += m ? 1 : 0;
   if (count < 4) return false;
@@ -144,7 +150,7 @@ bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const st
       if (!mask[k]) continue;
       const Eigen::Vector3d x = p.rotation * points[k] + p.translation;
       if (x.z() <= 0) return std::numeric_limits<double>::infinity();
-      sum += (x.head<2>() / x.z() - normalized[k]).squaredNorm();
+      sum += rho((x.head<2>() / x.z() - normalized[k]).squaredNorm());
     }
     return sum;
   };
@@ -164,8 +170,9 @@ bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const st
       Eigen::Matrix<double, 2, 6> j;
       j.leftCols<3>() = -dproj * Skew(x);
       j.rightCols<3>() = dproj;
-      jtj += j.transpose() * j;
-      jtr += j.transpose() * r;
+      const double w = weight(r.squaredNorm());
+      jtj += w * j.transpose() * j;
+      jtr += w * j.transpose() * r;
     }
     bool improved = false;
     for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
@@ -230,8 +237,11 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
       // Trials for `confidence` of one all-inlier sample at this inlier ratio.
       const double ratio = static_cast<double>(count) / n;
       const double p_fail = 1.0 - ratio * ratio * ratio;
-      const double needed = p_fail <= 0 ? 0.0 : std::log(1.0 - options.confidence) / std::log(p_fail);
-      max_trials = std::clamp(static_cast<int>(std::ceil(needed)), options.min_num_trials, options.max_num_trials);
+      double needed = p_fail <= 0 ? 0.0 : std::log(1.0 - options.confidence) / std::log(p_fail);
+      // Bounded in double: at a tiny inlier ratio the count overflows an int (or is -inf).
+      if (!std::isfinite(needed) || needed > options.max_num_trials) needed = options.max_num_trials;
+      max_trials = std::max(std::min(options.min_num_trials, options.max_num_trials),
+                            static_cast<int>(std::ceil(std::max(needed, 0.0))));
     }
   }
   result.num_trials = trial;
@@ -240,7 +250,7 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
   count_inliers(best, &result.inliers);
   for (int round = 0; round < options.num_refinement_rounds; ++round) {
     AbsolutePose refined = best;
-    if (!RefineAbsolutePose(normalized, points, result.inliers, 20, &refined)) break;
+    if (!RefineAbsolutePose(normalized, points, result.inliers, 20, options.refinement_loss_scale, &refined)) break;
     std::vector<char> mask(n, 0);
     const int count = count_inliers(refined, &mask);
     // The refined pose may lose an outlier that the sample's pose let in; a

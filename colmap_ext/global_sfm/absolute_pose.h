@@ -20,7 +20,7 @@ struct AbsolutePose {
 
 // Every pose (up to four) that puts the world points X[k] on the rays of the
 // unit bearings f[k] in front of the camera. Empty for degenerate input
-// (collinear points, coincident rays).
+// (coincident or collinear points).
 std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearings,
                                    const std::array<Eigen::Vector3d, 3>& points);
 
@@ -32,6 +32,9 @@ struct AbsolutePoseRansacOptions {
   int min_num_trials = 100;
   int max_num_trials = 10000;
   int num_refinement_rounds = 3;  // refine on the inliers, re-select them, repeat
+  // Cauchy loss scale of the refinement (normalised units; 0 = least squares):
+  // a wide RANSAC threshold lets in wrong correspondences near the right ones.
+  double refinement_loss_scale = 0.0;
   uint32_t seed = 0;
 };
 
@@ -53,9 +56,10 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
                                               const std::vector<Eigen::Vector2d>& normalized,
                                               const std::vector<Eigen::Vector3d>& points);
 
-// Gauss-Newton (Levenberg-damped) on the normalised reprojection error of the
-// correspondences with mask[k] set; returns false when fewer than 4 are set.
+// Gauss-Newton (Levenberg-damped, IRLS under a Cauchy loss of scale loss_scale
+// when > 0) on the normalised reprojection error of the correspondences with
+// mask[k] set; returns false when fewer than 4 are set.
 bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const std::vector<Eigen::Vector3d>& points,
-                        const std::vector<char>& mask, int num_iterations, AbsolutePose* pose);
+                        const std::vector<char>& mask, int num_iterations, double loss_scale, AbsolutePose* pose);
 
 }  // namespace salientgs

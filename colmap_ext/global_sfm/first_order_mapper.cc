@@ -142,6 +142,7 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
                 << " left-over images registered, " << rs.num_observations_added << " observations added";
     }
     m->num_resected_images = rs.num_registered;
+    if (rs.num_registered > 0) m->mean_reprojection_error = reconstruction.ComputeMeanReprojectionError();
   }
   if (!options.skip_bundle_adjustment) {
     StageTimer t("bundle adjustment", s);

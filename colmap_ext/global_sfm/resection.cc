@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <tuple>
 #include <utility>
 
@@ -16,10 +17,13 @@ bool ResectionOptions::Check() const {
   CHECK_OPTION_IMPL(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0, "resection_min_inlier_ratio",
                     min_inlier_ratio << " must be in [0, 1]");
   CHECK_OPTION_IMPL(max_error > 0.0, "resection_max_error", max_error << " must be > 0");
-  CHECK_OPTION_IMPL(max_observation_error > 0.0, "resection max_observation_error",
+  CHECK_OPTION_IMPL(refinement_loss_scale >= 0.0, "ResectionOptions::refinement_loss_scale",
+                    refinement_loss_scale << " must be >= 0");
+  // Library-only fields (no flag): named as in ResectionOptions.
+  CHECK_OPTION_IMPL(max_observation_error > 0.0, "ResectionOptions::max_observation_error",
                     max_observation_error << " must be > 0");
-  CHECK_OPTION_IMPL(max_num_trials >= 1, "resection max_num_trials", max_num_trials << " must be >= 1");
-  CHECK_OPTION_IMPL(max_num_rounds >= 1, "resection max_num_rounds", max_num_rounds << " must be >= 1");
+  CHECK_OPTION_IMPL(max_num_trials >= 1, "ResectionOptions::max_num_trials", max_num_trials << " must be >= 1");
+  CHECK_OPTION_IMPL(max_num_rounds >= 1, "ResectionOptions::max_num_rounds", max_num_rounds << " must be >= 1");
   return true;
 }
 
@@ -85,7 +89,10 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
   std::vector<char> candidate(n, 0);
   for (int i = 0; i < n; ++i) {
     const SfmImage& image = graph.images[i];
-    if (image.registered || image.keypoints.empty() || pairs_of_image[i].empty()) continue;
+    if (image.registered || image.keypoints.empty() || pairs_of_image[i].empty() ||
+        reconstruction->ExistsImage(image.image_id)) {
+      continue;
+    }
     if (camera_of_group.count(image.group) == 0) {
       LOG(INFO) << "Resection: " << image.name << " skipped, its camera has no registered image (unknown intrinsics)";
       continue;
@@ -118,6 +125,7 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
       }
       AbsolutePoseRansacOptions ransac;
       ransac.max_error = options.max_error / focal;
+      ransac.refinement_loss_scale = options.refinement_loss_scale / focal;
       ransac.max_num_trials = options.max_num_trials;
       ransac.seed = image.image_id;
       const AbsolutePoseRansacResult fit = EstimateAbsolutePose(ransac, normalized, points);
@@ -153,7 +161,17 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
       }
       reconstruction->AddImage(std::move(out));
       for (const auto& [keypoint_idx, point3D_id] : observations) {
-        reconstruction->GetPoint3D(point3D_id).track.push_back({image.image_id, keypoint_idx});
+        Point3D& point = reconstruction->GetPoint3D(point3D_id);
+        if (point.error >= 0) {  // keep the mean reprojection error current (BA may be skipped)
+          const Eigen::Vector2d xy = image.keypoints[keypoint_idx];
+          const std::optional<Eigen::Vector2d> projected =
+              camera.ProjectPoint(fit.pose.rotation * point.xyz + fit.pose.translation);
+          if (projected) {
+            const double n = static_cast<double>(point.track.size());
+            point.error = (point.error * n + (*projected - xy).norm()) / (n + 1);
+          }
+        }
+        point.track.push_back({image.image_id, keypoint_idx});
       }
       image.registered = true;
       image.rotation = fit.pose.rotation;

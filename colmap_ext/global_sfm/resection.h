@@ -20,6 +20,9 @@ struct ResectionOptions {
   int min_num_inliers = 30;
   double min_inlier_ratio = 0.25;
   double max_error = 12.0;
+  // Cauchy loss scale (pixels) of the pose refinement on the RANSAC inliers (COLMAP refines
+  // absolute poses under a Cauchy loss too).
+  double refinement_loss_scale = 1.0;
   // Observations added to the tracks: within this many pixels of the
   // refined pose (the triangulation's filter).
   double max_observation_error = 4.0;

@@ -3,6 +3,9 @@
 // mapper on a synthetic database where one image has no usable relative pose.
 #include "colmap_ext/global_sfm/resection.h"
 
+#include <algorithm>
+#include <functional>
+#include <numeric>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -106,20 +109,46 @@ TEST(EstimateAbsolutePose, FindsThePoseAmongOutliers) {
   }
 }
 
+TEST(EstimateAbsolutePose, ManyCorrespondencesAtALowInlierRatio) {
+  // 3000 correspondences, 12 % right: the first hypotheses have a handful of
+  // inliers, whose trial count overflows an int; it must still search on.
+  std::mt19937 rng(4);
+  const AbsolutePose truth = RandomPose(&rng);
+  std::uniform_real_distribution<double> anywhere(-0.6, 0.6);
+  std::vector<Eigen::Vector2d> normalized;
+  std::vector<Eigen::Vector3d> points;
+  for (int k = 0; k < 3000; ++k) {
+    points.push_back(PointSeenBy(truth, &rng));
+    const Eigen::Vector3d x = truth.rotation * points.back() + truth.translation;
+    normalized.push_back(k % 25 < 3 ? Eigen::Vector2d(x.head<2>() / x.z()) : Eigen::Vector2d(anywhere(rng), anywhere(rng)));
+  }
+  AbsolutePoseRansacOptions options;
+  options.max_error = 2.0 / 800.0;
+  const AbsolutePoseRansacResult result = EstimateAbsolutePose(options, normalized, points);
+  ASSERT_TRUE(result.success);
+  EXPECT_GE(result.num_inliers, 360);
+  EXPECT_LT(RotationErrorDeg(result.pose.rotation, truth.rotation), 0.01);
+  EXPECT_GT(result.num_trials, 100);
+}
+
 TEST(EstimateAbsolutePose, TooFewCorrespondencesFail) {
   EXPECT_FALSE(EstimateAbsolutePose({}, {Eigen::Vector2d::Zero()}, {Eigen::Vector3d(0, 0, 1)}).success);
 }
 
-// Six cameras on an arc around 300 points, one camera group (focal 600,
-// 800x600, no distortion), all pairs matched (plus 20 % wrong matches); the model
-// holds every image but `left_out` with the points and their tracks.
+// Six cameras on an arc around 300 points (a narrow view: the cube spans
+// ~200 px, so poses are good to ~0.05 deg at 0.3 px noise), one camera group (focal 600,
+// 800x600, no distortion), pairs matched (a fraction of them wrongly); the
+// model holds every image but those `left_out`, with the points and their tracks.
 struct ResectionScene {
   ViewGraph graph;
   Reconstruction model;
   std::vector<AbsolutePose> truth;
 };
 
-ResectionScene MakeScene(int left_out, double wrong_match_fraction) {
+// Each image lists its keypoints in its own (shuffled) order. Pairs for which
+// drop_pair(i, j) holds are not matched.
+ResectionScene MakeScene(const std::vector<int>& left_out, double wrong_match_fraction,
+                         const std::function<bool(int, int)>& drop_pair = nullptr) {
   ResectionScene scene;
   std::mt19937 rng(3);
   const int num_images = 6, num_points = 300;
@@ -149,10 +178,14 @@ ResectionScene MakeScene(int left_out, double wrong_match_fraction) {
     image.image_id = i + 1;
     image.name = "image" + std::to_string(i) + ".png";
     image.group = 0;
-    image.registered = i != left_out;
+    const bool is_left_out = std::find(left_out.begin(), left_out.end(), i) != left_out.end();
+    image.registered = !is_left_out;
     image.rotation = pose.rotation;
     image.center = -pose.rotation.transpose() * pose.translation;
-    for (int p = 0; p < num_points; ++p) {
+    std::vector<int> order(num_points);
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int p : order) {
       const Eigen::Vector3d x = pose.rotation * points[p] + pose.translation;
       const Eigen::Vector2d xy = 600.0 * x.head<2>() / x.z() + Eigen::Vector2d(400, 300);
       keypoint_of[i][p] = static_cast<int>(image.keypoints.size());
@@ -166,6 +199,7 @@ ResectionScene MakeScene(int left_out, double wrong_match_fraction) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int i = 0; i < num_images; ++i) {
     for (int j = i + 1; j < num_images; ++j) {
+      if (drop_pair && drop_pair(i, j)) continue;
       ImagePair pair;
       pair.image_idx1 = i;
       pair.image_idx2 = j;
@@ -177,7 +211,7 @@ ResectionScene MakeScene(int left_out, double wrong_match_fraction) {
     }
   }
   for (int i = 0; i < num_images; ++i) {
-    if (i == left_out) continue;
+    if (!scene.graph.images[i].registered) continue;
     Image image;
     image.image_id = i + 1;
     image.name = scene.graph.images[i].name;
@@ -190,7 +224,7 @@ ResectionScene MakeScene(int left_out, double wrong_match_fraction) {
     Point3D point;
     point.xyz = points[p];
     for (int i = 0; i < num_images; ++i) {
-      if (i != left_out) point.track.push_back({static_cast<image_t>(i + 1), static_cast<point2D_t>(keypoint_of[i][p])});
+      if (scene.graph.images[i].registered) point.track.push_back({static_cast<image_t>(i + 1), static_cast<point2D_t>(keypoint_of[i][p])});
     }
     scene.model.LinkTrack(scene.model.AddPoint3D(point));
   }
@@ -198,7 +232,7 @@ ResectionScene MakeScene(int left_out, double wrong_match_fraction) {
 }
 
 TEST(RegisterLeftOverImages, RegistersTheLeftOutImageAccurately) {
-  ResectionScene scene = MakeScene(/*left_out=*/3, /*wrong_match_fraction=*/0.2);
+  ResectionScene scene = MakeScene(/*left_out=*/{3}, /*wrong_match_fraction=*/0.2);
   ResectionSummary summary;
   RegisterLeftOverImages({}, &scene.graph, &scene.model, &summary);
   EXPECT_EQ(summary.num_candidates, 1);
@@ -206,7 +240,7 @@ TEST(RegisterLeftOverImages, RegistersTheLeftOutImageAccurately) {
   ASSERT_TRUE(scene.model.ExistsImage(4));
   scene.model.Verify();
   const Image& image = scene.model.GetImage(4);
-  EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[3].rotation), 0.05);
+  EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[3].rotation), 0.1);
   EXPECT_LT((image.cam_from_world.translation - scene.truth[3].translation).norm(), 0.01);
   // Each of the 300 points gets one observation (the right keypoint: wrong
   // matches are outliers or lose to the right one).
@@ -219,7 +253,7 @@ TEST(RegisterLeftOverImages, RegistersTheLeftOutImageAccurately) {
 }
 
 TEST(RegisterLeftOverImages, NeedsEnoughInliers) {
-  ResectionScene scene = MakeScene(3, 0.2);
+  ResectionScene scene = MakeScene({3}, 0.2);
   ResectionOptions options;
   options.min_num_inliers = 1000;  // more than the correspondences
   ResectionSummary summary;
@@ -229,8 +263,47 @@ TEST(RegisterLeftOverImages, NeedsEnoughInliers) {
   EXPECT_FALSE(scene.graph.images[3].registered);
 }
 
+TEST(RegisterLeftOverImages, AcceptsOnlyPosesWithEnoughInlierRatio) {
+  // 60 % wrong matches: each keypoint of the left-out image reaches its point
+  // through 5 images and ~3 wrong points, so ~25 % of the correspondences are right.
+  for (const double min_ratio : {0.5, 0.1}) {
+    ResectionScene scene = MakeScene({3}, 0.6);
+    ResectionOptions options;
+    options.min_inlier_ratio = min_ratio;
+    ResectionSummary summary;
+    RegisterLeftOverImages(options, &scene.graph, &scene.model, &summary);
+    EXPECT_EQ(summary.num_registered, min_ratio < 0.25 ? 1 : 0) << "min_inlier_ratio " << min_ratio;
+    if (summary.num_registered == 1) {
+      const Image& image = scene.model.GetImage(4);
+      EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[3].rotation), 0.1);
+      scene.model.Verify();
+    }
+  }
+}
+
+TEST(RegisterLeftOverImages, ImagesReachableOnlyThroughAResectedImageFollow) {
+  // Image 5 is matched to image 3 only, and image 3 is left out too: 5 has no
+  // correspondence until 3 is registered and its observations join the tracks.
+  ResectionScene scene = MakeScene({3, 5}, 0.1, [](int i, int j) { return j == 5 && i != 3; });
+  ResectionSummary summary;
+  RegisterLeftOverImages({}, &scene.graph, &scene.model, &summary);
+  EXPECT_EQ(summary.num_candidates, 2);
+  ASSERT_EQ(summary.num_registered, 2);
+  scene.model.Verify();
+  for (const int i : {3, 5}) {
+    const Image& image = scene.model.GetImage(i + 1);
+    EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[i].rotation), 0.1);
+  }
+  ResectionOptions one_round;
+  one_round.max_num_rounds = 1;
+  ResectionScene again = MakeScene({3, 5}, 0.1, [](int i, int j) { return j == 5 && i != 3; });
+  RegisterLeftOverImages(one_round, &again.graph, &again.model, &summary);
+  EXPECT_EQ(summary.num_registered, 1);
+  EXPECT_FALSE(again.model.ExistsImage(6));
+}
+
 TEST(RegisterLeftOverImages, SkipsImagesOfCamerasWithoutRegisteredImages) {
-  ResectionScene scene = MakeScene(3, 0.0);
+  ResectionScene scene = MakeScene({3}, 0.0);
   scene.graph.groups.push_back(scene.graph.groups[0]);
   scene.graph.images[3].group = 1;  // its intrinsics were never estimated
   ResectionSummary summary;
