@@ -5,8 +5,8 @@
 # poses), plus two runs files for scripts/benchmark/gs_runs_device.sh, one device call each:
 #   runs_e2e.txt: per scene COLMAP's model with poses frozen and ours with joint pose refinement
 #                 (issue 7's PSNR comparison; ours' pose accuracy before/after is issue 6's);
-#   runs_caps.txt: full vs vanilla MCMC on fountain-P11 at caps 0.25M / 0.5M / 1M, and a second
-#                 seed of entry-P10's two columns.
+#   runs_caps.txt: full vs vanilla MCMC on fountain-P11 and on lego (when packed) at caps
+#                 0.25M / 0.5M / 1M, and a second seed of entry-P10's two columns.
 # Reduced schedule as the issue-6 ablation (10K iterations, refine_stop 8K, first importance pass
 # at 1K; cap 0.5M unless the line says). Usage: [SCENES="fountain-P11 lego"] scripts/benchmark/end_to_end_gpu_prepare.sh BUILD_DIR
 # (SCENES: the scenes packed, default all four; the bundle holds at most 64 MiB, so two calls may
@@ -44,6 +44,13 @@ vanilla="--GsTrain.importance_guidance 0 --GsTrain.pose_opt 0"
     packed fountain-P11_ours || break
     echo "cap_full_$cap|fountain-P11_ours/images|fountain-P11_ours/sparse|100|$sched --GsTrain.cap_max $cap --GsTrain.seed 0"
     echo "cap_vanilla_$cap|fountain-P11_ours/images|fountain-P11_ours/sparse|100|$sched --GsTrain.cap_max $cap --GsTrain.seed 0 $vanilla"
+  done
+  # lego (13 held-out views: less noise than Strecha's two): full at 0.5M is runs_e2e's e2e_lego_ours.
+  for cap in 250000 500000 1000000; do
+    packed lego_ours || break
+    bg="--GsTrain.background white"
+    [[ $cap != 500000 ]] && echo "cap_full_lego_$cap|lego_ours/images|lego_ours/sparse|100|$sched --GsTrain.cap_max $cap $bg"
+    echo "cap_vanilla_lego_$cap|lego_ours/images|lego_ours/sparse|100|$sched --GsTrain.cap_max $cap $bg $vanilla"
   done
   packed entry-P10_ours && echo "seed1_entry-P10_ours|entry-P10_ours/images|entry-P10_ours/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1"
   packed entry-P10_colmap && echo "seed1_entry-P10_colmap_frozen|entry-P10_colmap/images|entry-P10_colmap/sparse|100|$sched --GsTrain.cap_max 500000 --GsTrain.seed 1 --GsTrain.pose_opt 0"
