@@ -32,7 +32,7 @@ salientgs_add_library(colmap_ext_global_sfm_triangulation
 # Stage 9b: resection of the images the global stages left out.
 salientgs_add_library(colmap_ext_global_sfm_resection
   SRCS absolute_pose.cc resection.cc
-  PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
+  PUBLIC_LINK colmap_ext_global_sfm_triangulation)
 salientgs_add_library(colmap_ext_global_sfm_bundle
   SRCS bundle_adjustment.cc
   PUBLIC_LINK colmap_ext_io colmap_ext_util Ceres::ceres OpenMP::OpenMP_CXX)

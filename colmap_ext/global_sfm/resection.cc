@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "colmap_ext/global_sfm/absolute_pose.h"
+#include "colmap_ext/global_sfm/triangulation.h"
 #include "colmap_ext/util/logging.h"
 
 namespace salientgs {
@@ -143,13 +144,9 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
         if (fit.inliers[k] && error < options.max_observation_error) by_error.emplace_back(error, k);
       }
       std::sort(by_error.begin(), by_error.end());
-      Image out;
-      out.image_id = image.image_id;
-      out.name = image.name;
-      out.camera_id = camera_id;
-      out.cam_from_world = Rigid3d(Eigen::Quaterniond(fit.pose.rotation).normalized(), fit.pose.translation);
-      out.points2D.resize(image.keypoints.size());
-      for (size_t k = 0; k < image.keypoints.size(); ++k) out.points2D[k].xy = image.keypoints[k];
+      image.rotation = fit.pose.rotation;
+      image.center = -fit.pose.rotation.transpose() * fit.pose.translation;
+      Image out = ModelImage(image, camera_id);
       std::map<point3D_t, char> point_used;
       std::vector<std::pair<point2D_t, point3D_t>> observations;
       for (const auto& [error, k] : by_error) {
@@ -174,8 +171,6 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
         point.track.push_back({image.image_id, keypoint_idx});
       }
       image.registered = true;
-      image.rotation = fit.pose.rotation;
-      image.center = -fit.pose.rotation.transpose() * fit.pose.translation;
       candidate[i] = 0;
       ++s.num_registered;
       ++registered_this_round;

@@ -162,6 +162,17 @@ TriangulatedTrack TriangulateTrack(const TriangulationOptions& options, std::vec
 
 }  // namespace
 
+Image ModelImage(const SfmImage& image, camera_t camera_id) {
+  Image out;
+  out.image_id = image.image_id;
+  out.name = image.name;
+  out.camera_id = camera_id;
+  out.cam_from_world = Rigid3d(Eigen::Quaterniond(image.rotation).normalized(), -(image.rotation * image.center));
+  out.points2D.resize(image.keypoints.size());
+  for (size_t k = 0; k < image.keypoints.size(); ++k) out.points2D[k].xy = image.keypoints[k];
+  return out;
+}
+
 Reconstruction BuildReconstruction(const TriangulationOptions& options, const ViewGraph& graph, const Tracks& tracks,
                                    TriangulationSummary* summary) {
   THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper triangulation options");
@@ -186,15 +197,7 @@ Reconstruction BuildReconstruction(const TriangulationOptions& options, const Vi
   }
   for (const SfmImage& image : graph.images) {
     if (!image.registered) continue;
-    Image out;
-    out.image_id = image.image_id;
-    out.name = image.name;
-    out.camera_id = cameras[image.group].camera_id;
-    const Eigen::Quaterniond q(image.rotation);
-    out.cam_from_world = Rigid3d(q.normalized(), -(image.rotation * image.center));
-    out.points2D.resize(image.keypoints.size());
-    for (size_t k = 0; k < image.keypoints.size(); ++k) out.points2D[k].xy = image.keypoints[k];
-    reconstruction.AddImage(std::move(out));
+    reconstruction.AddImage(ModelImage(image, cameras[image.group].camera_id));
   }
 
   const int num_tracks = static_cast<int>(tracks.NumTracks());

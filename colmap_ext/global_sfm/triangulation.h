@@ -40,6 +40,10 @@ struct TriangulationSummary {
   double mean_reprojection_error = 0;
 };
 
+// The model image of a view-graph image: its pose (rotation, center), the given
+// camera, every keypoint as a point2D (no 3D points yet).
+Image ModelImage(const SfmImage& image, camera_t camera_id);
+
 // Builds the model of the registered images with triangulated tracks.
 Reconstruction BuildReconstruction(const TriangulationOptions& options, const ViewGraph& graph, const Tracks& tracks,
                                    TriangulationSummary* summary);
