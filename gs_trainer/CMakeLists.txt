@@ -4,12 +4,13 @@
 #   render/   the Backend interface, its CPU reference (render/cpu/*.h math) and the CUDA backend
 #   strategy/ 3DGS-MCMC population management behind a GaussianSampler
 #   optim/    learning-rate schedules
-#   pose/     joint pose refinement: SE(3) tangent corrections and their Adam
+#   pose/     joint pose refinement: SE(3) tangent corrections and their Adam; intrinsics refinement
 #   io/       PLY and checkpoint files
 #   train/    options, training loop, evaluation
 set(GS_TRAINER_SRCS
   io/checkpoint.cc
   io/ply_io.cc
+  pose/intrinsics_refiner.cc
   pose/pose_refiner.cc
   pose/se3.cc
   render/backend.cc

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // BA term of joint pose refinement (issue 6): mean reprojection distance of one view's fixed SfM
-// observations through its current view matrix, and its gradient w.r.t. that matrix, added to
-// the photometric view-matrix gradient. One thread per observation; the CPU twin (the
+// observations through its current camera, and its gradient w.r.t. the view matrix and the
+// intrinsics, added to the photometric camera gradient. One thread per observation; the CPU twin (the
 // specification, with the formulas) is gs_trainer/render/cpu/reprojection.h.
 #include "cuda/common/cuda_check.cuh"
 #include "cuda/common/warp_reduce.cuh"
@@ -17,10 +17,11 @@ constexpr int kThreads = 256;
 __global__ void __launch_bounds__(kThreads)
     ReprojectionLossKernel(int count, RasterCamera cam, float weight, float eps2,
                            const float* __restrict__ obs,  // [M, 5]: x, y, X, Y, Z
-                           double* __restrict__ sum_distance, float* __restrict__ v_viewmat) {
+                           double* __restrict__ sum_distance, float* __restrict__ v_camera) {
   const int j = blockIdx.x * blockDim.x + threadIdx.x;
   float d = 0.f;
   float v_view[12] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
+  float v_k[4] = {0.f, 0.f, 0.f, 0.f};  // fx, fy, cx, cy
   if (j < count) {
     const float* o = obs + 5 * j;
     const float* m = cam.viewmat;
@@ -40,19 +41,24 @@ __global__ void __launch_bounds__(kThreads)
       for (int r = 0; r < 3; ++r)
 #pragma unroll
         for (int c = 0; c < 4; ++c) v_view[r * 4 + c] = gp[r] * xh[c];
+      v_k[0] = gu * px * iz;
+      v_k[1] = gv * py * iz;
+      v_k[2] = gu;
+      v_k[3] = gv;
     }
   }
-  WarpSumAtomicAdd<12>(v_view, v_viewmat);
+  WarpSumAtomicAdd<12>(v_view, v_camera);
+  WarpSumAtomicAdd<4>(v_k, v_camera + kViewMatrixGradientSize);
   BlockSumAtomicAdd(d, sum_distance);
 }
 
 }  // namespace
 
 void ReprojectionLoss(const float* observations, int count, const RasterCamera& camera, float weight, float epsilon,
-                      double* sum_distance, float* v_viewmat, cudaStream_t stream) {
+                      double* sum_distance, float* v_camera, cudaStream_t stream) {
   if (count <= 0) return;
   ReprojectionLossKernel<<<CeilDiv(count, kThreads), kThreads, 0, stream>>>(
-      count, camera, weight, epsilon * epsilon, observations, sum_distance, v_viewmat);
+      count, camera, weight, epsilon * epsilon, observations, sum_distance, v_camera);
   CUDA_CHECK_LAUNCH();
 }
 

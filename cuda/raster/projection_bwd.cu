@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Fused EWA projection backward: one thread per Gaussian, recomputing the forward quantities
-// (design doc section 5.2), plus the per-view view-matrix gradient (section 5.3) reduced per
-// warp and added with one atomic per entry and warp.
+// (design doc section 5.2), plus the per-view camera gradient (view matrix, section 5.3, and
+// the intrinsics) reduced per warp and added with one atomic per entry and warp.
 #include "cuda/common/cuda_check.cuh"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/projection.h"
@@ -25,13 +25,14 @@ __global__ void ProjectionBackwardKernel(int n, RasterCamera cam,
                                          float* __restrict__ v_quats,               // [N, 4] added
                                          float* __restrict__ v_log_scales,          // [N, 3] added
                                          float* __restrict__ v_opacity_logits,      // [N] added
-                                         float* __restrict__ v_viewmat) {           // [16] added, or null
+                                         float* __restrict__ v_camera) {            // [20] added, or null
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   // No early return before the warp reduction: every lane takes part.
   const bool active = i < n && radii[2 * i] > 0 && radii[2 * i + 1] > 0;
   float v_view[12];
 #pragma unroll
   for (int k = 0; k < 12; ++k) v_view[k] = 0.f;
+  float v_k[4] = {0.f, 0.f, 0.f, 0.f};  // fx, fy, cx, cy
 
   if (active) {
     const Mat3 rv = ViewRotation(cam.viewmat);
@@ -92,7 +93,14 @@ __global__ void ProjectionBackwardKernel(int n, RasterCamera cam,
       v_p.x += cam.fx * rz * vu;
       v_p.y += cam.fy * rz * vv;
       v_p.z -= (cam.fx * p.x * vu + cam.fy * p.y * vv) * rz2;
+      v_k[0] += vu * p.x * rz;
+      v_k[1] += vv * p.y * rz;
+      v_k[2] += vu;
+      v_k[3] += vv;
     }
+    // J's rows are proportional to fx and fy.
+    v_k[0] += (v_j[0][0] * jac.j00 + v_j[0][2] * jac.j02) / cam.fx;
+    v_k[1] += (v_j[1][1] * jac.j11 + v_j[1][2] * jac.j12) / cam.fy;
     if (v_depths != nullptr) v_p.z += v_depths[i];
     v_p.z += -cam.fx * rz2 * v_j[0][0] - cam.fy * rz2 * v_j[1][1];
     if (jac.clamped_x) {
@@ -130,7 +138,7 @@ __global__ void ProjectionBackwardKernel(int n, RasterCamera cam,
     }
 
     // 5. View matrix: v_R = v_p mu^T + 2 v_Sigma_c R Sigma (both symmetric), v_t = v_p.
-    if (v_viewmat != nullptr) {
+    if (v_camera != nullptr) {
       const Mat3 vsr = Mul(v_sigma_cam, rs);  // v_Sigma_c R Sigma
       const float vp[3] = {v_p.x, v_p.y, v_p.z};
       const float m[3] = {mu.x, mu.y, mu.z};
@@ -142,13 +150,16 @@ __global__ void ProjectionBackwardKernel(int n, RasterCamera cam,
       }
     }
   }
-  if (v_viewmat != nullptr) WarpSumAtomicAdd<12>(v_view, v_viewmat);
+  if (v_camera != nullptr) {
+    WarpSumAtomicAdd<12>(v_view, v_camera);
+    WarpSumAtomicAdd<4>(v_k, v_camera + kViewMatrixGradientSize);
+  }
 }
 
 }  // namespace
 
 void ProjectionBackward(const DeviceGaussians& g, const RasterCamera& camera, const int* radii,
-                        const ProjectedGradients& v_in, const DeviceGaussianGrads& grads, float* v_viewmat,
+                        const ProjectedGradients& v_in, const DeviceGaussianGrads& grads, float* v_camera,
                         cudaStream_t stream) {
   const int n = g.num_gaussians;
   if (n == 0) return;
@@ -156,7 +167,7 @@ void ProjectionBackward(const DeviceGaussians& g, const RasterCamera& camera, co
   ProjectionBackwardKernel<<<CeilDiv(n, kBlock), kBlock, 0, stream>>>(
       n, camera, g.means, g.quats, g.log_scales, g.opacity_logits, radii, v_in.v_means2d, v_in.v_depths,
       v_in.v_conics, v_in.v_opacities, grads.v_means, grads.v_quats, grads.v_log_scales, grads.v_opacity_logits,
-      v_viewmat);
+      v_camera);
   CUDA_CHECK_LAUNCH();
 }
 

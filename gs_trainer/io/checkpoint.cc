@@ -9,7 +9,7 @@ namespace salientgs {
 namespace {
 
 // Version 2 added the pose state.
-constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '2'};
+constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '3'};
 
 class Writer {
  public:
@@ -86,6 +86,7 @@ void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
     w.Vector(c.image_order);
     w.Pod<int32_t>(c.order_position);
     w.Vector(c.pose_state);
+    w.Vector(c.intrinsics_state);
     out.flush();
     if (!out) THROW_ERROR("Failed writing checkpoint " << path << " (disk full?)");
   });
@@ -110,6 +111,7 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   c.image_order = r.Vector<int>();
   c.order_position = r.Pod<int32_t>();
   c.pose_state = r.Vector<double>();
+  c.intrinsics_state = r.Vector<double>();
   THROW_CHECK_MSG(c.optimizer.m.Size() == c.params.Size() && c.optimizer.v.Size() == c.params.Size(),
                   "Checkpoint " << path << " is inconsistent (moments vs parameters)");
   return c;

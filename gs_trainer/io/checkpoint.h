@@ -20,6 +20,7 @@ struct TrainingCheckpoint {
   std::vector<int> image_order; // the current epoch's permutation
   int order_position = 0;       // next entry of image_order
   std::vector<double> pose_state;  // PoseRefiner::State() (empty without pose refinement)
+  std::vector<double> intrinsics_state;  // IntrinsicsRefiner::State() (empty without intrinsics refinement)
 };
 
 void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& checkpoint);

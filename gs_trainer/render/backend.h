@@ -137,6 +137,15 @@ struct PopulationUpdate {
   std::vector<int64_t> reset_moments;
 };
 
+// The gradient of the loss w.r.t. the camera of the last backward pass.
+struct CameraGradient {
+  // dL/d(viewmat): row-major 4x4 of [R t; 0 1] (row 3 is zero), as gsplat's v_viewmats.
+  std::array<float, 16> viewmat{};
+  // dL/d(fx, fy, cx, cy): the projected means, the EWA Jacobian and the BA term
+  // (the FoV clamp limits of the Jacobian are held constant).
+  std::array<float, 4> intrinsics{};
+};
+
 struct ViewAccumulation;  // gs_trainer/strategy/importance_scores.h
 
 class Backend {
@@ -185,9 +194,9 @@ class Backend {
   virtual void ReadParameters(GaussianParams* params) const = 0;
   // Gradients of the last TrainStep/RenderBackward, w.r.t. the stored parameters.
   virtual void ReadGradients(GaussianParams* grads) const = 0;
-  // dL/d(viewmat) of the last TrainStep/RenderBackward: row-major 4x4 of
-  // [R t; 0 1] (row 3 is zero), as gsplat's v_viewmats.
-  virtual std::array<float, 16> ReadViewMatrixGradient() const = 0;
+  // dL/d(camera) of the last TrainStep/RenderBackward (one read-back).
+  virtual CameraGradient ReadCameraGradient() const = 0;
+  std::array<float, 16> ReadViewMatrixGradient() const { return ReadCameraGradient().viewmat; }
   virtual void ReadOptimizerState(OptimizerState* state) const = 0;
   // Restores moments and step counters (Count() must equal state.m.Size()).
   virtual void WriteOptimizerState(const OptimizerState& state) = 0;

@@ -67,7 +67,7 @@ class CpuBackend final : public Backend {
         state_.rgb.data(), images_[cfg.image_index].data(), camera.width, camera.height,
         T(cfg.ssim_lambda), &v_rgb);
     cpu::RenderBackward(params_, cam, state_, v_rgb.data(), static_cast<const T*>(nullptr), &grads_,
-                        &v_viewmat_);
+                        &v_camera_);
     // MCMC regularisers on the activated opacities and scales of every Gaussian.
     const int64_t n = params_.Size();
     double opacity_sum = 0, scale_sum = 0;
@@ -92,7 +92,7 @@ class CpuBackend final : public Backend {
     stats_.reprojection_error = 0;
     if (cfg.reprojection_weight > 0.f && cfg.image_index < static_cast<int>(observations_.size())) {
       stats_.reprojection_error = cpu::ReprojectionLoss<T>(cam, observations_[cfg.image_index],
-                                                           T(cfg.reprojection_weight), &v_viewmat_);
+                                                           T(cfg.reprojection_weight), &v_camera_);
       stats_.loss += cfg.reprojection_weight * stats_.reprojection_error;
     }
   }
@@ -187,9 +187,10 @@ class CpuBackend final : public Backend {
   }
   void ReadParameters(GaussianParams* params) const override { *params = params_.ToFloat(params_.Size()); }
   void ReadGradients(GaussianParams* grads) const override { *grads = grads_.ToFloat(grads_.Size()); }
-  std::array<float, 16> ReadViewMatrixGradient() const override {
-    std::array<float, 16> out;
-    for (int i = 0; i < 16; ++i) out[i] = static_cast<float>(v_viewmat_[i]);
+  CameraGradient ReadCameraGradient() const override {
+    CameraGradient out;
+    for (int i = 0; i < 16; ++i) out.viewmat[i] = static_cast<float>(v_camera_.viewmat[i]);
+    for (int i = 0; i < 4; ++i) out.intrinsics[i] = static_cast<float>(v_camera_.intrinsics[i]);
     return out;
   }
   void ReadOptimizerState(OptimizerState* state) const override {
@@ -235,7 +236,7 @@ class CpuBackend final : public Backend {
     const size_t np = static_cast<size_t>(camera.width) * camera.height;
     std::vector<T> vr(v_rgb, v_rgb + np * 3), va;
     if (v_alpha) va.assign(v_alpha, v_alpha + np);
-    cpu::RenderBackward(params_, cam, state_, vr.data(), v_alpha ? va.data() : nullptr, &grads_, &v_viewmat_);
+    cpu::RenderBackward(params_, cam, state_, vr.data(), v_alpha ? va.data() : nullptr, &grads_, &v_camera_);
   }
 
   void AccumulateImportance(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
@@ -285,7 +286,7 @@ class CpuBackend final : public Backend {
   std::vector<std::vector<T>> images_;
   cpu::RasterSettings settings_;
   cpu::RenderState<T> state_;
-  std::array<T, 16> v_viewmat_{};
+  cpu::CameraGrad<T> v_camera_;
   std::vector<std::vector<ReprojectionObservation>> observations_;
   StepStats stats_;
 };

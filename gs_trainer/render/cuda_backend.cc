@@ -2,6 +2,7 @@
 // The math is the CPU backend's (gs_trainer/render/cpu/*.h); tests/cuda holds the two equal.
 #include "gs_trainer/render/cuda_backend.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "colmap_ext/util/logging.h"
@@ -110,8 +111,8 @@ CudaBackend::CudaBackend() {
   CUDA_CHECK(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking));
   num_visible_.Resize(1);
   loss_sums_.Resize(5);
-  v_viewmat_.Resize(16);
-  v_viewmat_.ZeroAsync(stream_);
+  v_camera_.Resize(cuda::kCameraGradientSize);
+  v_camera_.ZeroAsync(stream_);
   loss_sums_.ZeroAsync(stream_);
 }
 
@@ -269,7 +270,7 @@ void CudaBackend::RenderForwardInternal(const RenderCamera& camera, int sh_degre
 void CudaBackend::RenderBackwardInternal(const float* v_alpha_device) {
   const int64_t n = count_;
   grads_.Zero(n, num_coeffs_, stream_);
-  v_viewmat_.ZeroAsync(stream_);
+  v_camera_.ZeroAsync(stream_);
   if (n > 0) {
     CUDA_CHECK(cudaMemsetAsync(v_means2d_.data(), 0, n * 2 * sizeof(float), stream_));
     CUDA_CHECK(cudaMemsetAsync(v_conics_.data(), 0, n * 3 * sizeof(float), stream_));
@@ -286,13 +287,13 @@ void CudaBackend::RenderBackwardInternal(const float* v_alpha_device) {
                           stream_);
   const cuda::DeviceGaussians g = DeviceView();
   const cuda::DeviceGaussianGrads grads = GradView();
-  cuda::ShBackward(g, last_camera_, last_sh_degree_, radii_.data(), v_colors_.data(), grads, v_viewmat_.data(),
+  cuda::ShBackward(g, last_camera_, last_sh_degree_, radii_.data(), v_colors_.data(), grads, v_camera_.data(),
                    stream_);
   cuda::ProjectedGradients pg;
   pg.v_means2d = v_means2d_.data();
   pg.v_conics = v_conics_.data();
   pg.v_opacities = v_opacities_.data();
-  cuda::ProjectionBackward(g, last_camera_, radii_.data(), pg, grads, v_viewmat_.data(), stream_);
+  cuda::ProjectionBackward(g, last_camera_, radii_.data(), pg, grads, v_camera_.data(), stream_);
   grads_valid_ = true;
 }
 
@@ -385,7 +386,7 @@ void CudaBackend::TrainStep(const TrainStepConfig& cfg) {
   if (cfg.reprojection_weight > 0.f && cfg.image_index < static_cast<int>(observations_.size())) {
     last_observations_ = observation_counts_[cfg.image_index];
     cuda::ReprojectionLoss(observations_[cfg.image_index].data(), last_observations_, last_camera_,
-                           cfg.reprojection_weight, kReprojectionEpsilon, loss_sums_.data() + 4, v_viewmat_.data(),
+                           cfg.reprojection_weight, kReprojectionEpsilon, loss_sums_.data() + 4, v_camera_.data(),
                            stream_);
   }
   last_cfg_ = cfg;
@@ -516,9 +517,13 @@ void CudaBackend::ReadGradients(GaussianParams* grads) const {
   grads_.Download(grads_valid_ ? count_ : 0, sh_degree_, stream_, grads);
 }
 
-std::array<float, 16> CudaBackend::ReadViewMatrixGradient() const {
-  std::array<float, 16> out{};
-  v_viewmat_.CopyToHost(out.data(), 16, stream_);
+CameraGradient CudaBackend::ReadCameraGradient() const {
+  static_assert(cuda::kViewMatrixGradientSize == 16 && cuda::kCameraGradientSize == 20, "layout of v_camera_");
+  float buffer[cuda::kCameraGradientSize];
+  v_camera_.CopyToHost(buffer, cuda::kCameraGradientSize, stream_);
+  CameraGradient out;
+  std::copy(buffer, buffer + 16, out.viewmat.begin());
+  std::copy(buffer + 16, buffer + 20, out.intrinsics.begin());
   return out;
 }
 

@@ -39,7 +39,7 @@ class CudaBackend final : public Backend {
   void ReadOpacities(std::vector<float>* opacities) const override;
   void ReadParameters(GaussianParams* params) const override;
   void ReadGradients(GaussianParams* grads) const override;
-  std::array<float, 16> ReadViewMatrixGradient() const override;
+  CameraGradient ReadCameraGradient() const override;
   void ReadOptimizerState(OptimizerState* state) const override;
   void WriteOptimizerState(const OptimizerState& state) override;
   int64_t CountNonFinite() const override;
@@ -66,7 +66,7 @@ class CudaBackend final : public Backend {
   cuda::DeviceGaussianGrads GradView();
   // Projection, SH, binning and compositing of `camera` into the per-pixel buffers.
   void RenderForwardInternal(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background);
-  // Back-propagates v_image_ (and v_alpha, device, may be null) into grads_ and v_viewmat_.
+  // Back-propagates v_image_ (and v_alpha, device, may be null) into grads_ and v_camera_.
   cuda::RasterizeInputs RasterizeInputsFor(int width, int height, const std::array<float, 3>& background) const;
   void RenderBackwardInternal(const float* v_alpha_device);
   void EnsurePixelBuffers(int width, int height);
@@ -95,7 +95,7 @@ class CudaBackend final : public Backend {
   cuda::DeviceBuffer<int> last_contributor_;
   cuda::DeviceBuffer<int> num_visible_;   // [1]
   cuda::DeviceBuffer<double> loss_sums_;  // [5]: sum |d|, sum SSIM, sum o, sum s, sum reprojection distance
-  cuda::DeviceBuffer<float> v_viewmat_;   // [16]
+  cuda::DeviceBuffer<float> v_camera_;    // [kCameraGradientSize]: view matrix, then fx, fy, cx, cy
   cuda::DeviceBuffer<float> importance_sums_;  // [N, 3], importance passes only (allocated on first use)
 
   // Training views.

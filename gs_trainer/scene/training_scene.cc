@@ -26,6 +26,23 @@ Rigid3d PoseOf(const RenderCamera& camera) {
   return Rigid3d(Eigen::Quaterniond(R).normalized(), t);
 }
 
+RenderCamera WithIntrinsics(RenderCamera camera, const PinholeIntrinsics& k) {
+  camera.fx = static_cast<float>(k.fx);
+  camera.fy = static_cast<float>(k.fy);
+  camera.cx = static_cast<float>(k.cx);
+  camera.cy = static_cast<float>(k.cy);
+  return camera;
+}
+
+PinholeIntrinsics IntrinsicsOf(const RenderCamera& camera) {
+  PinholeIntrinsics k;
+  k.fx = camera.fx;
+  k.fy = camera.fy;
+  k.cx = camera.cx;
+  k.cy = camera.cy;
+  return k;
+}
+
 RenderCamera MakeRenderCamera(const Camera& camera, const Rigid3d& cam_from_world, int downscale) {
   if (!camera.IsPinhole()) {
     THROW_ERROR("camera " << camera.camera_id << " is " << camera.ModelName()
@@ -54,6 +71,7 @@ TrainingView MakeTrainingView(const Camera& camera, const Image& image, const Bi
   }
   TrainingView view;
   view.image_id = image.image_id;
+  view.camera_id = image.camera_id;
   view.name = image.name;
   view.camera = MakeRenderCamera(camera, image.cam_from_world, options.downscale);
   const int W = view.camera.width, H = view.camera.height, f = options.downscale;

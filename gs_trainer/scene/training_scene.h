@@ -10,12 +10,14 @@
 
 #include "colmap_ext/io/reconstruction.h"
 #include "colmap_ext/util/bitmap.h"
+#include "gs_trainer/pose/intrinsics_refiner.h"
 #include "gs_trainer/render/backend.h"
 
 namespace salientgs {
 
 struct TrainingView {
   image_t image_id = 0;
+  camera_t camera_id = 0;  // its COLMAP camera (views of one camera share refined intrinsics)
   std::string name;
   RenderCamera camera;
   std::vector<float> rgb;  // [H*W*3] in [0,1], alpha composited on the background
@@ -41,6 +43,9 @@ struct SceneLoadOptions {
 
 // `camera` with its pose replaced by `cam_from_world` (float 3x4).
 RenderCamera WithPose(RenderCamera camera, const Rigid3d& cam_from_world);
+// `camera` with its intrinsics replaced (pixels of the render camera).
+RenderCamera WithIntrinsics(RenderCamera camera, const PinholeIntrinsics& intrinsics);
+PinholeIntrinsics IntrinsicsOf(const RenderCamera& camera);
 // The pose of a render camera (inverse of WithPose up to float rounding).
 Rigid3d PoseOf(const RenderCamera& camera);
 // The render camera of a COLMAP camera + pose at a downscale factor. Throws

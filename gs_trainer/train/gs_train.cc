@@ -53,11 +53,47 @@ PoseRefinementSummary SummarizePoseRefinement(const GsTrainer& trainer, const Tr
   return s;
 }
 
-// <output>/sparse/0: the input model with every trained view's refined pose
-// and every held-out view's fitted pose (cameras and points unchanged).
+// The refined intrinsics of every camera of the training views, in the input
+// model's pixels (the training resolution times `downscale`).
+std::vector<IntrinsicsChange> SummarizeIntrinsics(const GsTrainer& trainer, const TrainingScene& scene, int downscale) {
+  std::vector<IntrinsicsChange> out;
+  const IntrinsicsRefiner* refiner = trainer.intrinsics_refiner();
+  if (refiner == nullptr) return out;
+  std::vector<bool> done(refiner->NumCameras(), false);
+  for (int v = 0; v < refiner->NumViews(); ++v) {
+    const int c = refiner->CameraOfView(v);
+    if (done[c]) continue;
+    done[c] = true;
+    const PinholeIntrinsics a = refiner->InitialIntrinsics(c), b = refiner->Intrinsics(c);
+    IntrinsicsChange k;
+    k.camera_id = scene.train[v].camera_id;
+    k.fx_before = a.fx * downscale;
+    k.fx_after = b.fx * downscale;
+    k.fy_before = a.fy * downscale;
+    k.fy_after = b.fy * downscale;
+    k.cx_before = a.cx * downscale;
+    k.cx_after = b.cx * downscale;
+    k.cy_before = a.cy * downscale;
+    k.cy_after = b.cy * downscale;
+    out.push_back(k);
+  }
+  return out;
+}
+
+// <output>/sparse/0: the input model with every trained view's refined pose,
+// every held-out view's fitted pose and the refined intrinsics (points unchanged).
 void WriteRefinedModel(const std::string& sparse_dir, const Reconstruction& input, const TrainingScene& scene,
-                       const GsTrainer& trainer) {
+                       const GsTrainer& trainer, const std::vector<IntrinsicsChange>& intrinsics) {
   Reconstruction refined = input;
+  for (const IntrinsicsChange& k : intrinsics) {
+    Camera& camera = refined.GetCamera(k.camera_id);
+    if (camera.model_id == CameraModelId::kSimplePinhole) {
+      camera.params = {0.5 * (k.fx_after + k.fy_after), k.cx_after, k.cy_after};  // fx = fy: one scale
+    } else {
+      THROW_CHECK(camera.model_id == CameraModelId::kPinhole);
+      camera.params = {k.fx_after, k.fy_after, k.cx_after, k.cy_after};
+    }
+  }
   for (size_t i = 0; i < scene.train.size(); ++i)
     refined.GetImage(scene.train[i].image_id).cam_from_world = trainer.TrainingPose(static_cast<int>(i));
   for (size_t k = 0; k < scene.test.size(); ++k)
@@ -115,7 +151,11 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
     report.views = trainer.Evaluate(scene.train, "");
   }
   report.poses = SummarizePoseRefinement(trainer, scene);
-  WriteRefinedModel(JoinPaths(output_path, "sparse"), reconstruction, scene, trainer);
+  report.intrinsics = SummarizeIntrinsics(trainer, scene, options.downscale);
+  for (const IntrinsicsChange& k : report.intrinsics)
+    LOG(INFO) << "Camera " << k.camera_id << ": focal " << k.fx_before << " -> " << k.fx_after << ", principal point ("
+              << k.cx_before << ", " << k.cy_before << ") -> (" << k.cx_after << ", " << k.cy_after << ")";
+  WriteRefinedModel(JoinPaths(output_path, "sparse"), reconstruction, scene, trainer, report.intrinsics);
   WriteMetricsJson(JoinPaths(output_path, "metrics.json"), report);
   WriteTrainingLogCsv(JoinPaths(output_path, "training_log.csv"), trainer.training_log());
   LOG(INFO) << "gs_train done in " << total.ElapsedSeconds() << " s: " << report.num_gaussians << " Gaussians, "

@@ -91,6 +91,8 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_GE(pose_lr_final, 0.0);
   CHECK_OPTION_LE(pose_lr_final, pose_lr);
   CHECK_OPTION_GE(pose_opt_start, 0);
+  CHECK_OPTION_GE(focal_lr, 0.0);
+  CHECK_OPTION_GE(principal_point_lr, 0.0);
   CHECK_OPTION_GE(test_pose_steps, 0);
   CHECK_OPTION_GE(test_pose_lr, 0.0);
   CHECK_OPTION_GE(checkpoint_every, 0);
@@ -151,6 +153,11 @@ void GsTrainOptions::Register(OptionManager* om) {
   om->AddDefaultOption("GsTrain.pose_lr", &pose_lr, "pose Adam lr: radians / times the scene extent");
   om->AddDefaultOption("GsTrain.pose_lr_final", &pose_lr_final, "pose lr at the last iteration");
   om->AddDefaultOption("GsTrain.pose_opt_start", &pose_opt_start, "first iteration with pose updates");
+  om->AddDefaultOption("GsTrain.intrinsics_opt", &intrinsics_opt,
+                       "refine each camera's focal length and principal point with the poses");
+  om->AddDefaultOption("GsTrain.focal_lr", &focal_lr, "Adam lr of the log focal length");
+  om->AddDefaultOption("GsTrain.principal_point_lr", &principal_point_lr,
+                       "Adam lr of the principal point (pixels at the training resolution)");
   om->AddDefaultOption("GsTrain.test_pose_steps", &test_pose_steps,
                        "steps of the held-out pose fit on frozen Gaussians before metrics (0: off)");
   om->AddDefaultOption("GsTrain.test_pose_lr", &test_pose_lr, "lr of the held-out pose fit");

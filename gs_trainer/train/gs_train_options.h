@@ -75,6 +75,11 @@ struct GsTrainOptions {
   double pose_lr_final = 2e-6;     // decays log-linearly to this at the last iteration
   int pose_opt_start = 500;        // first iteration with pose updates (Gaussians first fit coarsely;
                                    // Adam's early unit-size steps would follow noise)
+  // Focal length (one scale for fx, fy) and principal point of every COLMAP camera, refined
+  // with the poses (same start and decay; the views of one camera share them; BA term included).
+  bool intrinsics_opt = false;
+  double focal_lr = 2e-5;          // Adam lr of the log focal length
+  double principal_point_lr = 5e-3;// Adam lr of the principal point, pixels at the training resolution
   int test_pose_steps = 200;       // held-out views: photometric pose fit with frozen Gaussians (0: off)
   double test_pose_lr = 2e-4;      // its lr, decaying 100x over the steps
 

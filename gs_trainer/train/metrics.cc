@@ -91,6 +91,15 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
      << ", \"max_rotation_change_deg\": " << p.max_rotation_change_deg
      << ", \"median_center_change\": " << p.median_center_change << ", \"max_center_change\": " << p.max_center_change
      << ", \"final_reprojection_error_px\": " << p.final_reprojection_error << "}";
+  js << ",\n  \"intrinsics_refinement\": {\"enabled\": " << (r.intrinsics.empty() ? "false" : "true")
+     << ", \"cameras\": [";
+  for (size_t i = 0; i < r.intrinsics.size(); ++i) {
+    const IntrinsicsChange& k = r.intrinsics[i];
+    js << (i ? ", " : "") << "{\"camera_id\": " << k.camera_id << ", \"fx\": [" << k.fx_before << ", " << k.fx_after
+       << "], \"fy\": [" << k.fy_before << ", " << k.fy_after << "], \"cx\": [" << k.cx_before << ", " << k.cx_after
+       << "], \"cy\": [" << k.cy_before << ", " << k.cy_after << "]}";
+  }
+  js << "]}";
   js << ",\n  \"views\": [";
   for (size_t i = 0; i < r.views.size(); ++i) {
     const ViewMetrics& v = r.views[i];

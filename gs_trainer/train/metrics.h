@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "colmap_ext/io/types.h"
+
 namespace salientgs {
 
 double ComputePsnr(const std::vector<float>& render, const std::vector<float>& target);
@@ -33,6 +35,13 @@ struct PoseRefinementSummary {
   double final_reprojection_error = 0;  // px, mean over the training views' observations (0: no BA)
 };
 
+// What intrinsics refinement did to one COLMAP camera (pixels of the input model).
+struct IntrinsicsChange {
+  camera_t camera_id = 0;
+  double fx_before = 0, fx_after = 0, fy_before = 0, fy_after = 0;
+  double cx_before = 0, cx_after = 0, cy_before = 0, cy_after = 0;
+};
+
 struct TrainingReport {
   std::string device;
   std::string split;  // "test" (held-out views) or "train" (no --GsTrain.eval)
@@ -43,6 +52,7 @@ struct TrainingReport {
   int64_t peak_gpu_memory_bytes = 0;  // 0 on the CPU
   std::vector<ViewMetrics> views;
   PoseRefinementSummary poses;
+  std::vector<IntrinsicsChange> intrinsics;  // empty without --GsTrain.intrinsics_opt
   double MeanPsnr() const;
   double MeanSsim() const;
   // Means after the held-out pose fit (NaN when it did not run).

@@ -68,6 +68,44 @@ GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, 
     po.fixed_view = 0;  // the gauge: the first training view (by name) never moves
     poses_ = std::make_unique<PoseRefiner>(std::move(initial), po);
   }
+  if (options_.intrinsics_opt) {
+    std::vector<int> camera_of_view;
+    std::vector<PinholeIntrinsics> initial;
+    for (const TrainingView& v : scene_->train) {
+      auto it = camera_index_.find(v.camera_id);
+      if (it == camera_index_.end()) {
+        it = camera_index_.emplace(v.camera_id, static_cast<int>(initial.size())).first;
+        initial.push_back(IntrinsicsOf(v.camera));
+      }
+      camera_of_view.push_back(it->second);
+    }
+    IntrinsicsRefinerOptions io;
+    io.focal_lr = options_.focal_lr;
+    io.principal_point_lr = options_.principal_point_lr;
+    intrinsics_ = std::make_unique<IntrinsicsRefiner>(std::move(camera_of_view), std::move(initial), io);
+  }
+}
+
+PinholeIntrinsics GsTrainer::CameraIntrinsics(camera_t camera_id, const PinholeIntrinsics& fallback) const {
+  const auto it = camera_index_.find(camera_id);
+  if (!intrinsics_ || it == camera_index_.end()) return fallback;
+  return intrinsics_->Intrinsics(it->second);
+}
+
+RenderCamera GsTrainer::HeldOutCamera(int view) const {
+  THROW_CHECK_MSG(view >= 0 && view < static_cast<int>(held_out_poses_.size()), "held-out view " << view);
+  const TrainingView& v = scene_->test[view];
+  return WithIntrinsics(WithPose(v.camera, held_out_poses_[view]),
+                        CameraIntrinsics(v.camera_id, IntrinsicsOf(v.camera)));
+}
+
+void GsTrainer::ApplyIntrinsics(int camera_index) {
+  const PinholeIntrinsics k = intrinsics_->Intrinsics(camera_index);
+  for (int v = 0; v < intrinsics_->NumViews(); ++v) {
+    if (intrinsics_->CameraOfView(v) != camera_index) continue;
+    cameras_[v] = WithIntrinsics(cameras_[v], k);
+    backend_->SetTrainingCamera(v, cameras_[v]);
+  }
 }
 
 std::vector<RenderCamera> GsTrainer::CamerasOf(const TrainingScene* scene) {
@@ -86,7 +124,7 @@ void GsTrainer::UploadViews() {
     observations.push_back(v.observations);
   }
   for (size_t k = 0; k < scene_->test.size(); ++k) {
-    cameras.push_back(WithPose(scene_->test[k].camera, held_out_poses_[k]));
+    cameras.push_back(HeldOutCamera(static_cast<int>(k)));
     images.push_back(scene_->test[k].rgb.data());
     observations.emplace_back();  // the held-out fit is photometric only
   }
@@ -94,11 +132,10 @@ void GsTrainer::UploadViews() {
   backend_->SetTrainingObservations(observations);
 }
 
-double GsTrainer::PoseLrScale(int iteration) const {
-  if (!poses_ || iteration < options_.pose_opt_start || options_.pose_lr <= 0) return 0;
-  return ExponentialDecayLr(options_.pose_lr, std::max(options_.pose_lr_final, 1e-30), iteration,
-                            options_.iterations) /
-         options_.pose_lr;
+double GsTrainer::CameraLrScale(int iteration) const {
+  if (iteration < options_.pose_opt_start) return 0;
+  const double decay = options_.pose_lr > 0 ? options_.pose_lr_final / options_.pose_lr : 0.01;
+  return ExponentialDecayLr(1.0, std::max(decay, 1e-30), iteration, options_.iterations);
 }
 
 Rigid3d GsTrainer::TrainingPose(int view) const {
@@ -153,6 +190,16 @@ void GsTrainer::Restore(const TrainingCheckpoint& c) {
         if (poses_->Moved(i)) cameras_[i] = WithPose(cameras_[i], poses_->Pose(i));
     }
   }
+  if (intrinsics_) {
+    if (c.intrinsics_state.empty()) {
+      LOG(WARNING) << "The checkpoint has no intrinsics state (written with --GsTrain.intrinsics_opt 0); "
+                      "intrinsics restart from the input model";
+    } else {
+      intrinsics_->RestoreState(c.intrinsics_state);
+      for (int v = 0; v < intrinsics_->NumViews(); ++v)
+        cameras_[v] = WithIntrinsics(cameras_[v], intrinsics_->Intrinsics(intrinsics_->CameraOfView(v)));
+    }
+  }
   UploadViews();
   std::istringstream rs(c.rng_state);
   rs >> rng_;
@@ -176,6 +223,7 @@ TrainingCheckpoint GsTrainer::MakeCheckpoint() const {
   c.image_order = order_;
   c.order_position = order_position_;
   if (poses_) c.pose_state = poses_->State();
+  if (intrinsics_) c.intrinsics_state = intrinsics_->State();
   return c;
 }
 
@@ -242,13 +290,18 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
     step.opacity_reg = static_cast<float>(options_.opacity_reg);
     step.scale_reg = static_cast<float>(options_.scale_reg);
-    const double pose_lr_scale = PoseLrScale(it);
-    if (pose_lr_scale > 0 && options_.ba_loss) step.reprojection_weight = static_cast<float>(options_.ba_lambda);
+    const double camera_lr_scale = (poses_ && options_.pose_lr > 0) || intrinsics_ ? CameraLrScale(it) : 0.0;
+    if (camera_lr_scale > 0 && options_.ba_loss) step.reprojection_weight = static_cast<float>(options_.ba_lambda);
     backend_->TrainStep(step);
-    if (pose_lr_scale > 0 &&
-        poses_->Step(step.image_index, backend_->ReadViewMatrixGradient(), pose_lr_scale)) {
-      cameras_[step.image_index] = WithPose(cameras_[step.image_index], poses_->Pose(step.image_index));
-      backend_->SetTrainingCamera(step.image_index, cameras_[step.image_index]);
+    if (camera_lr_scale > 0) {
+      const CameraGradient g = backend_->ReadCameraGradient();
+      const int view = step.image_index;
+      if (poses_ && options_.pose_lr > 0 && poses_->Step(view, g.viewmat, camera_lr_scale)) {
+        cameras_[view] = WithPose(cameras_[view], poses_->Pose(view));
+        backend_->SetTrainingCamera(view, cameras_[view]);
+      }
+      if (intrinsics_ && intrinsics_->Step(view, g.intrinsics, camera_lr_scale))
+        ApplyIntrinsics(intrinsics_->CameraOfView(view));
     }
 
     AdamConfig adam;
@@ -307,11 +360,12 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
 std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& views, const std::string& render_dir) {
   const std::array<float, 3> bg = options_.BackgroundColor();
   std::vector<ViewMetrics> out;
-  const bool live = &views == &scene_->train;
+  const bool live = &views == &scene_->train, held_out = &views == &scene_->test;
   for (size_t i = 0; i < views.size(); ++i) {
     const TrainingView& v = views[i];
     RenderOutput r;
-    backend_->Render(live ? cameras_[i] : v.camera, options_.sh_degree, bg, &r);
+    const int k = static_cast<int>(i);
+    backend_->Render(live ? cameras_[i] : held_out ? HeldOutCamera(k) : v.camera, options_.sh_degree, bg, &r);
     ViewMetrics m;
     m.name = v.name;
     m.psnr = ComputePsnr(r.rgb, v.rgb);
@@ -358,7 +412,8 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
   std::vector<TrainingView> fitted_views;
   for (size_t k = 0; k < test.size(); ++k) {
     step.image_index = n_train + static_cast<int>(k);
-    RenderCamera camera = test[k].camera;
+    RenderCamera camera = HeldOutCamera(static_cast<int>(k));  // the refined intrinsics of its camera
+    backend_->SetTrainingCamera(step.image_index, camera);
     for (int s = 0; s < steps; ++s) {
       backend_->TrainStep(step);
       if (fit.Step(static_cast<int>(k), backend_->ReadViewMatrixGradient(), ExponentialDecayLr(1.0, 0.01, s, steps))) {

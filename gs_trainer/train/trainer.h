@@ -1,16 +1,18 @@
 // The training loop of gs_train (gsplat order, gaussian_splatting.md §14.1):
 // pick an image, set the SH degree, TrainStep (render + loss + backward, with
-// the BA term when poses are refined), Adam, the pose step of that view, MCMC
-// refine when due, SGLD noise. Checkpoints, the NaN/Inf guard and
+// the BA term when poses are refined), Adam, the pose (and intrinsics) step of
+// that view, MCMC refine when due, SGLD noise. Checkpoints, the NaN/Inf guard and
 // the progress line live here; the math lives in the backend.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "gs_trainer/io/checkpoint.h"
+#include "gs_trainer/pose/intrinsics_refiner.h"
 #include "gs_trainer/pose/pose_refiner.h"
 #include "gs_trainer/render/backend.h"
 #include "gs_trainer/scene/training_scene.h"
@@ -57,6 +59,14 @@ class GsTrainer {
   Rigid3d HeldOutPose(int view) const;
   // Null when --GsTrain.pose_opt is off.
   const PoseRefiner* pose_refiner() const { return poses_.get(); }
+  // Null when --GsTrain.intrinsics_opt is off.
+  const IntrinsicsRefiner* intrinsics_refiner() const { return intrinsics_.get(); }
+  // The current intrinsics of COLMAP camera `camera_id` (training resolution;
+  // refined when --GsTrain.intrinsics_opt is on and a training view uses it),
+  // `fallback` otherwise.
+  PinholeIntrinsics CameraIntrinsics(camera_t camera_id, const PinholeIntrinsics& fallback) const;
+  // Held-out view k's render camera: its current pose (fitted by EvaluateHeldOut) and intrinsics.
+  RenderCamera HeldOutCamera(int view) const;
   int iteration() const { return iteration_; }
   double train_seconds() const { return train_seconds_; }
   // Iterations run by this trainer (not counting those before a resume).
@@ -75,8 +85,11 @@ class GsTrainer {
   // train.size() + k, for the test-time pose fit) and the BA observations.
   void UploadViews();
   static std::vector<RenderCamera> CamerasOf(const TrainingScene* scene);
-  // Pose learning-rate factor at an iteration (0 before pose_opt_start).
-  double PoseLrScale(int iteration) const;
+  // Learning-rate factor of the camera refinements at an iteration: 0 before pose_opt_start,
+  // then decaying log-linearly by pose_lr_final / pose_lr.
+  double CameraLrScale(int iteration) const;
+  // Pushes camera `camera_index`'s refined intrinsics into every training view that uses it.
+  void ApplyIntrinsics(int camera_index);
 
   GsTrainOptions options_;
   const TrainingScene* scene_;
@@ -85,6 +98,8 @@ class GsTrainer {
                                             // guided sampler keeps a pointer to it)
   std::vector<Rigid3d> held_out_poses_;     // scene->test poses (fitted by EvaluateHeldOut)
   std::unique_ptr<PoseRefiner> poses_;
+  std::unique_ptr<IntrinsicsRefiner> intrinsics_;
+  std::map<camera_t, int> camera_index_;    // COLMAP camera -> intrinsics_ camera (training views' cameras)
   McmcStrategy strategy_;
   std::mt19937_64 rng_;
   std::vector<TrainingLogRow> training_log_;

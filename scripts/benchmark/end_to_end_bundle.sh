@@ -9,7 +9,8 @@
 # Usage: scripts/benchmark/end_to_end_bundle.sh [SCENE:WIDTH ...]
 #        (default fountain-P11:768 Herz-Jesus-P8:768 entry-P10:768 lego:400)
 # Environment: OUT_DIR (end_to_end.sh's, default bench_out/end_to_end), BUNDLE (default .device_bundle_e2e),
-#   COLUMNS (default "colmap ours"; ours_gt_focal = our poses from a mapper run given the GT focal length,
+#   COLUMNS (default "colmap ours"; ours_first_order = our mapper without its final BA, made by
+#   first_order_column.sh; ours_gt_focal = our poses from a mapper run given the GT focal length,
 #   a diagnostic made by hand: see docs/benchmarks.md "End to end")
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -110,6 +111,7 @@ done
     case "${rel#*/}" in
       colmap) what="COLMAP 3.8 feature_extractor + exhaustive_matcher + mapper (largest model), image_undistorter" ;;
       ours)   what="colmap salientgs --skip_training 1 (fv_mst_matcher + first_order_mapper), image_undistorter" ;;
+      ours_first_order) what="first_order_mapper --FirstOrderMapper.skip_bundle_adjustment 1 on ours' database (first_order_column.sh), image_undistorter" ;;
       ours_gt_focal) what="DIAGNOSTIC: salientgs's matched database with the GT focal length set as a trusted prior, first_order_mapper, image_undistorter" ;;
     esac
     n=$(find "$d/images" -type f | wc -l)

@@ -73,10 +73,15 @@ TEST_P(RenderParity, ForwardAndBackwardMatchCpu) {
     ASSERT_EQ(g_out.sh.size(), g_ref.sh.size());
   }
   testing::ExpectGradientsClose(g_out, g_ref, 2e-3, "RenderBackward degree " + std::to_string(degree));
-  const std::array<float, 16> vw_ref = b.cpu->ReadViewMatrixGradient(), vw_out = b.gpu->ReadViewMatrixGradient();
+  const CameraGradient cg_ref = b.cpu->ReadCameraGradient(), cg_out = b.gpu->ReadCameraGradient();
+  const std::array<float, 16>&vw_ref = cg_ref.viewmat, &vw_out = cg_out.viewmat;
   const std::vector<float> a(vw_out.begin(), vw_out.end()), r(vw_ref.begin(), vw_ref.end());
   EXPECT_LE(RelL2(a, r), 2e-3) << "view-matrix gradient";
   for (int k = 12; k < 16; ++k) EXPECT_EQ(vw_out[k], 0.f);
+  const std::vector<float> ka(cg_out.intrinsics.begin(), cg_out.intrinsics.end()),
+      kr(cg_ref.intrinsics.begin(), cg_ref.intrinsics.end());
+  EXPECT_GT(*std::max_element(kr.begin(), kr.end(), [](float x, float y) { return std::abs(x) < std::abs(y); }), 0.f);
+  EXPECT_LE(RelL2(ka, kr), 2e-3) << "intrinsics gradient";
   RecordProperty("device", cuda::DeviceDescription());
 }
 
@@ -358,7 +363,7 @@ TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
     o.y = cam.fy * py / pz + cam.cy + noise[2 * j + 1];
     obs.push_back(o);
   }
-  std::array<std::array<float, 16>, 2> photometric, with_ba;
+  std::array<CameraGradient, 2> photometric, with_ba;
   std::array<StepStats, 2> stats;
   int k = 0;
   for (Backend* be : {b.cpu.get(), b.gpu.get()}) {
@@ -367,21 +372,24 @@ TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
     TrainStepConfig cfg;
     cfg.sh_degree = 1;
     be->TrainStep(cfg);
-    photometric[k] = be->ReadViewMatrixGradient();
+    photometric[k] = be->ReadCameraGradient();
     cfg.reprojection_weight = 0.5f;
     be->TrainStep(cfg);
-    with_ba[k] = be->ReadViewMatrixGradient();
+    with_ba[k] = be->ReadCameraGradient();
     stats[k] = be->LastStepStats();
     ++k;
   }
   EXPECT_GT(stats[0].reprojection_error, 1.0);  // ~2 px noise
   EXPECT_NEAR(stats[1].reprojection_error, stats[0].reprojection_error, 1e-4 * stats[0].reprojection_error);
-  std::vector<float> ba_cpu(12), ba_gpu(12);
-  for (int i = 0; i < 12; ++i) {
-    EXPECT_EQ(photometric[0][i], 0.f) << i;
-    EXPECT_EQ(photometric[1][i], 0.f) << i;
-    ba_cpu[i] = with_ba[0][i];
-    ba_gpu[i] = with_ba[1][i];
+  // The view matrix's 12 entries, then the 4 intrinsics.
+  std::vector<float> ba_cpu(16), ba_gpu(16);
+  for (int i = 0; i < 16; ++i) {
+    const int src = i < 12 ? i : i - 12;
+    auto entry = [&](const CameraGradient& g) { return i < 12 ? g.viewmat[src] : g.intrinsics[src]; };
+    EXPECT_EQ(entry(photometric[0]), 0.f) << i;
+    EXPECT_EQ(entry(photometric[1]), 0.f) << i;
+    ba_cpu[i] = entry(with_ba[0]);
+    ba_gpu[i] = entry(with_ba[1]);
   }
   float largest = 0.f;
   for (float g : ba_cpu) largest = std::max(largest, std::abs(g));

@@ -94,6 +94,8 @@ TEST(Checkpoint, RoundTrip) {
   c.rng_state = "1 2 3 rng";
   c.image_order = {3, 1, 2};
   c.order_position = 2;
+  c.pose_state = {2, 0.5, -1};
+  c.intrinsics_state = {1, 0.25, 3};
   WriteCheckpoint(dir.File("checkpoint"), c);
   const TrainingCheckpoint d = ReadCheckpoint(dir.File("checkpoint"));
   EXPECT_EQ(d.iteration, 1234);
@@ -104,6 +106,8 @@ TEST(Checkpoint, RoundTrip) {
   EXPECT_EQ(d.rng_state, c.rng_state);
   EXPECT_EQ(d.image_order, c.image_order);
   EXPECT_EQ(d.order_position, 2);
+  EXPECT_EQ(d.pose_state, c.pose_state);
+  EXPECT_EQ(d.intrinsics_state, c.intrinsics_state);
   const std::string bytes = ReadTextFile(dir.File("checkpoint"));
   {
     std::ofstream f(dir.File("truncated"), std::ios::binary);

@@ -2,7 +2,8 @@
 // against finite differences, the per-view Adam (fixed view, state round
 // trip), and pose recovery while training: poses of the ray-cast synthetic
 // scene perturbed by ~1 deg / 2 % of the scene scale must come back at least
-// 3x closer to the truth, with camera 0 untouched.
+// 3x closer to the truth, with camera 0 untouched; the same for the focal
+// length and principal point with --GsTrain.intrinsics_opt.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 
 #include "colmap_ext/synthetic/synthetic_scene.h"
 #include "colmap_ext/util/logging.h"
+#include "gs_trainer/pose/intrinsics_refiner.h"
 #include "gs_trainer/pose/pose_refiner.h"
 #include "gs_trainer/pose/se3.h"
 #include "gs_trainer/render/cpu/reprojection.h"
@@ -93,14 +95,21 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
     o.X = static_cast<float>(X.x()); o.Y = static_cast<float>(X.y()); o.Z = static_cast<float>(X.z());
     obs.push_back(o);
   }
-  auto loss_at = [&](const Rigid3d& pose, std::array<double, 16>* grad) {
+  // `intrinsics`: offsets added to (fx, fy, cx, cy).
+  auto loss_at = [&](const Rigid3d& pose, std::array<double, 16>* grad, const std::array<double, 4>& intrinsics = {},
+                     std::array<double, 4>* intrinsics_grad = nullptr) {
     const Eigen::Matrix<double, 3, 4> m = pose.ToMatrix();
     cpu::CameraT<double> ct = cpu::CameraT<double>::From(WithPose(cam, pose));
     ct.R = m.leftCols<3>();  // full double precision for the finite differences
     ct.t = m.col(3);
-    std::array<double, 16> g{};
+    ct.fx += intrinsics[0];
+    ct.fy += intrinsics[1];
+    ct.cx += intrinsics[2];
+    ct.cy += intrinsics[3];
+    cpu::CameraGrad<double> g;
     const double l = cpu::ReprojectionLoss<double>(ct, obs, 1.0, &g);
-    if (grad) *grad = g;
+    if (grad) *grad = g.viewmat;
+    if (intrinsics_grad) *intrinsics_grad = g.intrinsics;
     return l;
   };
   EXPECT_LT(loss_at(truth, nullptr), 0.02);  // float observations + the 1e-2 px smoothing
@@ -115,6 +124,20 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
   const Vector6d tangent = ViewMatrixGradientToTangent(gf, pose);
   const Vector6d fd = TangentFiniteDifferences([&](const Rigid3d& p) { return loss_at(p, nullptr); }, pose);
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(tangent(k), fd(k), 1e-3 * std::max(1.0, std::abs(tangent(k)))) << k;
+
+  // Intrinsics, at an offset from the truth (fx, fy, cx, cy).
+  const std::array<double, 4> offset = {3.0, -2.0, 1.5, -0.5};
+  std::array<double, 4> gk;
+  loss_at(truth, nullptr, offset, &gk);
+  for (int k = 0; k < 4; ++k) {
+    const double h = 1e-5;
+    std::array<double, 4> plus = offset, minus = offset;
+    plus[k] += h;
+    minus[k] -= h;
+    const double fd_k = (loss_at(truth, nullptr, plus) - loss_at(truth, nullptr, minus)) / (2 * h);
+    EXPECT_GT(std::abs(fd_k), 1e-4) << "intrinsic " << k << ": the check would be vacuous";
+    EXPECT_NEAR(gk[k], fd_k, 1e-4 * std::max(1.0, std::abs(fd_k))) << "intrinsic " << k;
+  }
 }
 
 TEST(PoseRefiner, FixedViewNeverMovesAndStateRoundTrips) {
@@ -163,10 +186,8 @@ PoseErrors Errors(const std::vector<Rigid3d>& poses, const std::vector<Rigid3d>&
   return {rot[rot.size() / 2], center[center.size() / 2]};
 }
 
-class PoseRecovery : public ::testing::TestWithParam<bool> {};
-
-TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
-  const bool ba_loss = GetParam();
+// The ray-cast scene both recovery tests train on, and their short schedule.
+SyntheticScene RecoveryScene() {
   SyntheticSceneOptions so;
   so.num_views = 12;
   so.width = 96;
@@ -176,7 +197,35 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
   so.camera_height = 5.0;
   so.height_variation = 0.2;
   so.seed = 4;
-  const SyntheticScene synth = SynthesizeScene(so);
+  return SynthesizeScene(so);
+}
+
+GsTrainOptions RecoveryOptions(bool ba_loss) {
+  GsTrainOptions options;
+  options.device = "cpu";
+  options.iterations = 600;
+  options.cap_max = 4000;
+  options.refine_start = 50;
+  options.refine_every = 50;
+  options.refine_stop = 500;
+  options.sh_degree = 1;
+  options.sh_degree_interval = 200;
+  options.log_every = 100;
+  options.checkpoint_every = 0;
+  options.importance_guidance = false;  // not under test here
+  // A short run (50 steps per view) from a large error: a large pose lr from iteration 0.
+  options.pose_opt_start = 0;
+  options.pose_lr = 1e-2;
+  options.pose_lr_final = 1e-3;
+  options.ba_loss = ba_loss;
+  return options;
+}
+
+class PoseRecovery : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
+  const bool ba_loss = GetParam();
+  const SyntheticScene synth = RecoveryScene();
 
   // Perturb every pose but the first by 1 deg about a random axis and 2 % of the scene scale.
   Reconstruction perturbed = synth.ground_truth;
@@ -202,23 +251,7 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
   ASSERT_EQ(scene.train[0].name, synth.views[0].name);  // view 0 (by name) is the gauge
   ASSERT_GT(scene.train[1].observations.size(), 100u);
 
-  GsTrainOptions options;
-  options.device = "cpu";
-  options.iterations = 600;
-  options.cap_max = 4000;
-  options.refine_start = 50;
-  options.refine_every = 50;
-  options.refine_stop = 500;
-  options.sh_degree = 1;
-  options.sh_degree_interval = 200;
-  options.log_every = 100;
-  options.checkpoint_every = 0;
-  options.importance_guidance = false;  // not under test here
-  // A short run (50 steps per view) from a large error: a large pose lr from iteration 0.
-  options.pose_opt_start = 0;
-  options.pose_lr = 1e-2;
-  options.pose_lr_final = 1e-3;
-  options.ba_loss = ba_loss;
+  const GsTrainOptions options = RecoveryOptions(ba_loss);
   GsTrainer trainer(options, &scene, CreateBackend("cpu"));
   trainer.Initialize();
   std::vector<Rigid3d> before;
@@ -242,6 +275,91 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Losses, PoseRecovery, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "WithBa" : "PhotometricOnly"; });
+
+TEST(IntrinsicsRefiner, ViewsOfOneCameraShareItsStepsAndStateRoundTrips) {
+  // Views 0 and 2 use camera 0, view 1 camera 1.
+  IntrinsicsRefinerOptions o;
+  o.focal_lr = 1e-3;
+  o.principal_point_lr = 0.1;
+  const PinholeIntrinsics k0{100, 110, 50, 40}, k1{200, 200, 64, 48};
+  IntrinsicsRefiner refiner({0, 1, 0}, {k0, k1}, o);
+  EXPECT_EQ(refiner.CameraOfView(2), 0);
+  EXPECT_FALSE(refiner.Step(0, {1, 1, 1, 1}, 0.0));  // lr scale 0: no step
+  // L = fx + fy + cx - cy: the first Adam step moves every parameter by its lr against the gradient.
+  ASSERT_TRUE(refiner.Step(2, {1, 1, 1, -1}, 1.0));
+  const PinholeIntrinsics a = refiner.Intrinsics(0);
+  EXPECT_NEAR(a.fx, k0.fx * std::exp(-1e-3), 1e-9);
+  EXPECT_NEAR(a.fy, k0.fy * std::exp(-1e-3), 1e-9);  // one focal scale: the aspect ratio is kept
+  EXPECT_NEAR(a.cx, k0.cx - 0.1, 1e-9);
+  EXPECT_NEAR(a.cy, k0.cy + 0.1, 1e-9);
+  const PinholeIntrinsics b = refiner.Intrinsics(1);  // the other camera is untouched
+  EXPECT_EQ(b.fx, k1.fx);
+  EXPECT_EQ(b.cx, k1.cx);
+  EXPECT_FALSE(refiner.Step(1, {std::nanf(""), 0, 0, 0}, 1.0));  // a non-finite gradient is skipped
+  EXPECT_EQ(refiner.Intrinsics(1).fx, k1.fx);
+
+  IntrinsicsRefiner other({0, 1, 0}, {k0, k1}, o);
+  other.RestoreState(refiner.State());
+  EXPECT_EQ(other.State(), refiner.State());
+  EXPECT_EQ(other.Intrinsics(0).cx, a.cx);
+  IntrinsicsRefiner fewer({0}, {k0}, o);
+  EXPECT_THROW(fewer.RestoreState(refiner.State()), Error);
+  EXPECT_THROW(IntrinsicsRefiner({0, 2}, {k0, k1}, o), Error);  // a view of a missing camera
+}
+
+// The first-order failure mode: the principal point held at the image centre and the focal
+// length off, poses right. Joint training with --GsTrain.intrinsics_opt must bring both back.
+class IntrinsicsRecovery : public ::testing::TestWithParam<bool> {};
+
+TEST_P(IntrinsicsRecovery, JointTrainingUndoesIntrinsicsErrors) {
+  const bool ba_loss = GetParam();
+  const SyntheticScene synth = RecoveryScene();
+  Reconstruction perturbed = synth.ground_truth;
+  ASSERT_EQ(perturbed.NumCameras(), 1u);
+  Camera& camera = perturbed.GetCamera(perturbed.Cameras().begin()->first);
+  const Camera truth = camera;
+  ASSERT_TRUE(camera.IsPinhole());
+  const Eigen::Vector3d true_k(truth.MeanFocalLength(), truth.PrincipalPointX(), truth.PrincipalPointY());
+  // 3 % focal, (2, -1.5) px principal point at 96x72 (f = 83 px: ~1.4 deg of view direction).
+  camera.params = camera.model_id == CameraModelId::kSimplePinhole
+                      ? std::vector<double>{true_k(0) * 1.03, true_k(1) + 2.0, true_k(2) - 1.5}
+                      : std::vector<double>{true_k(0) * 1.03, true_k(0) * 1.03, true_k(1) + 2.0, true_k(2) - 1.5};
+  SceneLoadOptions load;
+  const std::vector<TrainingView> views = testing::SyntheticTrainingViews(synth, perturbed, load);
+  const TrainingScene scene = AssembleTrainingScene(perturbed, views, load);
+
+  GsTrainOptions options = RecoveryOptions(ba_loss);
+  options.intrinsics_opt = true;
+  options.focal_lr = 1e-3;
+  options.principal_point_lr = 0.05;
+  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  trainer.Initialize();
+  trainer.TrainUntil(options.iterations);
+  ASSERT_NE(trainer.intrinsics_refiner(), nullptr);
+  ASSERT_EQ(trainer.intrinsics_refiner()->NumCameras(), 1);
+  const PinholeIntrinsics k = trainer.intrinsics_refiner()->Intrinsics(0);
+  const double focal_error0 = 0.03, focal_error1 = std::abs(0.5 * (k.fx + k.fy) / true_k(0) - 1);
+  const double pp_error0 = std::hypot(2.0, 1.5), pp_error1 = std::hypot(k.cx - true_k(1), k.cy - true_k(2));
+  std::vector<Rigid3d> poses, truth_poses;
+  for (size_t i = 0; i < scene.train.size(); ++i) {
+    poses.push_back(trainer.TrainingPose(static_cast<int>(i)));
+    truth_poses.push_back(synth.ground_truth.GetImage(scene.train[i].image_id).cam_from_world);
+  }
+  const PoseErrors pose_errors = Errors(poses, truth_poses);
+  std::cout << (ba_loss ? "photometric + BA" : "photometric only") << ": focal error " << focal_error0 << " -> "
+            << focal_error1 << ", principal point error " << pp_error0 << " -> " << pp_error1
+            << " px, median rotation error 0 -> " << pose_errors.median_rotation_deg << " deg" << std::endl;
+  // 3x with the BA term (measured: 5.4x focal, 16x principal point); photometric only has the
+  // focal length / depth ambiguity of a short run to fight (measured: 2.4x, 8x).
+  const double factor = ba_loss ? 3.0 : 2.0;
+  EXPECT_LT(focal_error1, focal_error0 / factor);
+  EXPECT_LT(pp_error1, pp_error0 / factor);
+  // Every training view sees the refined intrinsics.
+  for (const RenderCamera& c : trainer.training_cameras()) EXPECT_EQ(c.cx, static_cast<float>(k.cx));
+}
+
+INSTANTIATE_TEST_SUITE_P(Losses, IntrinsicsRecovery, ::testing::Values(true, false),
                          [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "WithBa" : "PhotometricOnly"; });
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Finite-difference checks (double precision) of every op of the CPU
 // reference: projection + SH + rasteriser (all parameter blocks), the
-// view-matrix gradient, SSIM, the photometric loss and Adam.
+// view-matrix and intrinsics gradients, SSIM, the photometric loss and Adam.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -108,8 +108,9 @@ void CheckRenderGradients(const cpu::RasterSettings& settings, int sh_degree, do
   cpu::RenderForward(p, cam, sh_degree, bg, settings, &st);
   ASSERT_EQ(st.num_visible, 6);
   ParamArrays<double> grads;
-  std::array<double, 16> v_viewmat;
-  cpu::RenderBackward(p, cam, st, w.rgb.data(), w.alpha.data(), &grads, &v_viewmat);
+  cpu::CameraGrad<double> v_camera;
+  cpu::RenderBackward(p, cam, st, w.rgb.data(), w.alpha.data(), &grads, &v_camera);
+  const std::array<double, 16>& v_viewmat = v_camera.viewmat;
 
   auto f = [&]() {
     cpu::RenderState<double> s2;
@@ -142,6 +143,13 @@ void CheckRenderGradients(const cpu::RasterSettings& settings, int sh_degree, do
   }
   ExpectBlockClose("viewmat", vm_an, vm_fd, tol);
   for (int c = 0; c < 4; ++c) EXPECT_EQ(v_viewmat[12 + c], 0.0);
+
+  // Intrinsics (fx, fy, cx, cy): every Gaussian is inside the FoV clamp band, where the
+  // clamp limits' own dependence on them does not matter.
+  std::vector<double> k_fd = {CentralDifference(f, &cam.fx), CentralDifference(f, &cam.fy),
+                              CentralDifference(f, &cam.cx), CentralDifference(f, &cam.cy)};
+  std::vector<double> k_an(v_camera.intrinsics.begin(), v_camera.intrinsics.end());
+  ExpectBlockClose("intrinsics", k_an, k_fd, tol);
 }
 
 TEST(RenderGradient, SmoothModeAllBlocksSh3) {

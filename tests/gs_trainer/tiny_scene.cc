@@ -94,6 +94,7 @@ TrainingScene MakeTinyTrainingScene(const TinyScene& tiny, bool eval) {
     const Image& image = tiny.reconstruction.GetImage(id);
     TrainingView v;
     v.image_id = id;
+    v.camera_id = image.camera_id;
     v.name = image.name;
     v.camera = MakeRenderCamera(camera, image.cam_from_world, 1);
     v.rgb = tiny.images[id - 1];

@@ -66,6 +66,7 @@ TEST(Training, ResumeReproducesTheUninterruptedRun) {
   GsTrainOptions options = TinyOptions(120);
   options.refine_start = 30;
   options.refine_every = 30;
+  options.intrinsics_opt = true;  // its state is checkpointed too
   testing::TempDir dir;
   const std::string ckpt = dir.File("checkpoint");
 
@@ -95,6 +96,10 @@ TEST(Training, ResumeReproducesTheUninterruptedRun) {
   EXPECT_EQ(sa.steps, sb.steps);
   EXPECT_EQ(sa.m.means, sb.m.means);
   EXPECT_EQ(sa.v.sh, sb.v.sh);
+  ASSERT_NE(a.intrinsics_refiner(), nullptr);
+  EXPECT_EQ(a.intrinsics_refiner()->State(), b.intrinsics_refiner()->State());
+  EXPECT_NE(a.intrinsics_refiner()->Intrinsics(0).cx, a.intrinsics_refiner()->InitialIntrinsics(0).cx);
+  EXPECT_EQ(a.training_cameras()[1].cx, b.training_cameras()[1].cx);
 }
 
 // Forwards to the CPU backend and poisons one parameter after `poison_after` Adam steps.
@@ -131,7 +136,7 @@ class PoisoningBackend : public Backend {
   void ReadOpacities(std::vector<float>* o) const override { inner_->ReadOpacities(o); }
   void ReadParameters(GaussianParams* p) const override { inner_->ReadParameters(p); }
   void ReadGradients(GaussianParams* g) const override { inner_->ReadGradients(g); }
-  std::array<float, 16> ReadViewMatrixGradient() const override { return inner_->ReadViewMatrixGradient(); }
+  CameraGradient ReadCameraGradient() const override { return inner_->ReadCameraGradient(); }
   void ReadOptimizerState(OptimizerState* s) const override { inner_->ReadOptimizerState(s); }
   void WriteOptimizerState(const OptimizerState& s) override { inner_->WriteOptimizerState(s); }
   int64_t CountNonFinite() const override { return inner_->CountNonFinite(); }

@@ -42,9 +42,9 @@ void RegularizerLoss(int n, const float* opacity_logits /*[N]*/, const float* lo
 
 // BA term of pose refinement over `count` observations [M, 5] = (x, y, X, Y, Z) of one view:
 // *sum_distance += sum_j sqrt(|pi(W X_j) - x_j|^2 + epsilon^2) (0 for points with z <= near);
-// v_viewmat [16] (row-major 4x4) += weight / count * d(sum)/dW.
+// v_camera [kCameraGradientSize] (view matrix, then fx, fy, cx, cy) += weight / count * d(sum)/d(camera).
 void ReprojectionLoss(const float* observations, int count, const RasterCamera& camera, float weight, float epsilon,
-                      double* sum_distance, float* v_viewmat, cudaStream_t stream);
+                      double* sum_distance, float* v_camera, cudaStream_t stream);
 
 }  // namespace cuda
 }  // namespace salientgs

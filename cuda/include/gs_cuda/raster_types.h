@@ -23,6 +23,11 @@ struct RasterCamera {
   float far_plane = 1e10f;
 };
 
+// The per-view camera gradient buffer of a backward pass: dL/d(viewmat) as a row-major 4x4
+// (row 3 zero) in [0, 16), then dL/d(fx, fy, cx, cy) in [16, 20).
+constexpr int kViewMatrixGradientSize = 16;
+constexpr int kCameraGradientSize = 20;
+
 // Gaussian parameters in device memory, stored pre-activation (structure of arrays; the
 // layout of gs_trainer/render/backend.h's GaussianParams, so uploads are plain copies).
 struct DeviceGaussians {

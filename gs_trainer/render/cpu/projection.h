@@ -1,5 +1,5 @@
 // Per-Gaussian projection (EWA splatting, gaussian_splatting.md §2, §6) and its
-// analytic backward (§5.2-§5.4), including the view-matrix gradient.
+// analytic backward (§5.2-§5.4), including the view-matrix and intrinsics gradients.
 // Templated on the scalar type: the CPU backend runs it in float or double,
 // the finite-difference tests in double.
 #pragma once
@@ -147,12 +147,15 @@ ProjectedGaussian<T> ProjectGaussian(const ParamArrays<T>& p, int64_t i, const C
 }
 
 // Backward of Gaussian i: writes its parameter gradients into `grads` (row i,
-// overwritten) and adds its share of the view-matrix gradient to (v_R, v_t).
+// overwritten) and adds its share of the view-matrix gradient to (v_R, v_t)
+// and of the intrinsics gradient to v_K = dL/d(fx, fy, cx, cy) (the FoV clamp
+// limits of the Jacobian held constant: a clamped Gaussian lies far outside).
 template <typename T>
 void ProjectGaussianBackward(const ParamArrays<T>& p, int64_t i, const CameraT<T>& cam,
                              int sh_degree, const RasterSettings& settings,
                              const ProjectedGaussian<T>& proj, const ProjectedGrad<T>& g,
-                             ParamArrays<T>* grads, Mat3<T>* v_R, Vec3<T>* v_t) {
+                             ParamArrays<T>* grads, Mat3<T>* v_R, Vec3<T>* v_t,
+                             Eigen::Matrix<T, 4, 1>* v_K) {
   if (!proj.valid) return;
   ProjectionCache<T> c;
   ProjectGaussian(p, i, cam, sh_degree, settings, &c);
@@ -206,6 +209,12 @@ void ProjectGaussianBackward(const ParamArrays<T>& p, int64_t i, const CameraT<T
     v_tc(1) += -cam.fy / z2 * v_J(1, 2);
     v_tc(2) += T(2) * cam.fy * c.ty / z3 * v_J(1, 2);
   }
+
+  // Intrinsics: u = fx x/z + cx, v = fy y/z + cy, and J's rows scale with fx, fy.
+  (*v_K)(0) += g.u * x / z + (v_J(0, 0) * c.J(0, 0) + v_J(0, 2) * c.J(0, 2)) / cam.fx;
+  (*v_K)(1) += g.v * y / z + (v_J(1, 1) * c.J(1, 1) + v_J(1, 2) * c.J(1, 2)) / cam.fy;
+  (*v_K)(2) += g.u;
+  (*v_K)(3) += g.v;
 
   // World -> camera.
   const Vec3<T> v_mu = cam.R.transpose() * v_tc + v_dir;

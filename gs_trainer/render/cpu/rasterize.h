@@ -143,12 +143,11 @@ void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree
 }
 
 // Back-propagates v_rgb [H*W*3] and v_alpha [H*W] (may be null) through the
-// forward `st`. Overwrites `grads` (resized to p) and sets the 4x4 row-major
-// view-matrix gradient (row 3 zero).
+// forward `st`. Overwrites `grads` (resized to p) and the camera gradient.
 template <typename T>
 void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const RenderState<T>& st,
                     const T* v_rgb, const T* v_alpha, ParamArrays<T>* grads,
-                    std::array<T, 16>* v_viewmat) {
+                    CameraGrad<T>* v_camera) {
   const int64_t n = p.Size();
   const int W = st.width, H = st.height;
   grads->sh_degree = p.sh_degree;
@@ -220,6 +219,7 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
   // Reduce the per-thread buffers in thread order, then the per-Gaussian backward.
   std::vector<Mat3<T>> thread_vR(num_threads, Mat3<T>::Zero());
   std::vector<Vec3<T>> thread_vt(num_threads, Vec3<T>::Zero());
+  std::vector<Eigen::Matrix<T, 4, 1>> thread_vK(num_threads, Eigen::Matrix<T, 4, 1>::Zero());
 #pragma omp parallel num_threads(num_threads)
   {
     const int tid = omp_get_thread_num();
@@ -238,20 +238,23 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
         }
       }
       ProjectGaussianBackward(p, i, cam, st.sh_degree, st.settings, st.projected[i], g, grads,
-                              &thread_vR[tid], &thread_vt[tid]);
+                              &thread_vR[tid], &thread_vt[tid], &thread_vK[tid]);
     }
   }
   Mat3<T> vR = Mat3<T>::Zero();
   Vec3<T> vt = Vec3<T>::Zero();
+  Eigen::Matrix<T, 4, 1> vK = Eigen::Matrix<T, 4, 1>::Zero();
   for (int t = 0; t < num_threads; ++t) {
     vR += thread_vR[t];
     vt += thread_vt[t];
+    vK += thread_vK[t];
   }
-  v_viewmat->fill(T(0));
+  v_camera->SetZero();
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) (*v_viewmat)[r * 4 + c] = vR(r, c);
-    (*v_viewmat)[r * 4 + 3] = vt(r);
+    for (int c = 0; c < 3; ++c) v_camera->viewmat[r * 4 + c] = vR(r, c);
+    v_camera->viewmat[r * 4 + 3] = vt(r);
   }
+  for (int k = 0; k < 4; ++k) v_camera->intrinsics[k] = vK(k);
 }
 
 }  // namespace cpu

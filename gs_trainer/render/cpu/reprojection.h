@@ -1,7 +1,7 @@
 // CPU reference of the BA term of joint pose refinement (issue 6): the mean
 // reprojection distance of the view's fixed SfM observations through its
-// current pose, and its gradient w.r.t. the view matrix (added to the
-// photometric one, so the pose update sees both). The GPU twin is
+// current pose, and its gradient w.r.t. the view matrix and the intrinsics
+// (added to the photometric one, so the camera update sees both). The GPU twin is
 // cuda/loss/reprojection_loss.cu.
 //   x_c = R X + t,  u = fx x/z + cx,  v = fy y/z + cy,
 //   d_j = sqrt((u - x_j)^2 + (v - y_j)^2 + eps^2)   (smooth at d = 0)
@@ -19,10 +19,11 @@
 namespace salientgs {
 namespace cpu {
 
-// Returns sum_j d_j / M (pixels); adds weight * dL/dW into v_viewmat (row-major 4x4).
+// Returns sum_j d_j / M (pixels); adds weight * dL/d(camera) into v_camera
+// (view matrix and intrinsics).
 template <typename T>
 double ReprojectionLoss(const CameraT<T>& cam, const std::vector<ReprojectionObservation>& obs, T weight,
-                        std::array<T, 16>* v_viewmat) {
+                        CameraGrad<T>* v_camera) {
   if (obs.empty()) return 0.0;
   const T inv_m = T(1) / T(obs.size());
   const T eps2 = T(kReprojectionEpsilon) * T(kReprojectionEpsilon);
@@ -40,7 +41,11 @@ double ReprojectionLoss(const CameraT<T>& cam, const std::vector<ReprojectionObs
     const T gp[3] = {gu * cam.fx * iz, gv * cam.fy * iz, -(gu * cam.fx * p.x() + gv * cam.fy * p.y()) * iz * iz};
     const T xh[4] = {X.x(), X.y(), X.z(), T(1)};
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) (*v_viewmat)[r * 4 + c] += gp[r] * xh[c];
+      for (int c = 0; c < 4; ++c) v_camera->viewmat[r * 4 + c] += gp[r] * xh[c];
+    v_camera->intrinsics[0] += gu * p.x() * iz;
+    v_camera->intrinsics[1] += gv * p.y() * iz;
+    v_camera->intrinsics[2] += gu;
+    v_camera->intrinsics[3] += gv;
   }
   return sum / static_cast<double>(obs.size());
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -103,6 +104,18 @@ struct ProjectedGaussian {
   T color[3] = {0, 0, 0};     // after the +0.5 offset and the clamp
   bool color_clamped[3] = {false, false, false};
   int radius_x = 0, radius_y = 0;
+};
+
+// dL/d(camera) of a backward pass: the row-major 4x4 view matrix [R t; 0 1]
+// (row 3 zero) and the intrinsics (fx, fy, cx, cy).
+template <typename T>
+struct CameraGrad {
+  std::array<T, 16> viewmat{};
+  std::array<T, 4> intrinsics{};
+  void SetZero() {
+    viewmat.fill(T(0));
+    intrinsics.fill(T(0));
+  }
 };
 
 // Gradients w.r.t. one Gaussian's projected quantities (accumulated by the rasteriser).
