@@ -92,11 +92,13 @@ PinholeIntrinsics GsTrainer::CameraIntrinsics(camera_t camera_id, const PinholeI
   return intrinsics_->Intrinsics(it->second);
 }
 
+RenderCamera GsTrainer::InputPoseCamera(const TrainingView& view) const {
+  return WithIntrinsics(view.camera, CameraIntrinsics(view.camera_id, IntrinsicsOf(view.camera)));
+}
+
 RenderCamera GsTrainer::HeldOutCamera(int view) const {
   THROW_CHECK_MSG(view >= 0 && view < static_cast<int>(held_out_poses_.size()), "held-out view " << view);
-  const TrainingView& v = scene_->test[view];
-  return WithIntrinsics(WithPose(v.camera, held_out_poses_[view]),
-                        CameraIntrinsics(v.camera_id, IntrinsicsOf(v.camera)));
+  return WithPose(InputPoseCamera(scene_->test[view]), held_out_poses_[view]);
 }
 
 void GsTrainer::ApplyIntrinsics(int camera_index) {
@@ -364,8 +366,7 @@ std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& vi
   for (size_t i = 0; i < views.size(); ++i) {
     const TrainingView& v = views[i];
     RenderOutput r;
-    const int k = static_cast<int>(i);
-    backend_->Render(live ? cameras_[i] : held_out ? HeldOutCamera(k) : v.camera, options_.sh_degree, bg, &r);
+    backend_->Render(live ? cameras_[i] : held_out ? InputPoseCamera(v) : v.camera, options_.sh_degree, bg, &r);
     ViewMetrics m;
     m.name = v.name;
     m.psnr = ComputePsnr(r.rgb, v.rgb);
@@ -412,7 +413,7 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
   std::vector<TrainingView> fitted_views;
   for (size_t k = 0; k < test.size(); ++k) {
     step.image_index = n_train + static_cast<int>(k);
-    RenderCamera camera = HeldOutCamera(static_cast<int>(k));  // the refined intrinsics of its camera
+    RenderCamera camera = InputPoseCamera(test[k]);  // from the SfM pose, with its camera's refined intrinsics
     backend_->SetTrainingCamera(step.image_index, camera);
     for (int s = 0; s < steps; ++s) {
       backend_->TrainStep(step);

@@ -43,7 +43,8 @@ class GsTrainer {
 
   // Renders `views` with the full SH degree and scores them; when
   // `render_dir` is set, writes <stem>.png = render beside ground truth.
-  // scene->train is rendered with the live (refined) training cameras.
+  // scene->train is rendered with the live (refined) training cameras,
+  // scene->test at the SfM poses with the refined intrinsics of their cameras.
   std::vector<ViewMetrics> Evaluate(const std::vector<TrainingView>& views, const std::string& render_dir);
   // The held-out views (scene->test): metrics at their SfM poses and, when
   // test_pose_steps > 0, again after fitting each pose to its photo with the
@@ -88,6 +89,8 @@ class GsTrainer {
   // Learning-rate factor of the camera refinements at an iteration: 0 before pose_opt_start,
   // then decaying log-linearly by pose_lr_final / pose_lr.
   double CameraLrScale(int iteration) const;
+  // `view`'s camera at its input (SfM) pose with its COLMAP camera's current intrinsics.
+  RenderCamera InputPoseCamera(const TrainingView& view) const;
   // Pushes camera `camera_index`'s refined intrinsics into every training view that uses it.
   void ApplyIntrinsics(int camera_index);
 

@@ -326,8 +326,10 @@ TEST_P(IntrinsicsRecovery, JointTrainingUndoesIntrinsicsErrors) {
                       ? std::vector<double>{true_k(0) * 1.03, true_k(1) + 2.0, true_k(2) - 1.5}
                       : std::vector<double>{true_k(0) * 1.03, true_k(0) * 1.03, true_k(1) + 2.0, true_k(2) - 1.5};
   SceneLoadOptions load;
+  load.eval = true;  // held-out views share the camera: they must see its refined intrinsics
   const std::vector<TrainingView> views = testing::SyntheticTrainingViews(synth, perturbed, load);
   const TrainingScene scene = AssembleTrainingScene(perturbed, views, load);
+  ASSERT_FALSE(scene.test.empty());
 
   GsTrainOptions options = RecoveryOptions(ba_loss);
   options.intrinsics_opt = true;
@@ -350,13 +352,15 @@ TEST_P(IntrinsicsRecovery, JointTrainingUndoesIntrinsicsErrors) {
   std::cout << (ba_loss ? "photometric + BA" : "photometric only") << ": focal error " << focal_error0 << " -> "
             << focal_error1 << ", principal point error " << pp_error0 << " -> " << pp_error1
             << " px, median rotation error 0 -> " << pose_errors.median_rotation_deg << " deg" << std::endl;
-  // 3x with the BA term (measured: 5.4x focal, 16x principal point); photometric only has the
-  // focal length / depth ambiguity of a short run to fight (measured: 2.4x, 8x).
+  // 3x with the BA term (measured: 6.7x focal, 36x principal point); photometric only has the
+  // focal length / depth ambiguity of a short run to fight (measured: 2.4x, 14x).
   const double factor = ba_loss ? 3.0 : 2.0;
   EXPECT_LT(focal_error1, focal_error0 / factor);
   EXPECT_LT(pp_error1, pp_error0 / factor);
   // Every training view sees the refined intrinsics.
   for (const RenderCamera& c : trainer.training_cameras()) EXPECT_EQ(c.cx, static_cast<float>(k.cx));
+  EXPECT_EQ(trainer.HeldOutCamera(0).cx, static_cast<float>(k.cx));
+  EXPECT_EQ(trainer.HeldOutCamera(0).fy, static_cast<float>(k.fy));
 }
 
 INSTANTIATE_TEST_SUITE_P(Losses, IntrinsicsRecovery, ::testing::Values(true, false),
