@@ -98,9 +98,20 @@ __global__ void ProjectionBackwardKernel(int n, RasterCamera cam,
       v_k[2] += vu;
       v_k[3] += vv;
     }
-    // J's rows are proportional to fx and fy.
-    v_k[0] += (v_j[0][0] * jac.j00 + v_j[0][2] * jac.j02) / cam.fx;
-    v_k[1] += (v_j[1][1] * jac.j11 + v_j[1][2] * jac.j12) / cam.fy;
+    // J's rows are proportional to fx and fy, except a clamped j02 (j12): fx tx is then
+    // z (W - cx + m W/2) or -z (cx + m W/2), independent of fx, with d/dcx = 1/z.
+    v_k[0] += v_j[0][0] * jac.j00 / cam.fx;
+    v_k[1] += v_j[1][1] * jac.j11 / cam.fy;
+    if (jac.clamped_x) {
+      v_k[2] += v_j[0][2] * rz;
+    } else {
+      v_k[0] += v_j[0][2] * jac.j02 / cam.fx;
+    }
+    if (jac.clamped_y) {
+      v_k[3] += v_j[1][2] * rz;
+    } else {
+      v_k[1] += v_j[1][2] * jac.j12 / cam.fy;
+    }
     if (v_depths != nullptr) v_p.z += v_depths[i];
     v_p.z += -cam.fx * rz2 * v_j[0][0] - cam.fy * rz2 * v_j[1][1];
     if (jac.clamped_x) {

@@ -8,8 +8,10 @@
 namespace salientgs {
 namespace {
 
-// Version 2 added the pose state.
+// Version 2 added the pose state, version 3 the intrinsics state (version 2 files still read,
+// with no intrinsics state).
 constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '3'};
+constexpr char kMagicVersion2[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '2'};
 
 class Writer {
  public:
@@ -97,7 +99,8 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   if (!in) THROW_ERROR("Cannot open checkpoint " << path << " (nothing to resume)");
   char magic[8];
   in.read(magic, sizeof(magic));
-  if (!in || std::string(magic, 8) != std::string(kMagic, 8))
+  const bool version2 = in && std::string(magic, 8) == std::string(kMagicVersion2, 8);
+  if (!in || (!version2 && std::string(magic, 8) != std::string(kMagic, 8)))
     THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
   Reader r(&in, path);
   TrainingCheckpoint c;
@@ -111,7 +114,7 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   c.image_order = r.Vector<int>();
   c.order_position = r.Pod<int32_t>();
   c.pose_state = r.Vector<double>();
-  c.intrinsics_state = r.Vector<double>();
+  if (!version2) c.intrinsics_state = r.Vector<double>();
   THROW_CHECK_MSG(c.optimizer.m.Size() == c.params.Size() && c.optimizer.v.Size() == c.params.Size(),
                   "Checkpoint " << path << " is inconsistent (moments vs parameters)");
   return c;

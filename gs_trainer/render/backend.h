@@ -141,8 +141,8 @@ struct PopulationUpdate {
 struct CameraGradient {
   // dL/d(viewmat): row-major 4x4 of [R t; 0 1] (row 3 is zero), as gsplat's v_viewmats.
   std::array<float, 16> viewmat{};
-  // dL/d(fx, fy, cx, cy): the projected means, the EWA Jacobian and the BA term
-  // (the FoV clamp limits of the Jacobian are held constant).
+  // dL/d(fx, fy, cx, cy): the projected means, the EWA Jacobian (its FoV clamp
+  // included) and the BA term.
   std::array<float, 4> intrinsics{};
 };
 

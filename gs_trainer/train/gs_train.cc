@@ -54,8 +54,11 @@ PoseRefinementSummary SummarizePoseRefinement(const GsTrainer& trainer, const Tr
 }
 
 // The refined intrinsics of every camera of the training views, in the input
-// model's pixels (the training resolution times `downscale`).
-std::vector<IntrinsicsChange> SummarizeIntrinsics(const GsTrainer& trainer, const TrainingScene& scene, int downscale) {
+// model's pixels: its double-precision values with the refiner's correction
+// (focal scale; principal-point offset times `downscale`) applied, so a camera
+// that did not move keeps its exact values.
+std::vector<IntrinsicsChange> SummarizeIntrinsics(const GsTrainer& trainer, const TrainingScene& scene,
+                                                  const Reconstruction& input, int downscale) {
   std::vector<IntrinsicsChange> out;
   const IntrinsicsRefiner* refiner = trainer.intrinsics_refiner();
   if (refiner == nullptr) return out;
@@ -65,16 +68,18 @@ std::vector<IntrinsicsChange> SummarizeIntrinsics(const GsTrainer& trainer, cons
     if (done[c]) continue;
     done[c] = true;
     const PinholeIntrinsics a = refiner->InitialIntrinsics(c), b = refiner->Intrinsics(c);
+    const Camera& camera = input.GetCamera(scene.train[v].camera_id);
+    const double focal_scale = 0.5 * (b.fx / a.fx + b.fy / a.fy);  // one scale for both
     IntrinsicsChange k;
-    k.camera_id = scene.train[v].camera_id;
-    k.fx_before = a.fx * downscale;
-    k.fx_after = b.fx * downscale;
-    k.fy_before = a.fy * downscale;
-    k.fy_after = b.fy * downscale;
-    k.cx_before = a.cx * downscale;
-    k.cx_after = b.cx * downscale;
-    k.cy_before = a.cy * downscale;
-    k.cy_after = b.cy * downscale;
+    k.camera_id = camera.camera_id;
+    k.fx_before = camera.FocalLengthX();
+    k.fx_after = k.fx_before * focal_scale;
+    k.fy_before = camera.FocalLengthY();
+    k.fy_after = k.fy_before * focal_scale;
+    k.cx_before = camera.PrincipalPointX();
+    k.cx_after = k.cx_before + (b.cx - a.cx) * downscale;
+    k.cy_before = camera.PrincipalPointY();
+    k.cy_after = k.cy_before + (b.cy - a.cy) * downscale;
     out.push_back(k);
   }
   return out;
@@ -88,7 +93,7 @@ void WriteRefinedModel(const std::string& sparse_dir, const Reconstruction& inpu
   for (const IntrinsicsChange& k : intrinsics) {
     Camera& camera = refined.GetCamera(k.camera_id);
     if (camera.model_id == CameraModelId::kSimplePinhole) {
-      camera.params = {0.5 * (k.fx_after + k.fy_after), k.cx_after, k.cy_after};  // fx = fy: one scale
+      camera.params = {k.fx_after, k.cx_after, k.cy_after};  // fx = fy (one scale for both)
     } else {
       THROW_CHECK(camera.model_id == CameraModelId::kPinhole);
       camera.params = {k.fx_after, k.fy_after, k.cx_after, k.cy_after};
@@ -151,7 +156,7 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
     report.views = trainer.Evaluate(scene.train, "");
   }
   report.poses = SummarizePoseRefinement(trainer, scene);
-  report.intrinsics = SummarizeIntrinsics(trainer, scene, options.downscale);
+  report.intrinsics = SummarizeIntrinsics(trainer, scene, reconstruction, options.downscale);
   for (const IntrinsicsChange& k : report.intrinsics)
     LOG(INFO) << "Camera " << k.camera_id << ": focal " << k.fx_before << " -> " << k.fx_after << ", principal point ("
               << k.cx_before << ", " << k.cy_before << ") -> (" << k.cx_after << ", " << k.cy_after << ")";

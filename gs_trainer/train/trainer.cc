@@ -134,10 +134,20 @@ void GsTrainer::UploadViews() {
   backend_->SetTrainingObservations(observations);
 }
 
-double GsTrainer::CameraLrScale(int iteration) const {
-  if (iteration < options_.pose_opt_start) return 0;
-  const double decay = options_.pose_lr > 0 ? options_.pose_lr_final / options_.pose_lr : 0.01;
-  return ExponentialDecayLr(1.0, std::max(decay, 1e-30), iteration, options_.iterations);
+// The pose schedule's factor: pose_lr decaying log-linearly to pose_lr_final, over pose_lr.
+static double PoseScheduleFactor(const GsTrainOptions& o, int iteration) {
+  return ExponentialDecayLr(o.pose_lr, std::max(o.pose_lr_final, 1e-30), iteration, o.iterations) / o.pose_lr;
+}
+
+double GsTrainer::PoseLrScale(int iteration) const {
+  if (!poses_ || iteration < options_.pose_opt_start || options_.pose_lr <= 0) return 0;
+  return PoseScheduleFactor(options_, iteration);
+}
+
+double GsTrainer::IntrinsicsLrScale(int iteration) const {
+  if (!intrinsics_ || iteration < options_.pose_opt_start) return 0;
+  if (options_.pose_lr > 0) return PoseScheduleFactor(options_, iteration);
+  return ExponentialDecayLr(1.0, 0.01, iteration, options_.iterations);
 }
 
 Rigid3d GsTrainer::TrainingPose(int view) const {
@@ -292,17 +302,18 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
     step.opacity_reg = static_cast<float>(options_.opacity_reg);
     step.scale_reg = static_cast<float>(options_.scale_reg);
-    const double camera_lr_scale = (poses_ && options_.pose_lr > 0) || intrinsics_ ? CameraLrScale(it) : 0.0;
-    if (camera_lr_scale > 0 && options_.ba_loss) step.reprojection_weight = static_cast<float>(options_.ba_lambda);
+    const double pose_lr_scale = PoseLrScale(it), intrinsics_lr_scale = IntrinsicsLrScale(it);
+    if ((pose_lr_scale > 0 || intrinsics_lr_scale > 0) && options_.ba_loss)
+      step.reprojection_weight = static_cast<float>(options_.ba_lambda);
     backend_->TrainStep(step);
-    if (camera_lr_scale > 0) {
+    if (pose_lr_scale > 0 || intrinsics_lr_scale > 0) {
       const CameraGradient g = backend_->ReadCameraGradient();
       const int view = step.image_index;
-      if (poses_ && options_.pose_lr > 0 && poses_->Step(view, g.viewmat, camera_lr_scale)) {
+      if (pose_lr_scale > 0 && poses_->Step(view, g.viewmat, pose_lr_scale)) {
         cameras_[view] = WithPose(cameras_[view], poses_->Pose(view));
         backend_->SetTrainingCamera(view, cameras_[view]);
       }
-      if (intrinsics_ && intrinsics_->Step(view, g.intrinsics, camera_lr_scale))
+      if (intrinsics_lr_scale > 0 && intrinsics_->Step(view, g.intrinsics, intrinsics_lr_scale))
         ApplyIntrinsics(intrinsics_->CameraOfView(view));
     }
 

@@ -86,9 +86,10 @@ class GsTrainer {
   // train.size() + k, for the test-time pose fit) and the BA observations.
   void UploadViews();
   static std::vector<RenderCamera> CamerasOf(const TrainingScene* scene);
-  // Learning-rate factor of the camera refinements at an iteration: 0 before pose_opt_start,
-  // then decaying log-linearly by pose_lr_final / pose_lr.
-  double CameraLrScale(int iteration) const;
+  // Pose learning-rate factor at an iteration (0 before pose_opt_start).
+  double PoseLrScale(int iteration) const;
+  // The intrinsics' factor: the poses' schedule (a 100x decay when pose_lr is 0).
+  double IntrinsicsLrScale(int iteration) const;
   // `view`'s camera at its input (SfM) pose with its COLMAP camera's current intrinsics.
   RenderCamera InputPoseCamera(const TrainingView& view) const;
   // Pushes camera `camera_index`'s refined intrinsics into every training view that uses it.

@@ -80,7 +80,9 @@ TEST_P(RenderParity, ForwardAndBackwardMatchCpu) {
   for (int k = 12; k < 16; ++k) EXPECT_EQ(vw_out[k], 0.f);
   const std::vector<float> ka(cg_out.intrinsics.begin(), cg_out.intrinsics.end()),
       kr(cg_ref.intrinsics.begin(), cg_ref.intrinsics.end());
-  EXPECT_GT(*std::max_element(kr.begin(), kr.end(), [](float x, float y) { return std::abs(x) < std::abs(y); }), 0.f);
+  float largest_k = 0.f;
+  for (float g : kr) largest_k = std::max(largest_k, std::abs(g));
+  EXPECT_GT(largest_k, 0.f);
   EXPECT_LE(RelL2(ka, kr), 2e-3) << "intrinsics gradient";
   RecordProperty("device", cuda::DeviceDescription());
 }
@@ -395,6 +397,10 @@ TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
   for (float g : ba_cpu) largest = std::max(largest, std::abs(g));
   EXPECT_GT(largest, 0.f);
   EXPECT_LE(RelL2(ba_gpu, ba_cpu), 1e-4);
+  // The intrinsics block on its own (the view-matrix entries are ~fx X / z larger).
+  const std::vector<float> k_cpu(ba_cpu.begin() + 12, ba_cpu.end()), k_gpu(ba_gpu.begin() + 12, ba_gpu.end());
+  EXPECT_GT(std::abs(k_cpu[2]) + std::abs(k_cpu[3]), 0.f);
+  EXPECT_LE(RelL2(k_gpu, k_cpu), 1e-4) << "BA term's intrinsics gradient";
 }
 
 TEST(CudaBackendParity, ImportanceAccumulationMatchesCpu) {

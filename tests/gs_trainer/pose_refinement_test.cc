@@ -359,8 +359,14 @@ TEST_P(IntrinsicsRecovery, JointTrainingUndoesIntrinsicsErrors) {
   EXPECT_LT(pp_error1, pp_error0 / factor);
   // Every training view sees the refined intrinsics.
   for (const RenderCamera& c : trainer.training_cameras()) EXPECT_EQ(c.cx, static_cast<float>(k.cx));
-  EXPECT_EQ(trainer.HeldOutCamera(0).cx, static_cast<float>(k.cx));
-  EXPECT_EQ(trainer.HeldOutCamera(0).fy, static_cast<float>(k.fy));
+  // Held-out views are rendered with the refined intrinsics: better than with the input's.
+  const std::vector<ViewMetrics> held_out = trainer.Evaluate(scene.test, "");
+  RenderOutput input_render;
+  trainer.backend()->Render(scene.test[0].camera, options.sh_degree, options.BackgroundColor(), &input_render);
+  const double input_psnr = ComputePsnr(input_render.rgb, scene.test[0].rgb);
+  std::cout << "held-out PSNR with the input intrinsics " << input_psnr << " dB, refined " << held_out[0].psnr
+            << " dB" << std::endl;
+  EXPECT_GT(held_out[0].psnr, input_psnr + 1.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Losses, IntrinsicsRecovery, ::testing::Values(true, false),

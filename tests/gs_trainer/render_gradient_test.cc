@@ -91,11 +91,33 @@ void ExpectBlockClose(const std::string& name, const std::vector<double>& analyt
   EXPECT_LE(std::sqrt(num / std::max(den, 1e-300)), rel_l2_tol) << name;
 }
 
-void CheckRenderGradients(const cpu::RasterSettings& settings, int sh_degree, double tol) {
+// `with_clamped`: a 7th, large Gaussian whose mean lies beyond the Jacobian's FoV clamp band
+// (to the right and below) while its footprint still covers pixels.
+void CheckRenderGradients(const cpu::RasterSettings& settings, int sh_degree, double tol, bool with_clamped = false) {
   std::mt19937 rng(7);
   const int W = 40, H = 32;
   ParamArrays<double> p = MakeScene(6, 3, &rng);
   CameraT<double> cam = MakeCamera(W, H);
+  if (with_clamped) {
+    ParamArrays<double> q = MakeScene(7, 3, &rng);
+    for (int64_t i = 0; i < 6; ++i) {  // keep the first six as they were
+      for (int a = 0; a < 3; ++a) {
+        q.means[i * 3 + a] = p.means[i * 3 + a];
+        q.log_scales[i * 3 + a] = p.log_scales[i * 3 + a];
+      }
+      for (int a = 0; a < 4; ++a) q.quats[i * 4 + a] = p.quats[i * 4 + a];
+      q.opacity_logits[i] = p.opacity_logits[i];
+      for (int k = 0; k < p.K() * 3; ++k) q.sh[i * p.K() * 3 + k] = p.sh[i * p.K() * 3 + k];
+    }
+    // Camera point (1.8, 1.5, 2.2): x/z 0.82 and y/z 0.68, beyond the band (0.70 and 0.50 here).
+    const Eigen::Vector3d world = cam.R.transpose() * (Eigen::Vector3d(1.8, 1.5, 2.2) - cam.t);
+    for (int a = 0; a < 3; ++a) {
+      q.means[6 * 3 + a] = world(a);
+      q.log_scales[6 * 3 + a] = std::log(0.6);
+    }
+    q.opacity_logits[6] = 1.0;
+    p = q;
+  }
   const std::array<double, 3> bg = {0.2, 0.5, 0.9};
   Weights w;
   std::uniform_real_distribution<double> u(-1, 1);
@@ -106,7 +128,12 @@ void CheckRenderGradients(const cpu::RasterSettings& settings, int sh_degree, do
 
   cpu::RenderState<double> st;
   cpu::RenderForward(p, cam, sh_degree, bg, settings, &st);
-  ASSERT_EQ(st.num_visible, 6);
+  ASSERT_EQ(st.num_visible, with_clamped ? 7 : 6);
+  if (with_clamped) {  // the 7th is clamped in both axes
+    cpu::ProjectionCache<double> c;
+    cpu::ProjectGaussian(p, 6, cam, sh_degree, settings, &c);
+    ASSERT_TRUE(c.clamp_x && c.clamp_y);
+  }
   ParamArrays<double> grads;
   cpu::CameraGrad<double> v_camera;
   cpu::RenderBackward(p, cam, st, w.rgb.data(), w.alpha.data(), &grads, &v_camera);
@@ -144,8 +171,7 @@ void CheckRenderGradients(const cpu::RasterSettings& settings, int sh_degree, do
   ExpectBlockClose("viewmat", vm_an, vm_fd, tol);
   for (int c = 0; c < 4; ++c) EXPECT_EQ(v_viewmat[12 + c], 0.0);
 
-  // Intrinsics (fx, fy, cx, cy): every Gaussian is inside the FoV clamp band, where the
-  // clamp limits' own dependence on them does not matter.
+  // Intrinsics (fx, fy, cx, cy), the FoV clamp included.
   std::vector<double> k_fd = {CentralDifference(f, &cam.fx), CentralDifference(f, &cam.fy),
                               CentralDifference(f, &cam.cx), CentralDifference(f, &cam.cy)};
   std::vector<double> k_an(v_camera.intrinsics.begin(), v_camera.intrinsics.end());
@@ -162,6 +188,12 @@ TEST(RenderGradient, SmoothModeSh1) {
   cpu::RasterSettings smooth;
   smooth.smooth = true;
   CheckRenderGradients(smooth, 1, 1e-6);
+}
+
+TEST(RenderGradient, SmoothModeWithAGaussianBeyondTheFovClamp) {
+  cpu::RasterSettings smooth;
+  smooth.smooth = true;
+  CheckRenderGradients(smooth, 3, 1e-6, true);
 }
 
 TEST(RenderGradient, ProductionMode) {

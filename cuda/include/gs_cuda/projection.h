@@ -35,9 +35,8 @@ struct ProjectedGradients {
 
 // Back-propagates into grads.v_means, v_quats, v_log_scales, v_opacity_logits (added) and, when
 // v_camera != nullptr, into the camera gradient (kCameraGradientSize floats, added: the 4x4
-// row-major view matrix with row 3 untouched, then fx, fy, cx, cy; the Jacobian's FoV clamp
-// limits held constant), reduced per warp before one atomic per entry (gsplat's fused
-// projection backward).
+// row-major view matrix with row 3 untouched, then fx, fy, cx, cy), reduced per warp before
+// one atomic per entry (gsplat's fused projection backward).
 void ProjectionBackward(const DeviceGaussians& gaussians, const RasterCamera& camera,
                         const int* radii /*[N, 2]*/, const ProjectedGradients& v_in,
                         const DeviceGaussianGrads& grads, float* v_camera /*[20] or null*/,

@@ -148,8 +148,7 @@ ProjectedGaussian<T> ProjectGaussian(const ParamArrays<T>& p, int64_t i, const C
 
 // Backward of Gaussian i: writes its parameter gradients into `grads` (row i,
 // overwritten) and adds its share of the view-matrix gradient to (v_R, v_t)
-// and of the intrinsics gradient to v_K = dL/d(fx, fy, cx, cy) (the FoV clamp
-// limits of the Jacobian held constant: a clamped Gaussian lies far outside).
+// and of the intrinsics gradient to v_K = dL/d(fx, fy, cx, cy).
 template <typename T>
 void ProjectGaussianBackward(const ParamArrays<T>& p, int64_t i, const CameraT<T>& cam,
                              int sh_degree, const RasterSettings& settings,
@@ -210,11 +209,23 @@ void ProjectGaussianBackward(const ParamArrays<T>& p, int64_t i, const CameraT<T
     v_tc(2) += T(2) * cam.fy * c.ty / z3 * v_J(1, 2);
   }
 
-  // Intrinsics: u = fx x/z + cx, v = fy y/z + cy, and J's rows scale with fx, fy.
-  (*v_K)(0) += g.u * x / z + (v_J(0, 0) * c.J(0, 0) + v_J(0, 2) * c.J(0, 2)) / cam.fx;
-  (*v_K)(1) += g.v * y / z + (v_J(1, 1) * c.J(1, 1) + v_J(1, 2) * c.J(1, 2)) / cam.fy;
+  // Intrinsics: u = fx x/z + cx, v = fy y/z + cy, and J's rows scale with fx, fy. Where the
+  // FoV band clamps, fx tx = z (W - cx + m W/2) or -z (cx + m W/2): J(0, 2) no longer depends on
+  // fx but moves with cx (d/dcx = 1/z at either limit); likewise in y.
+  (*v_K)(0) += g.u * x / z + v_J(0, 0) * c.J(0, 0) / cam.fx;
+  (*v_K)(1) += g.v * y / z + v_J(1, 1) * c.J(1, 1) / cam.fy;
   (*v_K)(2) += g.u;
   (*v_K)(3) += g.v;
+  if (c.clamp_x) {
+    (*v_K)(2) += v_J(0, 2) / z;
+  } else {
+    (*v_K)(0) += v_J(0, 2) * c.J(0, 2) / cam.fx;
+  }
+  if (c.clamp_y) {
+    (*v_K)(3) += v_J(1, 2) / z;
+  } else {
+    (*v_K)(1) += v_J(1, 2) * c.J(1, 2) / cam.fy;
+  }
 
   // World -> camera.
   const Vec3<T> v_mu = cam.R.transpose() * v_tc + v_dir;
