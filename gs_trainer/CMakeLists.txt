@@ -3,7 +3,7 @@
 #   scene/    training scene from a COLMAP model, Gaussian initialisation
 #   render/   the Backend interface, its CPU reference (render/cpu/*.h math) and the CUDA backend
 #   strategy/ 3DGS-MCMC population management behind a GaussianSampler
-#   optim/    learning-rate schedules
+#   optim/    learning-rate schedules, the camera refinements' small Adam
 #   pose/     joint pose refinement: SE(3) tangent corrections and their Adam; intrinsics refinement
 #   io/       PLY and checkpoint files
 #   train/    options, training loop, evaluation

@@ -24,8 +24,7 @@ IntrinsicsRefiner::IntrinsicsRefiner(std::vector<int> camera_of_view, std::vecto
   for (int c : camera_of_view_) THROW_CHECK_MSG(c >= 0 && c < NumCameras(), "camera index " << c);
   for (const PinholeIntrinsics& k : initial_) THROW_CHECK_MSG(k.fx > 0 && k.fy > 0, "focal lengths must be positive");
   theta_.assign(initial_.size(), Eigen::Vector3d::Zero());
-  m_ = v_ = theta_;
-  steps_.assign(initial_.size(), 0);
+  adam_.assign(initial_.size(), SmallAdamState<3>());
 }
 
 int IntrinsicsRefiner::CameraOfView(int view) const {
@@ -55,14 +54,9 @@ bool IntrinsicsRefiner::Step(int view, const std::array<float, 4>& g, double lr_
   // d/ds of fx = fx0 e^s, fy = fy0 e^s.
   const Eigen::Vector3d grad(g[0] * k.fx + g[1] * k.fy, g[2], g[3]);
   if (!grad.allFinite()) return false;  // a degenerate render must not poison the camera
-  const int64_t t = ++steps_[c];
-  m_[c] = options_.beta1 * m_[c] + (1 - options_.beta1) * grad;
-  v_[c] = options_.beta2 * v_[c] + (1 - options_.beta2) * grad.cwiseProduct(grad);
-  const double c1 = 1 - std::pow(options_.beta1, static_cast<double>(t));
-  const double c2 = 1 - std::pow(options_.beta2, static_cast<double>(t));
-  const double lr[3] = {options_.focal_lr, options_.principal_point_lr, options_.principal_point_lr};
-  for (int i = 0; i < 3; ++i)
-    theta_[c](i) -= lr[i] * lr_scale * (m_[c](i) / c1) / (std::sqrt(v_[c](i) / c2) + options_.eps);
+  const Eigen::Vector3d lr =
+      lr_scale * Eigen::Vector3d(options_.focal_lr, options_.principal_point_lr, options_.principal_point_lr);
+  theta_[c] += SmallAdamStep<3>(grad, lr, options_.beta1, options_.beta2, options_.eps, &adam_[c]);
   return true;
 }
 
@@ -72,8 +66,8 @@ std::vector<double> IntrinsicsRefiner::State() const {
   s.reserve(initial_.size() * 10 + 1);
   s.push_back(static_cast<double>(initial_.size()));
   for (size_t c = 0; c < initial_.size(); ++c) {
-    for (const Eigen::Vector3d* x : {&theta_[c], &m_[c], &v_[c]}) s.insert(s.end(), x->data(), x->data() + 3);
-    s.push_back(static_cast<double>(steps_[c]));
+    for (const Eigen::Vector3d* x : {&theta_[c], &adam_[c].m, &adam_[c].v}) s.insert(s.end(), x->data(), x->data() + 3);
+    s.push_back(static_cast<double>(adam_[c].steps));
   }
   return s;
 }
@@ -84,11 +78,11 @@ void IntrinsicsRefiner::RestoreState(const std::vector<double>& s) {
                                                               << initial_.size());
   size_t o = 1;
   for (size_t c = 0; c < initial_.size(); ++c) {
-    for (Eigen::Vector3d* x : {&theta_[c], &m_[c], &v_[c]}) {
+    for (Eigen::Vector3d* x : {&theta_[c], &adam_[c].m, &adam_[c].v}) {
       for (int i = 0; i < 3; ++i) (*x)(i) = s[o + i];
       o += 3;
     }
-    steps_[c] = static_cast<int64_t>(s[o++]);
+    adam_[c].steps = static_cast<int64_t>(s[o++]);
   }
 }
 

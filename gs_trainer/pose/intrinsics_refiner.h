@@ -14,6 +14,8 @@
 
 #include <Eigen/Core>
 
+#include "gs_trainer/optim/small_adam.h"
+
 namespace salientgs {
 
 struct PinholeIntrinsics {
@@ -53,8 +55,8 @@ class IntrinsicsRefiner {
   IntrinsicsRefinerOptions options_;
   std::vector<int> camera_of_view_;
   std::vector<PinholeIntrinsics> initial_;
-  std::vector<Eigen::Vector3d> theta_, m_, v_;  // (s, dx, dy) per camera
-  std::vector<int64_t> steps_;
+  std::vector<Eigen::Vector3d> theta_;  // (s, dx, dy) per camera
+  std::vector<SmallAdamState<3>> adam_;
 };
 
 }  // namespace salientgs

@@ -22,9 +22,7 @@ PoseRefiner::PoseRefiner(std::vector<Rigid3d> initial_poses, const PoseRefinerOp
     : options_(options), initial_(std::move(initial_poses)) {
   THROW_CHECK_MSG(options_.Check(), "invalid pose refinement options");
   poses_ = initial_;
-  m_.assign(poses_.size(), Vector6d::Zero());
-  v_.assign(poses_.size(), Vector6d::Zero());
-  steps_.assign(poses_.size(), 0);
+  adam_.assign(poses_.size(), SmallAdamState<6>());
 }
 
 const Rigid3d& PoseRefiner::Pose(int view) const {
@@ -42,16 +40,9 @@ bool PoseRefiner::Step(int view, const std::array<float, 16>& v_viewmat, double 
   if (view == options_.fixed_view || lr_scale <= 0) return false;
   const Vector6d g = ViewMatrixGradientToTangent(v_viewmat, poses_[view]);
   if (!g.allFinite()) return false;  // a degenerate render (nothing visible) must not poison the pose
-  const int64_t t = ++steps_[view];
-  m_[view] = options_.beta1 * m_[view] + (1 - options_.beta1) * g;
-  v_[view] = options_.beta2 * v_[view] + (1 - options_.beta2) * g.cwiseProduct(g);
-  const double c1 = 1 - std::pow(options_.beta1, static_cast<double>(t));
-  const double c2 = 1 - std::pow(options_.beta2, static_cast<double>(t));
-  Vector6d step;
-  for (int k = 0; k < 6; ++k) {
-    const double lr = (k < 3 ? options_.translation_lr : options_.rotation_lr) * lr_scale;
-    step(k) = -lr * (m_[view](k) / c1) / (std::sqrt(v_[view](k) / c2) + options_.eps);
-  }
+  Vector6d lr;
+  for (int k = 0; k < 6; ++k) lr(k) = (k < 3 ? options_.translation_lr : options_.rotation_lr) * lr_scale;
+  const Vector6d step = SmallAdamStep<6>(g, lr, options_.beta1, options_.beta2, options_.eps, &adam_[view]);
   // Compose on the left, where the gradient was taken: no drift of the tangent frame.
   poses_[view] = ExpSe3(step) * poses_[view];
   poses_[view].rotation.normalize();
@@ -74,9 +65,9 @@ std::vector<double> PoseRefiner::State() const {
     const Eigen::Quaterniond& q = poses_[i].rotation;
     s.insert(s.end(), {q.w(), q.x(), q.y(), q.z()});
     for (int k = 0; k < 3; ++k) s.push_back(poses_[i].translation(k));
-    for (int k = 0; k < 6; ++k) s.push_back(m_[i](k));
-    for (int k = 0; k < 6; ++k) s.push_back(v_[i](k));
-    s.push_back(static_cast<double>(steps_[i]));
+    for (int k = 0; k < 6; ++k) s.push_back(adam_[i].m(k));
+    for (int k = 0; k < 6; ++k) s.push_back(adam_[i].v(k));
+    s.push_back(static_cast<double>(adam_[i].steps));
   }
   return s;
 }
@@ -89,9 +80,9 @@ void PoseRefiner::RestoreState(const std::vector<double>& s) {
   for (size_t i = 0; i < poses_.size(); ++i) {
     poses_[i].rotation = Eigen::Quaterniond(s[o], s[o + 1], s[o + 2], s[o + 3]);  // stored normalised: bit-exact
     for (int k = 0; k < 3; ++k) poses_[i].translation(k) = s[o + 4 + k];
-    for (int k = 0; k < 6; ++k) m_[i](k) = s[o + 7 + k];
-    for (int k = 0; k < 6; ++k) v_[i](k) = s[o + 13 + k];
-    steps_[i] = static_cast<int64_t>(s[o + 19]);
+    for (int k = 0; k < 6; ++k) adam_[i].m(k) = s[o + 7 + k];
+    for (int k = 0; k < 6; ++k) adam_[i].v(k) = s[o + 13 + k];
+    adam_[i].steps = static_cast<int64_t>(s[o + 19]);
     o += 20;
   }
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "colmap_ext/io/rigid3.h"
+#include "gs_trainer/optim/small_adam.h"
 #include "gs_trainer/pose/se3.h"
 
 namespace salientgs {
@@ -32,7 +33,7 @@ class PoseRefiner {
   const Rigid3d& Pose(int view) const;
   const Rigid3d& InitialPose(int view) const;
   // Whether a step has changed this view's pose yet.
-  bool Moved(int view) const { return steps_.at(view) > 0; }
+  bool Moved(int view) const { return adam_.at(view).steps > 0; }
   // One Adam step of `view` along dL/d(viewmat) (row-major 4x4, the backend's
   // ReadViewMatrixGradient); lr_scale multiplies both learning rates (schedule).
   // A step of the fixed view does nothing. Returns whether the pose changed.
@@ -51,8 +52,7 @@ class PoseRefiner {
  private:
   PoseRefinerOptions options_;
   std::vector<Rigid3d> initial_, poses_;
-  std::vector<Vector6d> m_, v_;
-  std::vector<int64_t> steps_;
+  std::vector<SmallAdamState<6>> adam_;
 };
 
 }  // namespace salientgs
