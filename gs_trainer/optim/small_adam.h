@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -29,6 +30,23 @@ Eigen::Matrix<double, N, 1> SmallAdamStep(const Eigen::Matrix<double, N, 1>& g, 
   Eigen::Matrix<double, N, 1> step;
   for (int k = 0; k < N; ++k) step(k) = -lr(k) * (s->m(k) / c1) / (std::sqrt(s->v(k) / c2) + eps);
   return step;
+}
+
+// Checkpoint layout of one state: m[N], v[N], steps.
+template <int N>
+void AppendSmallAdamState(const SmallAdamState<N>& s, std::vector<double>* out) {
+  out->insert(out->end(), s.m.data(), s.m.data() + N);
+  out->insert(out->end(), s.v.data(), s.v.data() + N);
+  out->push_back(static_cast<double>(s.steps));
+}
+
+// Reads what AppendSmallAdamState wrote at `offset`; returns the offset after it.
+template <int N>
+size_t ReadSmallAdamState(const std::vector<double>& in, size_t offset, SmallAdamState<N>* s) {
+  for (int k = 0; k < N; ++k) s->m(k) = in[offset + k];
+  for (int k = 0; k < N; ++k) s->v(k) = in[offset + N + k];
+  s->steps = static_cast<int64_t>(in[offset + 2 * N]);
+  return offset + 2 * N + 1;
 }
 
 }  // namespace salientgs

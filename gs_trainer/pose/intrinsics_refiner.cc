@@ -66,8 +66,8 @@ std::vector<double> IntrinsicsRefiner::State() const {
   s.reserve(initial_.size() * 10 + 1);
   s.push_back(static_cast<double>(initial_.size()));
   for (size_t c = 0; c < initial_.size(); ++c) {
-    for (const Eigen::Vector3d* x : {&theta_[c], &adam_[c].m, &adam_[c].v}) s.insert(s.end(), x->data(), x->data() + 3);
-    s.push_back(static_cast<double>(adam_[c].steps));
+    s.insert(s.end(), theta_[c].data(), theta_[c].data() + 3);
+    AppendSmallAdamState(adam_[c], &s);
   }
   return s;
 }
@@ -78,11 +78,8 @@ void IntrinsicsRefiner::RestoreState(const std::vector<double>& s) {
                                                               << initial_.size());
   size_t o = 1;
   for (size_t c = 0; c < initial_.size(); ++c) {
-    for (Eigen::Vector3d* x : {&theta_[c], &adam_[c].m, &adam_[c].v}) {
-      for (int i = 0; i < 3; ++i) (*x)(i) = s[o + i];
-      o += 3;
-    }
-    adam_[c].steps = static_cast<int64_t>(s[o++]);
+    for (int i = 0; i < 3; ++i) theta_[c](i) = s[o + i];
+    o = ReadSmallAdamState(s, o + 3, &adam_[c]);
   }
 }
 

@@ -65,9 +65,7 @@ std::vector<double> PoseRefiner::State() const {
     const Eigen::Quaterniond& q = poses_[i].rotation;
     s.insert(s.end(), {q.w(), q.x(), q.y(), q.z()});
     for (int k = 0; k < 3; ++k) s.push_back(poses_[i].translation(k));
-    for (int k = 0; k < 6; ++k) s.push_back(adam_[i].m(k));
-    for (int k = 0; k < 6; ++k) s.push_back(adam_[i].v(k));
-    s.push_back(static_cast<double>(adam_[i].steps));
+    AppendSmallAdamState(adam_[i], &s);
   }
   return s;
 }
@@ -80,10 +78,7 @@ void PoseRefiner::RestoreState(const std::vector<double>& s) {
   for (size_t i = 0; i < poses_.size(); ++i) {
     poses_[i].rotation = Eigen::Quaterniond(s[o], s[o + 1], s[o + 2], s[o + 3]);  // stored normalised: bit-exact
     for (int k = 0; k < 3; ++k) poses_[i].translation(k) = s[o + 4 + k];
-    for (int k = 0; k < 6; ++k) adam_[i].m(k) = s[o + 7 + k];
-    for (int k = 0; k < 6; ++k) adam_[i].v(k) = s[o + 13 + k];
-    adam_[i].steps = static_cast<int64_t>(s[o + 19]);
-    o += 20;
+    o = ReadSmallAdamState(s, o + 7, &adam_[i]);
   }
 }
 
