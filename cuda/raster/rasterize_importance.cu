@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Error attribution for importance-guided MCMC (issue 6): the forward compositing loop of
-// rasterize_fwd.cu again, adding per Gaussian its blend weight w = T * alpha times the pixel's
-// phi_hi / phi_lo and w itself. The CPU twin is gs_trainer/render/cpu/importance.h.
+// Error attribution for importance-guided MCMC: the forward compositing loop of rasterize_fwd.cu
+// again, adding per composited Gaussian w times the pixel's phi_hi / phi_lo and w itself, with
+// w = 1 per hit or its blend weight T * alpha. The CPU twin is gs_trainer/render/cpu/importance.h.
 // Runs for K views every few hundred iterations, so it re-walks the lists rather than burdening
 // the training forward pass; per-Gaussian sums are warp-reduced before one atomic per value.
 #include "cuda/common/cuda_check.cuh"
@@ -14,7 +14,7 @@ namespace cuda {
 namespace {
 
 __global__ void __launch_bounds__(kTileThreads)
-    AccumulateImportanceKernel(int width, int height, int grid_x,
+    AccumulateImportanceKernel(int width, int height, int grid_x, bool blend_weight,
                                const float* __restrict__ means2d,     // [N, 2]
                                const float* __restrict__ conics,      // [N, 3]
                                const float* __restrict__ opacities,   // [N]
@@ -63,7 +63,7 @@ __global__ void __launch_bounds__(kTileThreads)
           if (t_next < kTransmittanceMin) {
             done = true;  // as the forward pass: this Gaussian is not composited
           } else {
-            w = alpha * t;
+            w = blend_weight ? alpha * t : 1.f;
             t = t_next;
           }
         }
@@ -76,12 +76,12 @@ __global__ void __launch_bounds__(kTileThreads)
 
 }  // namespace
 
-void AccumulateImportance(const RasterizeInputs& in, const float* phi_hi, const float* phi_lo, float* sums,
-                          cudaStream_t stream) {
+void AccumulateImportance(const RasterizeInputs& in, const float* phi_hi, const float* phi_lo, bool blend_weight,
+                          float* sums, cudaStream_t stream) {
   if (in.width <= 0 || in.height <= 0) return;
   const dim3 grid(CeilDiv(in.width, kTileSize), CeilDiv(in.height, kTileSize));
   const dim3 block(kTileSize, kTileSize);
-  AccumulateImportanceKernel<<<grid, block, 0, stream>>>(in.width, in.height, grid.x, in.means2d, in.conics,
+  AccumulateImportanceKernel<<<grid, block, 0, stream>>>(in.width, in.height, grid.x, blend_weight, in.means2d, in.conics,
                                                          in.opacities, in.tile_ranges, in.gaussian_ids, phi_hi,
                                                          phi_lo, sums);
   CUDA_CHECK_LAUNCH();

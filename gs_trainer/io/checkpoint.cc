@@ -8,9 +8,10 @@
 namespace salientgs {
 namespace {
 
-// Version 2 added the pose state, version 3 the intrinsics state (version 2 files still read,
-// with no intrinsics state).
-constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '3'};
+// Version 2 added the pose state, version 3 the intrinsics state, version 4 the held-out poses,
+// the track points and the sampler state (older files still read, without what they lack).
+constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '4'};
+constexpr char kMagicVersion3[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '3'};
 constexpr char kMagicVersion2[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '2'};
 
 class Writer {
@@ -89,6 +90,13 @@ void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
     w.Pod<int32_t>(c.order_position);
     w.Vector(c.pose_state);
     w.Vector(c.intrinsics_state);
+    w.Vector(c.held_out_pose_state);
+    w.Vector(c.track_points.xyz);
+    w.Vector(c.track_points.m);
+    w.Vector(c.track_points.v);
+    w.Pod<int64_t>(c.track_points.steps);
+    w.Vector(c.sampler_state.values);
+    w.String(c.sampler_state.rng);
     out.flush();
     if (!out) THROW_ERROR("Failed writing checkpoint " << path << " (disk full?)");
   });
@@ -99,9 +107,13 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   if (!in) THROW_ERROR("Cannot open checkpoint " << path << " (nothing to resume)");
   char magic[8];
   in.read(magic, sizeof(magic));
-  const bool version2 = in && std::string(magic, 8) == std::string(kMagicVersion2, 8);
-  if (!in || (!version2 && std::string(magic, 8) != std::string(kMagic, 8)))
-    THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
+  const std::string m(magic, 8);
+  const int version = !in ? 0
+                      : m == std::string(kMagic, 8)         ? 4
+                      : m == std::string(kMagicVersion3, 8) ? 3
+                      : m == std::string(kMagicVersion2, 8) ? 2
+                                                            : 0;
+  if (version == 0) THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
   Reader r(&in, path);
   TrainingCheckpoint c;
   c.iteration = r.Pod<int32_t>();
@@ -114,7 +126,19 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   c.image_order = r.Vector<int>();
   c.order_position = r.Pod<int32_t>();
   c.pose_state = r.Vector<double>();
-  if (!version2) c.intrinsics_state = r.Vector<double>();
+  if (version >= 3) c.intrinsics_state = r.Vector<double>();
+  if (version >= 4) {
+    c.held_out_pose_state = r.Vector<double>();
+    c.track_points.xyz = r.Vector<float>();
+    c.track_points.m = r.Vector<float>();
+    c.track_points.v = r.Vector<float>();
+    c.track_points.steps = r.Pod<int64_t>();
+    c.sampler_state.values = r.Vector<float>();
+    c.sampler_state.rng = r.String();
+    THROW_CHECK_MSG(c.track_points.m.size() == c.track_points.xyz.size() &&
+                        c.track_points.v.size() == c.track_points.xyz.size(),
+                    "Checkpoint " << path << " is inconsistent (track point moments)");
+  }
   THROW_CHECK_MSG(c.optimizer.m.Size() == c.params.Size() && c.optimizer.v.Size() == c.params.Size(),
                   "Checkpoint " << path << " is inconsistent (moments vs parameters)");
   return c;

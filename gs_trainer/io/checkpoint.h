@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gs_trainer/render/backend.h"
+#include "gs_trainer/strategy/gaussian_sampler.h"
 
 namespace salientgs {
 
@@ -21,6 +22,9 @@ struct TrainingCheckpoint {
   int order_position = 0;       // next entry of image_order
   std::vector<double> pose_state;  // PoseRefiner::State() (empty without pose refinement)
   std::vector<double> intrinsics_state;  // IntrinsicsRefiner::State() (empty without intrinsics refinement)
+  std::vector<double> held_out_pose_state;  // the held-out views' PoseRefiner::State() (fit during training)
+  TrackPointState track_points;         // the BA term's track points and their Adam state
+  SamplerState sampler_state;           // GaussianSampler::State() (the importance scores)
 };
 
 void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& checkpoint);

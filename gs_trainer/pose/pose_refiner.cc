@@ -35,18 +35,39 @@ const Rigid3d& PoseRefiner::InitialPose(int view) const {
   return initial_[view];
 }
 
-bool PoseRefiner::Step(int view, const std::array<float, 16>& v_viewmat, double lr_scale) {
+std::vector<int> PoseRefiner::Step(int view, const std::array<float, 16>& v_viewmat, double lr_scale) {
   THROW_CHECK_MSG(view >= 0 && view < NumViews(), "pose index " << view);
-  if (view == options_.fixed_view || lr_scale <= 0) return false;
-  const Vector6d g = ViewMatrixGradientToTangent(v_viewmat, poses_[view]);
-  if (!g.allFinite()) return false;  // a degenerate render (nothing visible) must not poison the pose
+  std::vector<int> moved;
+  if (lr_scale <= 0) return moved;
+  Vector6d g = ViewMatrixGradientToTangent(v_viewmat, poses_[view]);
+  // A degenerate render (nothing visible) must not poison the pose.
+  if (!g.allFinite()) {
+    if (!options_.shared) return moved;
+    g.setZero();
+  }
   Vector6d lr;
   for (int k = 0; k < 6; ++k) lr(k) = (k < 3 ? options_.translation_lr : options_.rotation_lr) * lr_scale;
-  const Vector6d step = SmallAdamStep<6>(g, lr, options_.beta1, options_.beta2, options_.eps, &adam_[view]);
-  // Compose on the left, where the gradient was taken: no drift of the tangent frame.
-  poses_[view] = ExpSe3(step) * poses_[view];
-  poses_[view].rotation.normalize();
-  return true;
+  auto step = [&](int i, const Vector6d& gi) {
+    const Vector6d delta = SmallAdamStep<6>(gi, lr, options_.beta1, options_.beta2, options_.eps, &adam_[i]);
+    if (delta.isZero(0)) return;
+    // Compose on the left, where the gradient was taken: no drift of the tangent frame.
+    poses_[i] = ExpSe3(delta) * poses_[i];
+    poses_[i].rotation.normalize();
+    moved.push_back(i);
+  };
+  if (!options_.shared) {
+    if (view != options_.fixed_view) step(view, g);
+    return moved;
+  }
+  for (int i = 0; i < NumViews(); ++i)
+    if (i != options_.fixed_view) step(i, i == view ? g : Vector6d::Zero());
+  return moved;
+}
+
+bool PoseRefiner::Moved(int view) const {
+  const Rigid3d& a = Pose(view);
+  const Rigid3d& b = initial_[view];
+  return a.translation != b.translation || a.rotation.coeffs() != b.rotation.coeffs();
 }
 
 double PoseRefiner::RotationChangeDeg(int view) const {

@@ -1,9 +1,12 @@
-// Joint pose refinement of gs_train (issue 6; paper section 3.4): one SE(3)
-// pose per training view, updated on the left in the tangent space by its own
-// Adam (per-view moments and step counts) from the view-matrix gradient of
-// each training step (photometric + the BA term of the backend). One view can
-// be held fixed to pin the gauge (camera 0). Also used with every view free for
-// the test-time fit of held-out poses against frozen Gaussians.
+// Joint pose refinement of gs_train (paper section 3.4): one SE(3) pose per
+// view, updated on the left in the tangent space by Adam from the view-matrix
+// gradient of each step (photometric + the BA term of the backend). Per view,
+// every view has its own moments and step count and moves only when it is
+// trained; shared, one optimiser holds all poses as one dense parameter (the
+// released reference: every step decays every view's moments, so a view keeps
+// moving with its momentum between its own gradients). One view can be held
+// fixed to pin the gauge. Also used for the fit of held-out poses against
+// frozen Gaussians.
 #pragma once
 
 #include <array>
@@ -19,6 +22,7 @@ struct PoseRefinerOptions {
   double rotation_lr = 5e-4;     // radians per step at lr_scale 1
   double translation_lr = 5e-4;  // world units per step at lr_scale 1 (the trainer scales by the extent)
   int fixed_view = 0;            // never moves; -1: all views free
+  bool shared = false;           // one dense optimiser over all views (see above)
   double beta1 = 0.9;
   double beta2 = 0.999;
   double eps = 1e-12;
@@ -33,11 +37,13 @@ class PoseRefiner {
   const Rigid3d& Pose(int view) const;
   const Rigid3d& InitialPose(int view) const;
   // Whether a step has changed this view's pose yet.
-  bool Moved(int view) const { return adam_.at(view).steps > 0; }
-  // One Adam step of `view` along dL/d(viewmat) (row-major 4x4, the backend's
-  // ReadViewMatrixGradient); lr_scale multiplies both learning rates (schedule).
-  // A step of the fixed view does nothing. Returns whether the pose changed.
-  bool Step(int view, const std::array<float, 16>& v_viewmat, double lr_scale);
+  bool Moved(int view) const;
+  // One Adam step with dL/d(viewmat) of `view` (row-major 4x4, the backend's
+  // ReadViewMatrixGradient; every other view's gradient is 0); lr_scale
+  // multiplies both learning rates (schedule). Per view, only `view` steps (the
+  // fixed view never does); shared, every view but the fixed one. Returns the
+  // views whose pose changed.
+  std::vector<int> Step(int view, const std::array<float, 16>& v_viewmat, double lr_scale);
 
   // Rotation angle (degrees) and centre displacement (world units) of the
   // correction applied so far to a view.

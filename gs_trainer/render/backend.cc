@@ -14,6 +14,13 @@ void GaussianParams::Resize(size_t n) {
   sh.resize(n * k * 3, 0.f);
 }
 
+void ViewAccumulation::Resize(size_t n) {
+  sum_phi_hi.assign(n, 0.0);
+  sum_phi_lo.assign(n, 0.0);
+  sum_weight.assign(n, 0.0);
+  footprint.assign(n, 0.0);
+}
+
 void GaussianParams::CheckShapes() const {
   const size_t n = Size();
   THROW_CHECK_MSG(sh_degree >= 0 && sh_degree <= 3, "SH degree must be in [0, 3], got " << sh_degree);

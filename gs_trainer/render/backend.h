@@ -79,15 +79,22 @@ struct OptimizerState {
   std::array<int64_t, kNumParamGroups> steps = {0, 0, 0, 0, 0, 0};
 };
 
-// One fixed SfM observation of a training view for the BA term of pose
-// refinement: a keypoint (pixels of the training image, COLMAP's 0.5-centred
-// convention, downscale applied) and its triangulated world point.
+// One SfM observation of a view for the BA term of joint pose refinement: a
+// keypoint (pixels of the training image, COLMAP's 0.5-centred convention,
+// downscale applied) and the index of its track point (SetTrackPoints).
 struct ReprojectionObservation {
   float x = 0, y = 0;
-  float X = 0, Y = 0, Z = 0;
+  int32_t point = 0;
 };
 // d = sqrt(|r|^2 + eps^2) keeps the distance differentiable at 0 (pixels).
 constexpr float kReprojectionEpsilon = 1e-2f;
+
+// The penalty of the BA term on a residual r = projection - keypoint (pixels),
+// averaged over the view's M observations (points at z <= near add 0):
+//   kL2:    rho(r) = sqrt(|r|^2 + eps^2), the Euclidean distance (the paper's text);
+//   kHuber: rho(r) = h(r_x) + h(r_y), h(s) = s^2 / 2 for |s| <= delta, else
+//           delta (|s| - delta / 2) (the released reference, delta = 1 px).
+enum class ReprojectionLossType { kL2, kHuber };
 
 // Everything one training iteration needs besides the camera index.
 struct TrainStepConfig {
@@ -97,9 +104,13 @@ struct TrainStepConfig {
   float ssim_lambda = 0.2f; // L = (1-l) L1 + l (1 - SSIM) + regularisers
   float opacity_reg = 0.01f;// + opacity_reg * mean_i sigmoid(logit_i)
   float scale_reg = 0.01f;  // + scale_reg * mean_{i,axis} exp(log_scale)
-  // + reprojection_weight * mean reprojection distance of the view's observations
-  // (SetTrainingObservations): only the view matrix gradient sees it (lambda_BA).
+  // + reprojection_weight * mean_j rho(r_j) over the view's observations
+  // (SetTrainingObservations): the camera gradient sees it (lambda_BA), and the
+  // track points' gradient when track_point_gradients is set.
   float reprojection_weight = 0.f;
+  ReprojectionLossType reprojection_loss = ReprojectionLossType::kL2;
+  float huber_delta = 1.f;  // pixels (kHuber)
+  bool track_point_gradients = false;  // dL/dX of the track points for TrackPointAdamStep (else left 0)
 };
 
 struct StepStats {
@@ -137,6 +148,20 @@ struct PopulationUpdate {
   std::vector<int64_t> reset_moments;
 };
 
+// Adam of the track points (one group).
+struct TrackPointAdamConfig {
+  float lr = 0;
+  float beta1 = 0.9f;
+  float beta2 = 0.999f;
+  float eps = 1e-15f;
+};
+
+// The track points with their Adam moments and step counter (checkpoints).
+struct TrackPointState {
+  std::vector<float> xyz, m, v;  // [P*3]
+  int64_t steps = 0;
+};
+
 // The gradient of the loss w.r.t. the camera of the last backward pass.
 struct CameraGradient {
   // dL/d(viewmat): row-major 4x4 of [R t; 0 1] (row 3 is zero), as gsplat's v_viewmats.
@@ -146,7 +171,22 @@ struct CameraGradient {
   std::array<float, 4> intrinsics{};
 };
 
-struct ViewAccumulation;  // gs_trainer/strategy/importance_scores.h
+// How a pixel's weights phi_hi / phi_lo are attributed to the Gaussians that
+// colour it: every Gaussian the compositing walk composites gets the full
+// weight (kHits, the released reference), or it is scaled by that Gaussian's
+// blend weight T * alpha (kBlendWeight).
+enum class ImportanceAttribution { kHits, kBlendWeight };
+
+// What one importance accumulation over one view returns per Gaussian [N]
+// (gs_trainer/strategy/importance_scores.h combines K of them).
+struct ViewAccumulation {
+  std::vector<double> sum_phi_hi;  // sum over the pixels it colours of w * phi_hi(p)
+  std::vector<double> sum_phi_lo;  // sum of w * phi_lo(p)
+  std::vector<double> sum_weight;  // sum of w (hits: the number of pixels; 0: not seen)
+  std::vector<double> footprint;   // r_x * r_y of its screen box (0: culled)
+  void Resize(size_t n);
+  size_t Size() const { return sum_weight.size(); }
+};
 
 class Backend {
  public:
@@ -168,9 +208,12 @@ class Backend {
                                  const std::vector<const float*>& images) = 0;
   // Replaces the pose/intrinsics of training camera `index` (pose refinement).
   virtual void SetTrainingCamera(int index, const RenderCamera& camera) = 0;
-  // The fixed SfM observations per training image (index-aligned with
-  // SetTrainingImages; an empty list is allowed) for the BA term.
+  // The SfM observations per training image (index-aligned with
+  // SetTrainingImages; an empty list is allowed) for the BA term; their point
+  // indices refer to SetTrackPoints, which must come first.
   virtual void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) = 0;
+  // The world points [P*3] of the BA term's tracks; resets their Adam state.
+  virtual void SetTrackPoints(const std::vector<float>& xyz) = 0;
 
   // --- Per iteration (no host synchronisation required) ------------------
   // Render training view cfg.image_index, evaluate the loss against its
@@ -183,6 +226,10 @@ class Backend {
   virtual void AddPositionNoise(const NoiseConfig& cfg) = 0;
   // Population change from the strategy (see PopulationUpdate).
   virtual void ApplyPopulationUpdate(const PopulationUpdate& update) = 0;
+  // One Adam step of every track point from the dL/dX of the last TrainStep
+  // (zero for points not observed there; the moments of all points decay, as
+  // a dense optimiser's do). Free track points of the BA term.
+  virtual void TrackPointAdamStep(const TrackPointAdamConfig& cfg) = 0;
 
   // --- Reads (synchronise) ----------------------------------------------
   virtual int64_t Count() const = 0;
@@ -198,6 +245,10 @@ class Backend {
   virtual CameraGradient ReadCameraGradient() const = 0;
   std::array<float, 16> ReadViewMatrixGradient() const { return ReadCameraGradient().viewmat; }
   virtual void ReadOptimizerState(OptimizerState* state) const = 0;
+  // The track points (refined by TrackPointAdamStep) and their Adam state.
+  virtual void ReadTrackPointState(TrackPointState* state) const = 0;
+  // Restores points, moments and step counter (same P as SetTrackPoints).
+  virtual void WriteTrackPointState(const TrackPointState& state) = 0;
   // Restores moments and step counters (Count() must equal state.m.Size()).
   virtual void WriteOptimizerState(const OptimizerState& state) = 0;
   // Number of non-finite values in the parameters (the NaN/Inf guard).
@@ -214,14 +265,15 @@ class Backend {
                               const std::array<float, 3>& background, const float* v_rgb,
                               const float* v_alpha) = 0;
 
-  // Importance guidance (issue 6): renders `camera` and returns, per Gaussian,
-  // the sums over the pixels it colours of its blend weight w = T*alpha times
-  // phi_hi / phi_lo [H*W], of w, and its projected footprint (see
-  // importance_scores.h). CPU: gs_trainer/render/cpu/importance.h; CUDA:
-  // cuda/raster/rasterize_importance.cu.
+  // Importance guidance: renders `camera` and returns, per Gaussian, the sums
+  // over the pixels it colours (those the forward compositing composites) of
+  // w * phi_hi, w * phi_lo and w, w = 1 or T * alpha by `attribution`, and its
+  // footprint (ViewAccumulation). CPU: gs_trainer/render/cpu/importance.h;
+  // CUDA: cuda/raster/rasterize_importance.cu.
   virtual void AccumulateImportance(const RenderCamera& camera, int sh_degree,
                                     const std::array<float, 3>& background, const float* phi_hi,
-                                    const float* phi_lo, ViewAccumulation* out) = 0;
+                                    const float* phi_lo, ImportanceAttribution attribution,
+                                    ViewAccumulation* out) = 0;
 
   // Peak device memory in bytes since Initialize (0 on the CPU).
   virtual int64_t PeakDeviceMemoryBytes() const = 0;

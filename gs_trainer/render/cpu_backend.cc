@@ -10,7 +10,6 @@
 #include "gs_trainer/render/cpu/rasterize.h"
 #include "gs_trainer/render/cpu/reprojection.h"
 #include "gs_trainer/render/cpu/ssim.h"
-#include "gs_trainer/strategy/importance_scores.h"
 
 namespace salientgs {
 namespace {
@@ -52,7 +51,46 @@ class CpuBackend final : public Backend {
 
   void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) override {
     THROW_CHECK_EQ(observations.size(), cameras_.size());
+    const int64_t num_points = static_cast<int64_t>(track_points_.size() / 3);
+    for (const auto& view : observations)
+      for (const ReprojectionObservation& o : view)
+        THROW_CHECK_MSG(o.point >= 0 && o.point < num_points,
+                        "observation of track point " << o.point << ", only " << num_points << " were set");
     observations_ = observations;
+  }
+
+  void SetTrackPoints(const std::vector<float>& xyz) override {
+    THROW_CHECK_MSG(xyz.size() % 3 == 0, "track points [P*3], got " << xyz.size() << " values");
+    track_points_.assign(xyz.begin(), xyz.end());
+    track_grad_.assign(xyz.size(), T(0));
+    track_m_.assign(xyz.size(), T(0));
+    track_v_.assign(xyz.size(), T(0));
+    track_steps_ = 0;
+  }
+
+  void TrackPointAdamStep(const TrackPointAdamConfig& cfg) override {
+    const cpu::AdamScalars a = cpu::AdamScalars::Make(cfg.lr, cfg.beta1, cfg.beta2, cfg.eps, ++track_steps_);
+    cpu::AdamUpdate(track_points_.data(), track_grad_.data(), track_m_.data(), track_v_.data(),
+                    static_cast<int64_t>(track_points_.size()),
+                    [&](int64_t) -> const cpu::AdamScalars& { return a; });
+  }
+
+  void ReadTrackPointState(TrackPointState* state) const override {
+    state->xyz.assign(track_points_.begin(), track_points_.end());
+    state->m.assign(track_m_.begin(), track_m_.end());
+    state->v.assign(track_v_.begin(), track_v_.end());
+    state->steps = track_steps_;
+  }
+
+  void WriteTrackPointState(const TrackPointState& state) override {
+    THROW_CHECK_MSG(state.xyz.size() == track_points_.size() && state.m.size() == track_points_.size() &&
+                        state.v.size() == track_points_.size(),
+                    "track point state for " << state.xyz.size() / 3 << " points, the scene has "
+                                             << track_points_.size() / 3);
+    track_points_.assign(state.xyz.begin(), state.xyz.end());
+    track_m_.assign(state.m.begin(), state.m.end());
+    track_v_.assign(state.v.begin(), state.v.end());
+    track_steps_ = state.steps;
   }
 
   void TrainStep(const TrainStepConfig& cfg) override {
@@ -90,10 +128,13 @@ class CpuBackend final : public Backend {
     stats_.loss = loss.loss;
     if (n > 0) stats_.loss += cfg.opacity_reg * opacity_sum / n + cfg.scale_reg * scale_sum / (3.0 * n);
     stats_.reprojection_error = 0;
+    std::fill(track_grad_.begin(), track_grad_.end(), T(0));
     if (cfg.reprojection_weight > 0.f && cfg.image_index < static_cast<int>(observations_.size())) {
-      stats_.reprojection_error = cpu::ReprojectionLoss<T>(cam, observations_[cfg.image_index],
-                                                           T(cfg.reprojection_weight), &v_camera_);
-      stats_.loss += cfg.reprojection_weight * stats_.reprojection_error;
+      const cpu::ReprojectionResult r = cpu::ReprojectionLoss<T>(
+          cam, observations_[cfg.image_index], track_points_, T(cfg.reprojection_weight), cfg.reprojection_loss,
+          T(cfg.huber_delta), &v_camera_, cfg.track_point_gradients ? &track_grad_ : nullptr);
+      stats_.reprojection_error = r.mean_distance;
+      stats_.loss += cfg.reprojection_weight * r.mean_penalty;
     }
   }
 
@@ -240,15 +281,16 @@ class CpuBackend final : public Backend {
   }
 
   void AccumulateImportance(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
-                            const float* phi_hi, const float* phi_lo, ViewAccumulation* out) override {
+                            const float* phi_hi, const float* phi_lo, ImportanceAttribution attribution,
+                            ViewAccumulation* out) override {
     const std::array<T, 3> bg = {T(background[0]), T(background[1]), T(background[2])};
     cpu::RenderState<T> st;
     cpu::RenderForward(params_, CameraT<T>::From(camera), sh_degree, bg, settings_, &st);
     cpu::AccumulationSums sums;
-    cpu::AccumulateImportance(st, phi_hi, phi_lo, &sums);
-    out->sum_w_phi_hi = std::move(sums.w_phi_hi);
-    out->sum_w_phi_lo = std::move(sums.w_phi_lo);
-    out->sum_w = std::move(sums.w);
+    cpu::AccumulateImportance(st, phi_hi, phi_lo, attribution == ImportanceAttribution::kBlendWeight, &sums);
+    out->sum_phi_hi = std::move(sums.w_phi_hi);
+    out->sum_phi_lo = std::move(sums.w_phi_lo);
+    out->sum_weight = std::move(sums.w);
     out->footprint = std::move(sums.footprint);
   }
 
@@ -288,6 +330,8 @@ class CpuBackend final : public Backend {
   cpu::RenderState<T> state_;
   cpu::CameraGrad<T> v_camera_;
   std::vector<std::vector<ReprojectionObservation>> observations_;
+  std::vector<T> track_points_, track_grad_, track_m_, track_v_;  // [P*3]
+  int64_t track_steps_ = 0;
   StepStats stats_;
 };
 

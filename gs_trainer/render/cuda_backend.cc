@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "colmap_ext/util/logging.h"
 #include "cuda/include/gs_cuda/adam.h"
@@ -14,7 +15,6 @@
 #include "cuda/include/gs_cuda/projection.h"
 #include "cuda/include/gs_cuda/rasterize.h"
 #include "cuda/include/gs_cuda/sh.h"
-#include "gs_trainer/strategy/importance_scores.h"
 
 namespace salientgs {
 namespace {
@@ -110,7 +110,7 @@ CudaBackend::CudaBackend() {
   if (!cuda::DeviceAvailable()) THROW_ERROR("CUDA backend: " << cuda::DeviceDescription());
   CUDA_CHECK(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking));
   num_visible_.Resize(1);
-  loss_sums_.Resize(5);
+  loss_sums_.Resize(6);
   v_camera_.Resize(cuda::kCameraGradientSize);
   v_camera_.ZeroAsync(stream_);
   loss_sums_.ZeroAsync(stream_);
@@ -168,15 +168,67 @@ void CudaBackend::SetTrainingImages(const std::vector<RenderCamera>& cameras, co
 
 void CudaBackend::SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) {
   THROW_CHECK_EQ(observations.size(), cameras_.size());
-  static_assert(sizeof(ReprojectionObservation) == 5 * sizeof(float), "observations are uploaded as [M, 5] floats");
+  static_assert(sizeof(ReprojectionObservation) == sizeof(cuda::ReprojectionObservation) &&
+                    offsetof(ReprojectionObservation, point) == offsetof(cuda::ReprojectionObservation, point),
+                "observations are uploaded as cuda::ReprojectionObservation");
+  const int64_t num_points = static_cast<int64_t>(track_points_.size() / 3);
   observations_.resize(observations.size());
   observation_counts_.resize(observations.size());
   for (size_t i = 0; i < observations.size(); ++i) {
+    for (const ReprojectionObservation& o : observations[i])
+      THROW_CHECK_MSG(o.point >= 0 && o.point < num_points,
+                      "observation of track point " << o.point << ", only " << num_points << " were set");
     observation_counts_[i] = static_cast<int>(observations[i].size());
-    observations_[i].CopyFromHost(reinterpret_cast<const float*>(observations[i].data()),
-                                  observations[i].size() * 5, stream_);
+    observations_[i].CopyFromHost(reinterpret_cast<const cuda::ReprojectionObservation*>(observations[i].data()),
+                                  observations[i].size(), stream_);
   }
   UpdatePeakMemory();
+}
+
+void CudaBackend::SetTrackPoints(const std::vector<float>& xyz) {
+  THROW_CHECK_MSG(xyz.size() % 3 == 0, "track points [P*3], got " << xyz.size() << " values");
+  track_points_.CopyFromHost(xyz.data(), xyz.size(), stream_);
+  for (auto* b : {&track_grad_, &track_m_, &track_v_}) {
+    b->Resize(xyz.size());
+    b->ZeroAsync(stream_);
+  }
+  track_steps_ = 0;
+  UpdatePeakMemory();
+}
+
+void CudaBackend::TrackPointAdamStep(const TrackPointAdamConfig& cfg) {
+  AdamConfig adam;
+  adam.beta1 = cfg.beta1;
+  adam.beta2 = cfg.beta2;
+  adam.eps = cfg.eps;
+  adam.lr.fill(cfg.lr);
+  const cuda::AdamScalars a = MakeAdam(adam, 0, ++track_steps_);
+  cuda::AdamStep(static_cast<int64_t>(track_points_.size()), track_points_.data(), track_grad_.data(),
+                 track_m_.data(), track_v_.data(), a, 0, 0, a, stream_);
+}
+
+void CudaBackend::ReadTrackPointState(TrackPointState* state) const {
+  const size_t n = track_points_.size();
+  state->xyz.resize(n);
+  state->m.resize(n);
+  state->v.resize(n);
+  if (n > 0) {
+    track_points_.CopyToHost(state->xyz.data(), n, stream_);
+    track_m_.CopyToHost(state->m.data(), n, stream_);
+    track_v_.CopyToHost(state->v.data(), n, stream_);
+  }
+  CUDA_CHECK(cudaStreamSynchronize(stream_));
+  state->steps = track_steps_;
+}
+
+void CudaBackend::WriteTrackPointState(const TrackPointState& state) {
+  const size_t n = track_points_.size();
+  THROW_CHECK_MSG(state.xyz.size() == n && state.m.size() == n && state.v.size() == n,
+                  "track point state for " << state.xyz.size() / 3 << " points, the scene has " << n / 3);
+  track_points_.CopyFromHost(state.xyz.data(), n, stream_);
+  track_m_.CopyFromHost(state.m.data(), n, stream_);
+  track_v_.CopyFromHost(state.v.data(), n, stream_);
+  track_steps_ = state.steps;
 }
 
 void CudaBackend::SetTrainingCamera(int index, const RenderCamera& camera) {
@@ -328,7 +380,8 @@ void CudaBackend::RenderBackward(const RenderCamera& camera, int sh_degree, cons
 
 void CudaBackend::AccumulateImportance(const RenderCamera& camera, int sh_degree,
                                        const std::array<float, 3>& background, const float* phi_hi,
-                                       const float* phi_lo, ViewAccumulation* out) {
+                                       const float* phi_lo, ImportanceAttribution attribution,
+                                       ViewAccumulation* out) {
   RenderForwardInternal(camera, sh_degree, background);
   const size_t np = static_cast<size_t>(camera.width) * camera.height;
   const int64_t n = count_;
@@ -338,7 +391,8 @@ void CudaBackend::AccumulateImportance(const RenderCamera& camera, int sh_degree
   importance_sums_.Resize(static_cast<size_t>(std::max<int64_t>(n, 1)) * 3);
   importance_sums_.ZeroAsync(stream_);
   cuda::AccumulateImportance(RasterizeInputsFor(camera.width, camera.height, background), v_image_.data(),
-                             v_image_.data() + np, importance_sums_.data(), stream_);
+                             v_image_.data() + np, attribution == ImportanceAttribution::kBlendWeight,
+                             importance_sums_.data(), stream_);
   std::vector<float> sums(static_cast<size_t>(n) * 3);
   std::vector<int> radii(static_cast<size_t>(n) * 2);
   if (n > 0) {
@@ -348,11 +402,10 @@ void CudaBackend::AccumulateImportance(const RenderCamera& camera, int sh_degree
   CUDA_CHECK(cudaStreamSynchronize(stream_));  // the phi maps are the caller's host memory
   out->Resize(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) {
-    out->sum_w_phi_hi[i] = sums[3 * i];
-    out->sum_w_phi_lo[i] = sums[3 * i + 1];
-    out->sum_w[i] = sums[3 * i + 2];
-    // As the CPU twin: the ellipse inscribed in the rasterizer's box (0 when culled).
-    out->footprint[i] = M_PI * static_cast<double>(radii[2 * i]) * static_cast<double>(radii[2 * i + 1]);
+    out->sum_phi_hi[i] = sums[3 * i];
+    out->sum_phi_lo[i] = sums[3 * i + 1];
+    out->sum_weight[i] = sums[3 * i + 2];
+    out->footprint[i] = static_cast<double>(radii[2 * i]) * static_cast<double>(radii[2 * i + 1]);  // 0 when culled
   }
   UpdatePeakMemory();
 }
@@ -383,11 +436,18 @@ void CudaBackend::TrainStep(const TrainStepConfig& cfg) {
                           loss_sums_.data() + 3, grads_.opacity_logits.data(), grads_.log_scales.data(), stream_);
   }
   last_observations_ = 0;
+  if (!track_grad_.empty()) track_grad_.ZeroAsync(stream_);
   if (cfg.reprojection_weight > 0.f && cfg.image_index < static_cast<int>(observations_.size())) {
     last_observations_ = observation_counts_[cfg.image_index];
-    cuda::ReprojectionLoss(observations_[cfg.image_index].data(), last_observations_, last_camera_,
-                           cfg.reprojection_weight, kReprojectionEpsilon, loss_sums_.data() + 4, v_camera_.data(),
-                           stream_);
+    cuda::ReprojectionTerm term;
+    term.weight = cfg.reprojection_weight;
+    term.penalty = cfg.reprojection_loss == ReprojectionLossType::kHuber ? cuda::kReprojectionHuber
+                                                                          : cuda::kReprojectionL2;
+    term.huber_delta = cfg.huber_delta;
+    term.epsilon = kReprojectionEpsilon;
+    cuda::ReprojectionLoss(observations_[cfg.image_index].data(), last_observations_, track_points_.data(),
+                           last_camera_, term, loss_sums_.data() + 4, v_camera_.data(),
+                           cfg.track_point_gradients ? track_grad_.data() : nullptr, stream_);
   }
   last_cfg_ = cfg;
   last_pixels_ = values;
@@ -397,8 +457,8 @@ void CudaBackend::TrainStep(const TrainStepConfig& cfg) {
 }
 
 StepStats CudaBackend::LastStepStats() const {
-  double sums[5] = {0, 0, 0, 0, 0};
-  loss_sums_.CopyToHost(sums, 5, stream_);
+  double sums[6] = {0, 0, 0, 0, 0, 0};
+  loss_sums_.CopyToHost(sums, 6, stream_);
   StepStats s;
   if (last_pixels_ == 0) return s;
   s.l1 = sums[0] / last_pixels_;
@@ -409,7 +469,7 @@ StepStats CudaBackend::LastStepStats() const {
   }
   if (last_observations_ > 0) {
     s.reprojection_error = sums[4] / last_observations_;
-    s.loss += last_cfg_.reprojection_weight * s.reprojection_error;
+    s.loss += last_cfg_.reprojection_weight * sums[5] / last_observations_;
   }
   return s;
 }
@@ -565,8 +625,9 @@ void CudaBackend::UpdatePeakMemory() {
     bytes += b->capacity() * sizeof(float);
   }
   for (const auto& img : images_) bytes += img.capacity() * sizeof(float);
-  for (const auto& obs : observations_) bytes += obs.capacity() * sizeof(float);
-  bytes += importance_sums_.capacity() * sizeof(float);
+  for (const auto& obs : observations_) bytes += obs.capacity() * sizeof(cuda::ReprojectionObservation);
+  for (const auto* b : {&importance_sums_, &track_points_, &track_grad_, &track_m_, &track_v_})
+    bytes += b->capacity() * sizeof(float);
   peak_bytes_ = std::max<int64_t>(peak_bytes_, static_cast<int64_t>(bytes));
 }
 

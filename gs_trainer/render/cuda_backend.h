@@ -12,6 +12,7 @@
 #include <cuda_runtime_api.h>
 
 #include "cuda/include/gs_cuda/device_buffer.h"
+#include "cuda/include/gs_cuda/loss.h"
 #include "cuda/include/gs_cuda/raster_types.h"
 #include "cuda/include/gs_cuda/rasterize.h"
 #include "cuda/include/gs_cuda/tile_binning.h"
@@ -29,6 +30,10 @@ class CudaBackend final : public Backend {
   void SetTrainingImages(const std::vector<RenderCamera>& cameras, const std::vector<const float*>& images) override;
   void SetTrainingCamera(int index, const RenderCamera& camera) override;
   void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) override;
+  void SetTrackPoints(const std::vector<float>& xyz) override;
+  void TrackPointAdamStep(const TrackPointAdamConfig& cfg) override;
+  void ReadTrackPointState(TrackPointState* state) const override;
+  void WriteTrackPointState(const TrackPointState& state) override;
   void TrainStep(const TrainStepConfig& cfg) override;
   void AdamStep(const AdamConfig& cfg) override;
   void AddPositionNoise(const NoiseConfig& cfg) override;
@@ -48,7 +53,8 @@ class CudaBackend final : public Backend {
   void RenderBackward(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
                       const float* v_rgb, const float* v_alpha) override;
   void AccumulateImportance(const RenderCamera& camera, int sh_degree, const std::array<float, 3>& background,
-                            const float* phi_hi, const float* phi_lo, ViewAccumulation* out) override;
+                            const float* phi_hi, const float* phi_lo, ImportanceAttribution attribution,
+                            ViewAccumulation* out) override;
   int64_t PeakDeviceMemoryBytes() const override { return peak_bytes_; }
 
  private:
@@ -94,14 +100,16 @@ class CudaBackend final : public Backend {
   cuda::DeviceBuffer<float> image_, alpha_, final_t_, v_image_, v_alpha_, ssim_partials_;
   cuda::DeviceBuffer<int> last_contributor_;
   cuda::DeviceBuffer<int> num_visible_;   // [1]
-  cuda::DeviceBuffer<double> loss_sums_;  // [5]: sum |d|, sum SSIM, sum o, sum s, sum reprojection distance
+  cuda::DeviceBuffer<double> loss_sums_;  // [6]: sum |d|, sum SSIM, sum o, sum s, sum |r|, sum rho(r) of the BA term
   cuda::DeviceBuffer<float> v_camera_;    // [kCameraGradientSize]: view matrix, then fx, fy, cx, cy
   cuda::DeviceBuffer<float> importance_sums_;  // [N, 3], importance passes only (allocated on first use)
 
   // Training views.
   std::vector<RenderCamera> cameras_;
   std::vector<cuda::DeviceBuffer<float>> images_;
-  std::vector<cuda::DeviceBuffer<float>> observations_;  // per training image [M, 5]
+  std::vector<cuda::DeviceBuffer<cuda::ReprojectionObservation>> observations_;  // per training image [M]
+  cuda::DeviceBuffer<float> track_points_, track_grad_, track_m_, track_v_;      // [P, 3]
+  int64_t track_steps_ = 0;
   std::vector<int> observation_counts_;
   int last_observations_ = 0;
 

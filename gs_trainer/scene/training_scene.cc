@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <unordered_map>
 
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -109,21 +110,28 @@ TrainingScene AssembleTrainingScene(const Reconstruction& reconstruction, std::v
   std::sort(views.begin(), views.end(),
             [](const TrainingView& a, const TrainingView& b) { return a.name < b.name; });
   TrainingScene scene;
+  std::unordered_map<point3D_t, int32_t> point_index;
+  for (point3D_t id : reconstruction.Point3DIds()) {
+    const Point3D& p = reconstruction.GetPoint3D(id);
+    if (!p.xyz.allFinite()) continue;
+    point_index.emplace(id, static_cast<int32_t>(scene.points.size()));
+    scene.point_ids.push_back(id);
+    scene.points.push_back(p.xyz);
+    scene.colors.push_back(p.color.cast<float>() / 255.f);
+  }
   // The SfM observations of each view, for the BA term of pose refinement.
   for (TrainingView& v : views) {
     v.observations.clear();
     if (!reconstruction.ExistsImage(v.image_id)) continue;
     const double f = options.downscale;
     for (const Point2D& p2 : reconstruction.GetImage(v.image_id).points2D) {
-      if (!p2.HasPoint3D() || !reconstruction.ExistsPoint3D(p2.point3D_id)) continue;
-      const Eigen::Vector3d& X = reconstruction.GetPoint3D(p2.point3D_id).xyz;
-      if (!X.allFinite() || !p2.xy.allFinite()) continue;
+      if (!p2.HasPoint3D() || !p2.xy.allFinite()) continue;
+      const auto it = point_index.find(p2.point3D_id);
+      if (it == point_index.end()) continue;
       ReprojectionObservation o;
       o.x = static_cast<float>(p2.xy.x() / f);
       o.y = static_cast<float>(p2.xy.y() / f);
-      o.X = static_cast<float>(X.x());
-      o.Y = static_cast<float>(X.y());
-      o.Z = static_cast<float>(X.z());
+      o.point = it->second;
       v.observations.push_back(o);
     }
   }
@@ -133,12 +141,6 @@ TrainingScene AssembleTrainingScene(const Reconstruction& reconstruction, std::v
   }
   THROW_CHECK_MSG(!scene.train.empty(), "no training images left after holding out every "
                                             << options.test_every << "th image");
-  for (point3D_t id : reconstruction.Point3DIds()) {
-    const Point3D& p = reconstruction.GetPoint3D(id);
-    if (!p.xyz.allFinite()) continue;
-    scene.points.push_back(p.xyz);
-    scene.colors.push_back(p.color.cast<float>() / 255.f);
-  }
   // Extent as 3DGS: training camera centres only.
   std::vector<Eigen::Vector3d> centers;
   for (const TrainingView& v : scene.train) {

@@ -21,14 +21,16 @@ struct TrainingView {
   std::string name;
   RenderCamera camera;
   std::vector<float> rgb;  // [H*W*3] in [0,1], alpha composited on the background
-  // Its keypoints with a triangulated point (pixels at the training resolution).
+  // Its keypoints with a triangulated point (pixels at the training resolution;
+  // point = index into TrainingScene::points).
   std::vector<ReprojectionObservation> observations;
 };
 
 struct TrainingScene {
   std::vector<TrainingView> train;  // sorted by name
   std::vector<TrainingView> test;   // every test_every-th image by name (eval only)
-  std::vector<Eigen::Vector3d> points;  // points3D
+  std::vector<Eigen::Vector3d> points;  // points3D (finite ones)
+  std::vector<point3D_t> point_ids;     // their ids in the input model
   std::vector<Eigen::Vector3f> colors;  // their colours in [0,1]
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // mean training camera centre
   double extent = 1.0;  // 1.1 x max distance of a training camera centre from `center`

@@ -6,6 +6,12 @@
 
 namespace salientgs {
 
+void GaussianSampler::RestoreState(const SamplerState& state) {
+  THROW_CHECK_MSG(state.Empty(), "the checkpoint holds sampler state (" << state.values.size()
+                                     << " values) that this run's sampler does not keep (other "
+                                        "--GsTrain.importance_guidance?)");
+}
+
 std::vector<int64_t> OpacitySampler::SelectDead(const SamplerContext& ctx, double min_opacity) {
   std::vector<int64_t> dead;
   const std::vector<float>& o = *ctx.opacities;

@@ -6,12 +6,21 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace salientgs {
 
 class Backend;
+struct ImportanceDiagnostics;
 struct PopulationUpdate;
+
+// What a sampler keeps between refine events, for checkpoints.
+struct SamplerState {
+  std::vector<float> values;  // per-Gaussian state (the importance scores)
+  std::string rng;            // its own random generator, as written by operator<<
+  bool Empty() const { return values.empty() && rng.empty(); }
+};
 
 // What a sampler may look at when asked for weights.
 struct SamplerContext {
@@ -32,6 +41,12 @@ class GaussianSampler {
   // Told of every population change the strategy applies, so per-Gaussian
   // state a sampler keeps (importance scores) can follow copies and births.
   virtual void OnPopulationUpdate(const PopulationUpdate& /*update*/) {}
+  // State for checkpoints (empty: none).
+  virtual SamplerState State() const { return {}; }
+  // Throws salientgs::Error when `state` does not fit this sampler.
+  virtual void RestoreState(const SamplerState& state);
+  // What the last importance pass looked like (null: no such sampler or no pass yet).
+  virtual const ImportanceDiagnostics* Diagnostics() const { return nullptr; }
 };
 
 // 3DGS-MCMC's default.

@@ -35,11 +35,12 @@ ImportanceScores RunImportancePass(Backend* backend, const std::vector<Importanc
     backend->Render(v.camera, sh_degree, background, &render);
     const std::vector<float> m = NormalizeErrorMap(ErrorMap(render.rgb, *v.rgb), options);
     const PixelWeightMaps maps = ComputePixelWeightMaps(m, options);
-    backend->AccumulateImportance(v.camera, sh_degree, background, maps.phi_hi.data(), maps.phi_lo.data(), &acc[k]);
+    backend->AccumulateImportance(v.camera, sh_degree, background, maps.phi_hi.data(), maps.phi_lo.data(),
+                                  options.attribution, &acc[k]);
   }
   ImportanceScores scores = ComputeImportanceScores(acc, options);
-  LOG(INFO) << "importance pass over " << views.size() << " views, " << scores.importance.size() << " Gaussians in "
-            << timer.ElapsedSeconds() << " s";
+  VLOG(1) << "importance pass over " << views.size() << " views, " << scores.importance.size() << " Gaussians in "
+          << timer.ElapsedSeconds() << " s";
   return scores;
 }
 

@@ -1,6 +1,6 @@
-// One importance pass (issue 6): render K training views, turn each view's
-// per-pixel error into phi_hi / phi_lo maps, let the backend accumulate them
-// per Gaussian with the blend weights, and combine the views into scores
+// One importance pass: render K training views, turn each view's per-pixel
+// error into phi_hi / phi_lo maps, let the backend attribute them to the
+// Gaussians that composite each pixel, and combine the views into scores
 // (importance_scores.h). Runs on whatever backend implements
 // Backend::AccumulateImportance (CPU reference and CUDA).
 #pragma once

@@ -6,6 +6,15 @@
 #include "colmap_ext/util/logging.h"
 
 namespace salientgs {
+namespace {
+
+// The reference's guard against empty ranges and empty pixel sets.
+constexpr double kRangeFloor = 1e-6;
+constexpr double kThresholdGap = 1e-4;
+
+double Clip01(double x) { return std::min(1.0, std::max(0.0, x)); }
+
+}  // namespace
 
 bool ImportanceOptions::Check() const {
   CHECK_OPTION_GE(robust_low, 0.0);
@@ -45,71 +54,60 @@ std::vector<float> ErrorMap(const std::vector<float>& rendered, const std::vecto
 std::vector<float> NormalizeErrorMap(const std::vector<float>& error, const ImportanceOptions& options) {
   const double q_l = Quantile(error, options.robust_low);
   const double q_h = Quantile(error, options.robust_high);
-  std::vector<float> m(error.size(), 0.f);
-  if (!(q_h > q_l)) return m;
-  const double inv = 1.0 / (q_h - q_l);
-  for (size_t p = 0; p < error.size(); ++p)
-    m[p] = static_cast<float>(std::min(1.0, std::max(0.0, (error[p] - q_l) * inv)));
+  const double inv = 1.0 / std::max(q_h - q_l, kRangeFloor);
+  std::vector<float> m(error.size());
+  for (size_t p = 0; p < error.size(); ++p) m[p] = static_cast<float>(Clip01((error[p] - q_l) * inv));
   return m;
 }
 
 PixelWeightMaps ComputePixelWeightMaps(const std::vector<float>& normalized_error,
                                        const ImportanceOptions& options) {
   PixelWeightMaps out;
-  out.tau_hi = Quantile(normalized_error, options.tau_hi_quantile);
-  out.tau_lo = Quantile(normalized_error, options.tau_lo_quantile);
+  const double q_hi = Quantile(normalized_error, options.tau_hi_quantile);
+  const double q_lo = Quantile(normalized_error, options.tau_lo_quantile);
+  out.tau_hi = Clip01(q_hi);
+  out.tau_lo = Clip01(std::min(q_lo, q_hi - kThresholdGap));
+  const double hi_scale = 1.0 / (1.0 - out.tau_hi + kRangeFloor);
+  const double lo_scale = 1.0 / (out.tau_lo + kRangeFloor);
   const size_t n = normalized_error.size();
-  out.phi_hi.assign(n, 0.f);
-  out.phi_lo.assign(n, 0.f);
-  const bool has_hi = out.tau_hi < 1.0, has_lo = out.tau_lo > 0.0;
+  out.phi_hi.resize(n);
+  out.phi_lo.resize(n);
   for (size_t p = 0; p < n; ++p) {
     const double m = normalized_error[p];
-    if (has_hi) out.phi_hi[p] = static_cast<float>(std::max(0.0, m - out.tau_hi) / (1.0 - out.tau_hi));
-    if (has_lo) out.phi_lo[p] = static_cast<float>(std::max(0.0, out.tau_lo - m) / out.tau_lo);
+    out.phi_hi[p] = static_cast<float>(std::max(0.0, m - out.tau_hi) * hi_scale);
+    out.phi_lo[p] = static_cast<float>(std::max(0.0, out.tau_lo - m) * lo_scale);
   }
   return out;
-}
-
-void ViewAccumulation::Resize(size_t n) {
-  sum_w_phi_hi.assign(n, 0.0);
-  sum_w_phi_lo.assign(n, 0.0);
-  sum_w.assign(n, 0.0);
-  footprint.assign(n, 0.0);
 }
 
 ImportanceScores ComputeImportanceScores(const std::vector<ViewAccumulation>& views,
                                          const ImportanceOptions& options) {
   THROW_CHECK_MSG(!views.empty(), "importance scores need at least one view");
   const size_t n = views[0].Size();
-  std::vector<double> imp(n, 0.0), red(n, 0.0);
+  std::vector<double> hi(n, 0.0), lo(n, 0.0), area(n, 0.0);
   for (const ViewAccumulation& v : views) {
-    THROW_CHECK_MSG(v.Size() == n && v.sum_w_phi_hi.size() == n && v.sum_w_phi_lo.size() == n &&
-                        v.footprint.size() == n,
+    THROW_CHECK_MSG(v.Size() == n && v.sum_phi_hi.size() == n && v.sum_phi_lo.size() == n && v.footprint.size() == n,
                     "view accumulations disagree on the Gaussian count " << n);
     for (size_t i = 0; i < n; ++i) {
-      if (!(v.sum_w[i] > 0)) continue;  // not seen: contributes 0
-      double hi = v.sum_w_phi_hi[i], lo = v.sum_w_phi_lo[i];
-      if (options.footprint_normalization) {
-        THROW_CHECK_MSG(v.footprint[i] > 0, "Gaussian " << i << " has blend weight but no footprint");
-        hi /= v.footprint[i];
-        lo /= v.footprint[i];
-      }
-      imp[i] += hi;
-      red[i] += lo;
+      hi[i] += v.sum_phi_hi[i];
+      lo[i] += v.sum_phi_lo[i];
+      area[i] += options.footprint_normalization ? v.footprint[i] : 1.0;
     }
   }
-  const double k = static_cast<double>(views.size());
   ImportanceScores out;
   out.num_views = static_cast<int>(views.size());
-  out.importance.resize(n);
+  out.importance.assign(n, 0.f);
   out.redundancy.assign(n, 0.f);
-  for (size_t i = 0; i < n; ++i) out.importance[i] = static_cast<float>(100.0 * imp[i] / k);
   if (n == 0) return out;
-  // Min-max over the Gaussians (the 1/K factor cancels).
+  std::vector<double> red(n);
+  for (size_t i = 0; i < n; ++i) {
+    const double inv_area = 1.0 / (area[i] + kRangeFloor);
+    out.importance[i] = static_cast<float>(100.0 * Clip01(hi[i] * inv_area));
+    red[i] = Clip01(lo[i] * inv_area);
+  }
   const auto [mn, mx] = std::minmax_element(red.begin(), red.end());
-  const double lo = *mn, range = *mx - *mn;
-  if (range > 0)
-    for (size_t i = 0; i < n; ++i) out.redundancy[i] = static_cast<float>((red[i] - lo) / range);
+  const double low = *mn, inv_range = 1.0 / std::max(*mx - *mn, kRangeFloor);
+  for (size_t i = 0; i < n; ++i) out.redundancy[i] = static_cast<float>((red[i] - low) * inv_range);
   return out;
 }
 

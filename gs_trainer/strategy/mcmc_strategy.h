@@ -51,6 +51,7 @@ class McmcStrategy {
   RefineStats Birth(int iteration, Backend* backend, std::mt19937_64* rng);
 
   GaussianSampler* sampler() { return sampler_.get(); }
+  const GaussianSampler* sampler() const { return sampler_.get(); }
 
  private:
   // Eq. 9 update of the drawn sources (with multiplicity counts+1) into `update`.

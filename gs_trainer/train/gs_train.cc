@@ -36,14 +36,19 @@ PoseRefinementSummary SummarizePoseRefinement(const GsTrainer& trainer, const Tr
   s.max_rotation_change_deg = *std::max_element(rot.begin(), rot.end());
   s.median_center_change = Median(center);
   s.max_center_change = *std::max_element(center.begin(), center.end());
-  // Mean reprojection distance through the final poses (the BA term's value, CPU twin).
+  // Mean reprojection distance through the final poses and track points.
+  const std::vector<Eigen::Vector3d> points = trainer.TrackPoints();
+  std::vector<double> moved;
+  for (size_t i = 0; i < points.size(); ++i) moved.push_back((points[i] - scene.points[i]).norm());
+  s.median_track_point_change = Median(moved);
+  s.max_track_point_change = moved.empty() ? 0 : *std::max_element(moved.begin(), moved.end());
   double sum = 0;
   size_t count = 0;
   for (size_t i = 0; i < scene.train.size(); ++i) {
     const Rigid3d pose = trainer.TrainingPose(static_cast<int>(i));
     const RenderCamera& cam = trainer.training_cameras()[i];
     for (const ReprojectionObservation& o : scene.train[i].observations) {
-      const Eigen::Vector3d p = pose * Eigen::Vector3d(o.X, o.Y, o.Z);
+      const Eigen::Vector3d p = pose * points[o.point];
       if (p.z() <= cam.near_plane) continue;
       sum += std::hypot(cam.fx * p.x() / p.z() + cam.cx - o.x, cam.fy * p.y() / p.z() + cam.cy - o.y);
       ++count;
@@ -86,7 +91,8 @@ std::vector<IntrinsicsChange> SummarizeIntrinsics(const GsTrainer& trainer, cons
 }
 
 // <output>/sparse/0: the input model with every trained view's refined pose,
-// every held-out view's fitted pose and the refined intrinsics (points unchanged).
+// every held-out view's fitted pose, the refined intrinsics and the track
+// points (refined when --GsTrain.ba_points free).
 void WriteRefinedModel(const std::string& sparse_dir, const Reconstruction& input, const TrainingScene& scene,
                        const GsTrainer& trainer, const std::vector<IntrinsicsChange>& intrinsics) {
   Reconstruction refined = input;
@@ -99,10 +105,14 @@ void WriteRefinedModel(const std::string& sparse_dir, const Reconstruction& inpu
       camera.params = {k.fx_after, k.fy_after, k.cx_after, k.cy_after};
     }
   }
-  for (size_t i = 0; i < scene.train.size(); ++i)
-    refined.GetImage(scene.train[i].image_id).cam_from_world = trainer.TrainingPose(static_cast<int>(i));
-  for (size_t k = 0; k < scene.test.size(); ++k)
-    refined.GetImage(scene.test[k].image_id).cam_from_world = trainer.HeldOutPose(static_cast<int>(k));
+  // A pose that did not move keeps the input's double-precision value (the trainer's went through float).
+  auto write_pose = [&](const TrainingView& view, const Rigid3d& pose) {
+    if (pose.ToMatrix() != PoseOf(view.camera).ToMatrix()) refined.GetImage(view.image_id).cam_from_world = pose;
+  };
+  for (size_t i = 0; i < scene.train.size(); ++i) write_pose(scene.train[i], trainer.TrainingPose(static_cast<int>(i)));
+  for (size_t k = 0; k < scene.test.size(); ++k) write_pose(scene.test[k], trainer.HeldOutPose(static_cast<int>(k)));
+  const std::vector<Eigen::Vector3d> points = trainer.TrackPoints();
+  for (size_t i = 0; i < points.size(); ++i) refined.GetPoint3D(scene.point_ids[i]).xyz = points[i];
   CreateDirIfNotExists(sparse_dir);
   WriteModelAtomically(JoinPaths(sparse_dir, "0"), refined);
 }

@@ -41,6 +41,14 @@ std::array<float, 3> GsTrainOptions::BackgroundColor() const {
   return rgb;
 }
 
+ImportanceAttribution GsTrainOptions::ImportanceAttributionType() const {
+  return importance_attribution == "blend_weight" ? ImportanceAttribution::kBlendWeight : ImportanceAttribution::kHits;
+}
+
+ReprojectionLossType GsTrainOptions::BaRobustType() const {
+  return ba_robust == "l2" ? ReprojectionLossType::kL2 : ReprojectionLossType::kHuber;
+}
+
 bool GsTrainOptions::Check() const {
   CHECK_OPTION(downscale, downscale == 1 || downscale == 2 || downscale == 4 || downscale == 8);
   CHECK_OPTION_GE(test_every, 2);
@@ -78,6 +86,7 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_LT(min_opacity, 1.0);
   CHECK_OPTION_GE(growth_rate, 0.0);
   CHECK_OPTION_GE(noise_lr, 0.0);
+  CHECK_OPTION(importance_attribution, importance_attribution == "hits" || importance_attribution == "blend_weight");
   CHECK_OPTION_GE(importance_interval, 1);
   CHECK_OPTION_GE(pose_warmup, 0);
   CHECK_OPTION_GE(importance_views, 1);
@@ -87,6 +96,13 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_GE(tau_red, 0.0);
   CHECK_OPTION_LE(tau_red, 1.0);
   CHECK_OPTION_GE(ba_lambda, 0.0);
+  CHECK_OPTION(ba_robust, ba_robust == "l2" || ba_robust == "huber");
+  CHECK_OPTION_GT(ba_huber_delta, 0.0);
+  CHECK_OPTION(ba_points, ba_points == "fixed" || ba_points == "free");
+  CHECK_OPTION_GE(ba_points_lr, 0.0);
+  CHECK_OPTION(pose_optimizer, pose_optimizer == "shared" || pose_optimizer == "per_view");
+  CHECK_OPTION(pose_gauge, pose_gauge == "first_image" || pose_gauge == "first_train");
+  CHECK_OPTION(test_pose_fit, test_pose_fit == "during" || test_pose_fit == "after");
   CHECK_OPTION_GE(pose_lr, 0.0);
   CHECK_OPTION_GE(pose_lr_final, 0.0);
   CHECK_OPTION_LE(pose_lr_final, pose_lr);
@@ -141,25 +157,39 @@ void GsTrainOptions::Register(OptionManager* om) {
                        "importance-weighted relocation targets; relocate redundancy > tau_red");
   om->AddDefaultOption("GsTrain.footprint_normalization", &footprint_normalization,
                        "normalise per-Gaussian error sums by the projected footprint");
+  om->AddChoiceOption("GsTrain.importance_attribution", &importance_attribution, {"hits", "blend_weight"},
+                      "a pixel's weight to every Gaussian it composites (hits) or scaled by T*alpha (blend_weight)");
   om->AddDefaultOption("GsTrain.importance_interval", &importance_interval, "iterations between importance passes");
   om->AddDefaultOption("GsTrain.pose_warmup", &pose_warmup, "iteration of the first importance pass");
   om->AddDefaultOption("GsTrain.importance_views", &importance_views, "training views rendered per importance pass");
   om->AddDefaultOption("GsTrain.tau_imp", &tau_imp, "softplus knee of the importance weight (0-100 scale)");
   om->AddDefaultOption("GsTrain.lambda_mix", &lambda_mix, "opacity-independent share of the sampling weight");
   om->AddDefaultOption("GsTrain.tau_red", &tau_red, "redundancy above which a Gaussian is relocated");
-  om->AddDefaultOption("GsTrain.pose_opt", &pose_opt, "refine the training poses jointly (first view fixed)");
-  om->AddDefaultOption("GsTrain.ba_loss", &ba_loss, "add the reprojection BA loss of the SfM tracks to pose refinement");
-  om->AddDefaultOption("GsTrain.ba_lambda", &ba_lambda, "weight of the BA loss (mean reprojection distance, px)");
+  om->AddDefaultOption("GsTrain.pose_opt", &pose_opt, "refine the training poses jointly (see pose_gauge)");
+  om->AddChoiceOption("GsTrain.pose_optimizer", &pose_optimizer, {"shared", "per_view"},
+                      "one dense Adam over all poses (shared) or one Adam per view");
+  om->AddChoiceOption("GsTrain.pose_gauge", &pose_gauge, {"first_image", "first_train"},
+                      "the fixed pose: the first image by name, or the first training view");
   om->AddDefaultOption("GsTrain.pose_lr", &pose_lr, "pose Adam lr: radians / times the scene extent");
   om->AddDefaultOption("GsTrain.pose_lr_final", &pose_lr_final, "pose lr at the last iteration");
   om->AddDefaultOption("GsTrain.pose_opt_start", &pose_opt_start, "first iteration with pose updates");
+  om->AddDefaultOption("GsTrain.ba_loss", &ba_loss, "add the reprojection BA loss of the SfM tracks to pose refinement");
+  om->AddDefaultOption("GsTrain.ba_lambda", &ba_lambda, "weight of the BA loss (mean penalty of the residuals, px)");
+  om->AddChoiceOption("GsTrain.ba_robust", &ba_robust, {"huber", "l2"},
+                      "BA penalty: per-coordinate Huber (huber) or Euclidean distance (l2)");
+  om->AddDefaultOption("GsTrain.ba_huber_delta", &ba_huber_delta, "Huber width of the BA penalty (pixels)");
+  om->AddChoiceOption("GsTrain.ba_points", &ba_points, {"free", "fixed"},
+                      "BA track points refined by their own Adam (free) or held at SfM's (fixed)");
+  om->AddDefaultOption("GsTrain.ba_points_lr", &ba_points_lr, "track points' Adam lr (times the scene extent)");
   om->AddDefaultOption("GsTrain.intrinsics_opt", &intrinsics_opt,
                        "refine each camera's focal length and principal point with the poses");
   om->AddDefaultOption("GsTrain.focal_lr", &focal_lr, "Adam lr of the log focal length");
   om->AddDefaultOption("GsTrain.principal_point_lr", &principal_point_lr,
                        "Adam lr of the principal point (pixels at the training resolution)");
+  om->AddChoiceOption("GsTrain.test_pose_fit", &test_pose_fit, {"during", "after"},
+                      "fit held-out poses on frozen Gaussians during training (each epoch) or after it");
   om->AddDefaultOption("GsTrain.test_pose_steps", &test_pose_steps,
-                       "steps of the held-out pose fit on frozen Gaussians before metrics (0: off)");
+                       "steps per view of the held-out pose fit after training (0: off)");
   om->AddDefaultOption("GsTrain.test_pose_lr", &test_pose_lr, "lr of the held-out pose fit");
   om->AddDefaultOption("GsTrain.checkpoint_every", &checkpoint_every, "iterations between checkpoints (0: end only)");
   om->AddDefaultOption("GsTrain.resume", &resume, "resume from <output_path>/checkpoint");

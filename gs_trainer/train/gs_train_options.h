@@ -5,6 +5,8 @@
 #include <array>
 #include <string>
 
+#include "gs_trainer/render/backend.h"
+
 namespace salientgs {
 
 class OptionManager;
@@ -54,12 +56,14 @@ struct GsTrainOptions {
   double growth_rate = 0.05;      // births per refine event, as a fraction of the count
   double noise_lr = 5e5;          // SGLD noise scale (times the current means lr)
 
-  // --- Importance-guided MCMC (issue 6; paper section 3.3) ----------------
+  // --- Importance-guided MCMC (paper section 3.3; docs/paper_parity.md) -------
   // Master switch (CPU and CUDA backends); the three ablation switches act under it.
   bool importance_guidance = true;
   bool guided_birth = true;            // birth parents drawn from the importance weights
   bool guided_relocation = true;       // importance-weighted targets + redundancy > tau_red is dead
   bool footprint_normalization = true; // divide per-Gaussian sums by the projected footprint
+  std::string importance_attribution = "hits";  // hits: a pixel's full weight to each Gaussian it composites;
+                                                // blend_weight: scaled by that Gaussian's T * alpha
   int importance_interval = 500;       // iterations between importance passes
   int pose_warmup = 3000;              // first importance pass (the paper's pose warm-up)
   int importance_views = 10;           // K training views rendered per pass
@@ -67,21 +71,31 @@ struct GsTrainOptions {
   double lambda_mix = 0.05;            // opacity-independent share of the sampling weight
   double tau_red = 0.9;                // redundancy above which a Gaussian is relocated
 
-  // --- Joint pose refinement (issue 6; paper section 3.4) -----------------
-  bool pose_opt = true;            // refine training poses (first training view fixed: the gauge)
-  bool ba_loss = true;             // + ba_lambda * mean reprojection distance of the SfM tracks
+  // --- Joint pose refinement (paper section 3.4; docs/paper_parity.md) -------
+  bool pose_opt = true;            // refine the training poses jointly (see pose_gauge)
+  std::string pose_optimizer = "shared";  // shared: one dense Adam over all poses; per_view: one Adam per view
+  std::string pose_gauge = "first_image"; // the pose that never moves: the first image by name (a held-out
+                                          // view when it is held out), or first_train (the first training view)
+  double pose_lr = 1e-4;           // Adam lr: radians (rotation), times the scene extent (translation)
+  double pose_lr_final = 1e-6;     // decays log-linearly to this at the last iteration
+  int pose_opt_start = 0;          // first iteration with pose updates
+  bool ba_loss = true;             // + ba_lambda * mean penalty of the SfM tracks' reprojection residuals
   double ba_lambda = 0.01;
-  double pose_lr = 2e-4;           // Adam lr: radians (rotation), times the scene extent (translation)
-  double pose_lr_final = 2e-6;     // decays log-linearly to this at the last iteration
-  int pose_opt_start = 500;        // first iteration with pose updates (Gaussians first fit coarsely;
-                                   // Adam's early unit-size steps would follow noise)
+  std::string ba_robust = "huber"; // huber: per-coordinate Huber of width ba_huber_delta; l2: Euclidean distance
+  double ba_huber_delta = 1.0;     // pixels at the training resolution
+  std::string ba_points = "free";  // free: track points refined by their own Adam; fixed: SfM's points
+  double ba_points_lr = 1e-4;      // their Adam lr, times the scene extent, decaying 100x over the run
   // Focal length (one scale for fx, fy) and principal point of every COLMAP camera, refined
   // with the poses (same start and decay; the views of one camera share them; BA term included).
   bool intrinsics_opt = false;
   double focal_lr = 2e-5;          // Adam lr of the log focal length
   double principal_point_lr = 5e-3;// Adam lr of the principal point, pixels at the training resolution
-  int test_pose_steps = 200;       // held-out views: photometric pose fit with frozen Gaussians (0: off)
-  double test_pose_lr = 2e-4;      // its lr, decaying 100x over the steps
+  // Held-out views: their poses fitted to their photos on frozen Gaussians, during training
+  // (one step per held-out view after every epoch, photometric + BA term) or after it
+  // (test_pose_steps steps per view, photometric only).
+  std::string test_pose_fit = "during";
+  int test_pose_steps = 200;       // steps per view of the fit after training (0: no fit)
+  double test_pose_lr = 1e-4;      // its lr, decaying 100x over its updates
 
   // --- Output ------------------------------------------------------------
   int checkpoint_every = 5000;    // iterations between checkpoints (0: only at the end)
@@ -92,6 +106,13 @@ struct GsTrainOptions {
   bool Check() const;
   // The background colour parsed from `background` (Check() validates it).
   std::array<float, 3> BackgroundColor() const;
+  // The choices above as the enums they name (Check() validates them).
+  ImportanceAttribution ImportanceAttributionType() const;
+  ReprojectionLossType BaRobustType() const;
+  bool FreeTrackPoints() const { return ba_points == "free"; }
+  bool SharedPoseOptimizer() const { return pose_optimizer == "shared"; }
+  bool GaugeIsFirstImage() const { return pose_gauge == "first_image"; }
+  bool HeldOutPosesDuringTraining() const { return test_pose_fit == "during"; }
   // Registers every field as --GsTrain.<field>.
   void Register(OptionManager* options);
 };

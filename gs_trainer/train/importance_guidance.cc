@@ -20,18 +20,19 @@ std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& optio
   sampler_options.tau_red = options.tau_red;
   sampler_options.guided_birth = options.guided_birth;
   sampler_options.guided_relocation = options.guided_relocation;
+  // Its own generator (seeded from --GsTrain.seed) so view sampling does not
+  // perturb the trainer's image order or the MCMC draws.
+  sampler_options.seed = static_cast<uint64_t>(options.seed) ^ 0x696d70ull;
   auto sampler = std::make_unique<ImportanceSampler>(sampler_options);
   ImportanceOptions score_options;
   score_options.footprint_normalization = options.footprint_normalization;
-  // Its own generator (seeded from --GsTrain.seed) so view sampling does not
-  // perturb the trainer's image order or the MCMC draws.
-  auto rng = std::make_shared<std::mt19937_64>(static_cast<uint64_t>(options.seed) ^ 0x696d70ull);
+  score_options.attribution = options.ImportanceAttributionType();
   const std::array<float, 3> background = options.BackgroundColor();
   const int max_sh = options.sh_degree, sh_interval = options.sh_degree_interval, k = options.importance_views;
   sampler->SetRefresh(options.pose_warmup, options.importance_interval,
-                      [=](int iteration, Backend* backend) {
+                      [=](int iteration, Backend* backend, std::mt19937_64* rng) {
                         std::vector<ImportanceView> views;
-                        for (int i : SampleImportanceViews(static_cast<int>(scene->train.size()), k, rng.get()))
+                        for (int i : SampleImportanceViews(static_cast<int>(scene->train.size()), k, rng))
                           views.push_back({cameras ? (*cameras)[i] : scene->train[i].camera, &scene->train[i].rgb});
                         const int sh_degree = std::min(iteration / sh_interval, max_sh);  // as the loop's
                         return RunImportancePass(backend, views, sh_degree, background, score_options);

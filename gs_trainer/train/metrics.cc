@@ -90,7 +90,9 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
      << ", \"num_views\": " << p.num_views << ", \"median_rotation_change_deg\": " << p.median_rotation_change_deg
      << ", \"max_rotation_change_deg\": " << p.max_rotation_change_deg
      << ", \"median_center_change\": " << p.median_center_change << ", \"max_center_change\": " << p.max_center_change
-     << ", \"final_reprojection_error_px\": " << p.final_reprojection_error << "}";
+     << ", \"final_reprojection_error_px\": " << p.final_reprojection_error
+     << ", \"median_track_point_change\": " << p.median_track_point_change
+     << ", \"max_track_point_change\": " << p.max_track_point_change << "}";
   js << ",\n  \"intrinsics_refinement\": {\"enabled\": " << (r.intrinsics.empty() ? "false" : "true")
      << ", \"cameras\": [";
   for (size_t i = 0; i < r.intrinsics.size(); ++i) {
@@ -120,11 +122,21 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
 void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows) {
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::ofstream f(tmp);
-    f << "iteration,loss,l1,ssim,num_gaussians,seconds\n";
+    f << "iteration,loss,l1,ssim,num_gaussians,seconds,reprojection_error,imp_iteration,imp_mean,imp_p50,imp_p90,"
+         "imp_p99,imp_max,imp_above_tau,red_above_tau,ess_birth,ess_relocation,ess_opacity\n";
     f.precision(7);
     for (const auto& r : rows) {
       f << r.iteration << "," << r.loss << "," << r.l1 << "," << r.ssim << "," << r.num_gaussians << "," << r.seconds
-        << "\n";
+        << "," << r.reprojection_error;
+      const ImportanceDiagnostics& d = r.importance;
+      if (d.iteration >= 0) {
+        f << "," << d.iteration << "," << d.importance_mean << "," << d.importance_p50 << "," << d.importance_p90 << ","
+          << d.importance_p99 << "," << d.importance_max << "," << d.fraction_above_tau_imp << ","
+          << d.fraction_redundant << "," << d.ess_birth << "," << d.ess_relocation << "," << d.ess_opacity;
+      } else {
+        f << ",,,,,,,,,,,";
+      }
+      f << "\n";
     }
     if (!f) THROW_ERROR("Cannot write " << path);
   });

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "colmap_ext/io/types.h"
+#include "gs_trainer/strategy/importance_sampler.h"
 
 namespace salientgs {
 
@@ -33,6 +34,7 @@ struct PoseRefinementSummary {
   double median_rotation_change_deg = 0, max_rotation_change_deg = 0;
   double median_center_change = 0, max_center_change = 0;  // world units
   double final_reprojection_error = 0;  // px, mean over the training views' observations (0: no BA)
+  double median_track_point_change = 0, max_track_point_change = 0;  // world units (0: fixed points)
 };
 
 // What intrinsics refinement did to one COLMAP camera (pixels of the input model).
@@ -66,11 +68,16 @@ struct TrainingLogRow {
   double loss = 0, l1 = 0, ssim = 0;
   int64_t num_gaussians = 0;
   double seconds = 0;  // training time so far
+  double reprojection_error = 0;  // mean BA residual of the step (px; 0: no BA term)
+  ImportanceDiagnostics importance;  // the latest importance pass (iteration -1: none yet)
 };
 
 // metrics.json, written atomically.
 void WriteMetricsJson(const std::string& path, const TrainingReport& report);
-// training_log.csv (iteration,loss,l1,ssim,num_gaussians,seconds), written atomically.
+// training_log.csv, written atomically: iteration, loss, l1, ssim, num_gaussians, seconds,
+// reprojection_error, then the latest importance pass's diagnostics (imp_iteration, imp_mean,
+// imp_p50, imp_p90, imp_p99, imp_max, imp_above_tau, red_above_tau, ess_birth, ess_relocation,
+// ess_opacity; empty before the first pass).
 void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows);
 
 }  // namespace salientgs

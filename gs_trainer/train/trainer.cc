@@ -59,14 +59,25 @@ GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, 
   if (!options_.Check()) THROW_ERROR("invalid --GsTrain options (see the log above)");
   THROW_CHECK(scene_ != nullptr && backend_ != nullptr);
   for (const TrainingView& v : scene_->test) held_out_poses_.push_back(PoseOf(v.camera));
+  // The gauge: the first image by name is held out when held-out views exist (every
+  // test_every-th image from the first), so then no training view is fixed.
+  const bool gauge_held_out = options_.GaugeIsFirstImage() && !scene_->test.empty();
   if (options_.pose_opt) {
     std::vector<Rigid3d> initial;
     for (const TrainingView& v : scene_->train) initial.push_back(PoseOf(v.camera));
     PoseRefinerOptions po;
     po.rotation_lr = options_.pose_lr;
     po.translation_lr = options_.pose_lr * scene_->extent;
-    po.fixed_view = 0;  // the gauge: the first training view (by name) never moves
+    po.fixed_view = gauge_held_out ? -1 : 0;
+    po.shared = options_.SharedPoseOptimizer();
     poses_ = std::make_unique<PoseRefiner>(std::move(initial), po);
+    if (options_.HeldOutPosesDuringTraining() && !scene_->test.empty()) {
+      PoseRefinerOptions ho = po;
+      ho.rotation_lr = options_.test_pose_lr;
+      ho.translation_lr = options_.test_pose_lr * scene_->extent;
+      ho.fixed_view = gauge_held_out ? 0 : -1;
+      held_out_fit_ = std::make_unique<PoseRefiner>(held_out_poses_, ho);
+    }
   }
   if (options_.intrinsics_opt) {
     std::vector<int> camera_of_view;
@@ -128,9 +139,14 @@ void GsTrainer::UploadViews() {
   for (size_t k = 0; k < scene_->test.size(); ++k) {
     cameras.push_back(HeldOutCamera(static_cast<int>(k)));
     images.push_back(scene_->test[k].rgb.data());
-    observations.emplace_back();  // the held-out fit is photometric only
+    observations.push_back(scene_->test[k].observations);  // the BA term of the fit during training
   }
   backend_->SetTrainingImages(cameras, images);
+  std::vector<float> points;
+  points.reserve(scene_->points.size() * 3);
+  for (const Eigen::Vector3d& p : scene_->points)
+    for (int c = 0; c < 3; ++c) points.push_back(static_cast<float>(p(c)));
+  backend_->SetTrackPoints(points);
   backend_->SetTrainingObservations(observations);
 }
 
@@ -158,6 +174,67 @@ Rigid3d GsTrainer::TrainingPose(int view) const {
 Rigid3d GsTrainer::HeldOutPose(int view) const {
   THROW_CHECK_MSG(view >= 0 && view < static_cast<int>(held_out_poses_.size()), "held-out view " << view);
   return held_out_poses_[view];
+}
+
+std::vector<Eigen::Vector3d> GsTrainer::TrackPoints() const {
+  TrackPointState state;
+  backend_->ReadTrackPointState(&state);
+  THROW_CHECK_EQ(state.xyz.size(), scene_->points.size() * 3);
+  std::vector<Eigen::Vector3d> out(scene_->points.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    // An untouched point keeps its exact double value (no float round trip).
+    const Eigen::Vector3f p(state.xyz[3 * i], state.xyz[3 * i + 1], state.xyz[3 * i + 2]);
+    out[i] = p == scene_->points[i].cast<float>() ? scene_->points[i] : p.cast<double>();
+  }
+  return out;
+}
+
+double GsTrainer::TrackPointLr(int iteration) const {
+  return options_.ba_points_lr * scene_->extent *
+         ExponentialDecayLr(1.0, 0.01, iteration, options_.iterations);
+}
+
+void GsTrainer::SetReprojectionTerm(int iteration, TrainStepConfig* step) const {
+  const bool cameras_refined = PoseLrScale(iteration) > 0 || IntrinsicsLrScale(iteration) > 0;
+  step->reprojection_weight = cameras_refined && options_.ba_loss ? static_cast<float>(options_.ba_lambda) : 0.f;
+  step->reprojection_loss = options_.BaRobustType();
+  step->huber_delta = static_cast<float>(options_.ba_huber_delta);
+  step->track_point_gradients = step->reprojection_weight > 0 && options_.FreeTrackPoints();
+}
+
+void GsTrainer::ApplyPoses(const std::vector<int>& views) {
+  for (int v : views) {
+    cameras_[v] = WithPose(cameras_[v], poses_->Pose(v));
+    backend_->SetTrainingCamera(v, cameras_[v]);
+  }
+}
+
+void GsTrainer::HeldOutPoseSteps(int iteration) {
+  const int n_train = static_cast<int>(scene_->train.size()), n_test = static_cast<int>(scene_->test.size());
+  // The released reference decays the fit's lr 100x over all its updates: one per held-out view and epoch.
+  const int epochs = (options_.iterations + n_train - 1) / n_train;
+  TrainStepConfig step;
+  step.sh_degree = std::min(iteration / options_.sh_degree_interval, options_.sh_degree);
+  step.background = options_.BackgroundColor();
+  step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
+  step.opacity_reg = step.scale_reg = 0.f;  // only the camera (and track point) gradients are used
+  SetReprojectionTerm(iteration, &step);
+  const int pass = (iteration + n_train - 1) / n_train - 1;  // passes before this one (one per epoch)
+  for (int k = 0; k < n_test; ++k) {
+    step.image_index = n_train + k;
+    backend_->TrainStep(step);
+    const int updates = pass * n_test + k;
+    const double lr_scale = ExponentialDecayLr(1.0, 0.01, updates, std::max(1, epochs * n_test));
+    for (int v : held_out_fit_->Step(k, backend_->ReadViewMatrixGradient(), lr_scale)) {
+      held_out_poses_[v] = held_out_fit_->Pose(v);
+      backend_->SetTrainingCamera(n_train + v, HeldOutCamera(v));
+    }
+    if (step.track_point_gradients) {
+      TrackPointAdamConfig adam;
+      adam.lr = static_cast<float>(TrackPointLr(iteration));
+      backend_->TrackPointAdamStep(adam);
+    }
+  }
 }
 
 void GsTrainer::Initialize() {
@@ -212,7 +289,13 @@ void GsTrainer::Restore(const TrainingCheckpoint& c) {
         cameras_[v] = WithIntrinsics(cameras_[v], intrinsics_->Intrinsics(intrinsics_->CameraOfView(v)));
     }
   }
+  if (held_out_fit_ && !c.held_out_pose_state.empty()) {
+    held_out_fit_->RestoreState(c.held_out_pose_state);
+    for (int k = 0; k < held_out_fit_->NumViews(); ++k) held_out_poses_[k] = held_out_fit_->Pose(k);
+  }
   UploadViews();
+  if (!c.track_points.xyz.empty()) backend_->WriteTrackPointState(c.track_points);
+  strategy_.sampler()->RestoreState(c.sampler_state);
   std::istringstream rs(c.rng_state);
   rs >> rng_;
   THROW_CHECK_MSG(!rs.fail(), "the checkpoint's random state is corrupt");
@@ -236,6 +319,9 @@ TrainingCheckpoint GsTrainer::MakeCheckpoint() const {
   c.order_position = order_position_;
   if (poses_) c.pose_state = poses_->State();
   if (intrinsics_) c.intrinsics_state = intrinsics_->State();
+  if (held_out_fit_) c.held_out_pose_state = held_out_fit_->State();
+  backend_->ReadTrackPointState(&c.track_points);
+  c.sampler_state = strategy_.sampler()->State();
   return c;
 }
 
@@ -303,18 +389,19 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     step.opacity_reg = static_cast<float>(options_.opacity_reg);
     step.scale_reg = static_cast<float>(options_.scale_reg);
     const double pose_lr_scale = PoseLrScale(it), intrinsics_lr_scale = IntrinsicsLrScale(it);
-    if ((pose_lr_scale > 0 || intrinsics_lr_scale > 0) && options_.ba_loss)
-      step.reprojection_weight = static_cast<float>(options_.ba_lambda);
+    SetReprojectionTerm(it, &step);
     backend_->TrainStep(step);
     if (pose_lr_scale > 0 || intrinsics_lr_scale > 0) {
       const CameraGradient g = backend_->ReadCameraGradient();
       const int view = step.image_index;
-      if (pose_lr_scale > 0 && poses_->Step(view, g.viewmat, pose_lr_scale)) {
-        cameras_[view] = WithPose(cameras_[view], poses_->Pose(view));
-        backend_->SetTrainingCamera(view, cameras_[view]);
-      }
+      if (pose_lr_scale > 0) ApplyPoses(poses_->Step(view, g.viewmat, pose_lr_scale));
       if (intrinsics_lr_scale > 0 && intrinsics_->Step(view, g.intrinsics, intrinsics_lr_scale))
         ApplyIntrinsics(intrinsics_->CameraOfView(view));
+    }
+    if (step.track_point_gradients) {
+      TrackPointAdamConfig track_adam;
+      track_adam.lr = static_cast<float>(TrackPointLr(it));
+      backend_->TrackPointAdamStep(track_adam);
     }
 
     AdamConfig adam;
@@ -346,9 +433,16 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
       if (stats.reprojection_error > 0) status << ", reproj " << stats.reprojection_error << " px";
       status << "), " << backend_->Count() << " Gaussians";
       progress.Update(iteration_, status.str());
-      training_log_.push_back({iteration_, stats.loss, stats.l1, stats.ssim, static_cast<int64_t>(backend_->Count()),
-                               train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds});
+      TrainingLogRow row{iteration_, stats.loss, stats.l1, stats.ssim, static_cast<int64_t>(backend_->Count()),
+                         train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds};
+      row.reprojection_error = stats.reprojection_error;
+      if (const ImportanceDiagnostics* d = strategy_.sampler()->Diagnostics()) row.importance = *d;
+      training_log_.push_back(row);
     }
+    // After every epoch (and the last, partial one), as the released reference.
+    const int n_train = static_cast<int>(scene_->train.size());
+    if (held_out_fit_ && PoseLrScale(it) > 0 && (iteration_ % n_train == 0 || iteration_ == options_.iterations))
+      HeldOutPoseSteps(iteration_);
     if (!checkpoint_path.empty() && options_.checkpoint_every > 0 && iteration_ % options_.checkpoint_every == 0 &&
         iteration_ < options_.iterations) {
       Timer write_timer;
@@ -404,6 +498,26 @@ std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& vi
 
 std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_dir) {
   const std::vector<TrainingView>& test = scene_->test;
+  if (held_out_fit_) {
+    // Fitted during training: metrics at the SfM poses and at the fitted ones.
+    std::vector<ViewMetrics> out = Evaluate(test, "");
+    std::vector<TrainingView> fitted_views;
+    for (size_t k = 0; k < test.size(); ++k) {
+      TrainingView fitted;
+      fitted.name = test[k].name;
+      fitted.camera = HeldOutCamera(static_cast<int>(k));
+      fitted.rgb = test[k].rgb;
+      fitted_views.push_back(std::move(fitted));
+    }
+    const std::vector<ViewMetrics> after = Evaluate(fitted_views, render_dir);
+    for (size_t k = 0; k < out.size(); ++k) {
+      out[k].psnr_pose_fit = after[k].psnr;
+      out[k].ssim_pose_fit = after[k].ssim;
+      out[k].pose_fit_rotation_deg = held_out_fit_->RotationChangeDeg(static_cast<int>(k));
+      out[k].pose_fit_center_change = held_out_fit_->CenterChange(static_cast<int>(k));
+    }
+    return out;
+  }
   const int steps = options_.test_pose_steps;
   std::vector<ViewMetrics> out = Evaluate(test, steps > 0 ? "" : render_dir);
   if (steps == 0 || test.empty()) return out;
@@ -414,7 +528,7 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
   PoseRefinerOptions po;
   po.rotation_lr = options_.test_pose_lr;
   po.translation_lr = options_.test_pose_lr * scene_->extent;
-  po.fixed_view = -1;
+  po.fixed_view = options_.GaugeIsFirstImage() ? 0 : -1;  // held-out view 0 is the first image by name
   PoseRefiner fit(initial, po);
   TrainStepConfig step;
   step.sh_degree = options_.sh_degree;
@@ -428,7 +542,8 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
     backend_->SetTrainingCamera(step.image_index, camera);
     for (int s = 0; s < steps; ++s) {
       backend_->TrainStep(step);
-      if (fit.Step(static_cast<int>(k), backend_->ReadViewMatrixGradient(), ExponentialDecayLr(1.0, 0.01, s, steps))) {
+      if (!fit.Step(static_cast<int>(k), backend_->ReadViewMatrixGradient(), ExponentialDecayLr(1.0, 0.01, s, steps))
+               .empty()) {
         camera = WithPose(camera, fit.Pose(static_cast<int>(k)));
         backend_->SetTrainingCamera(step.image_index, camera);
       }

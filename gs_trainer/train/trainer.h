@@ -1,8 +1,10 @@
 // The training loop of gs_train (gsplat order, gaussian_splatting.md §14.1):
 // pick an image, set the SH degree, TrainStep (render + loss + backward, with
-// the BA term when poses are refined), Adam, the pose (and intrinsics) step of
-// that view, MCMC refine when due, SGLD noise. Checkpoints, the NaN/Inf guard and
-// the progress line live here; the math lives in the backend.
+// the BA term when poses are refined), the pose (and intrinsics) step, the
+// track points' step, Adam, MCMC refine when due, SGLD noise; after every
+// epoch, one pose step per held-out view on the frozen Gaussians (when fitted
+// during training). Checkpoints, the NaN/Inf guard and the progress line live
+// here; the math lives in the backend.
 #pragma once
 
 #include <map>
@@ -56,8 +58,11 @@ class GsTrainer {
   const std::vector<RenderCamera>& training_cameras() const { return cameras_; }
   // Current pose of a training view (refined when --GsTrain.pose_opt is on).
   Rigid3d TrainingPose(int view) const;
-  // Poses of the held-out views after EvaluateHeldOut's fit (their SfM poses before, or without it).
+  // Poses of the held-out views: fitted during training or by EvaluateHeldOut (their SfM poses before,
+  // or without a fit).
   Rigid3d HeldOutPose(int view) const;
+  // The BA term's track points now (index-aligned with scene->points; refined when free).
+  std::vector<Eigen::Vector3d> TrackPoints() const;
   // Null when --GsTrain.pose_opt is off.
   const PoseRefiner* pose_refiner() const { return poses_.get(); }
   // Null when --GsTrain.intrinsics_opt is off.
@@ -92,6 +97,14 @@ class GsTrainer {
   double IntrinsicsLrScale(int iteration) const;
   // `view`'s camera at its input (SfM) pose with its COLMAP camera's current intrinsics.
   RenderCamera InputPoseCamera(const TrainingView& view) const;
+  // The BA term's settings at an iteration (weight 0: off).
+  void SetReprojectionTerm(int iteration, TrainStepConfig* step) const;
+  // Track points' learning rate at an iteration (extent included).
+  double TrackPointLr(int iteration) const;
+  // One photometric + BA pose step of every held-out view on the frozen Gaussians.
+  void HeldOutPoseSteps(int iteration);
+  // Pushes the refined poses of `views` into the live training cameras.
+  void ApplyPoses(const std::vector<int>& views);
   // Pushes camera `camera_index`'s refined intrinsics into every training view that uses it.
   void ApplyIntrinsics(int camera_index);
 
@@ -102,6 +115,7 @@ class GsTrainer {
                                             // guided sampler keeps a pointer to it)
   std::vector<Rigid3d> held_out_poses_;     // scene->test poses (fitted by EvaluateHeldOut)
   std::unique_ptr<PoseRefiner> poses_;
+  std::unique_ptr<PoseRefiner> held_out_fit_;  // held-out poses fitted during training (null: after, or none)
   std::unique_ptr<IntrinsicsRefiner> intrinsics_;
   std::map<camera_t, int> camera_index_;    // COLMAP camera -> intrinsics_ camera (training views' cameras)
   McmcStrategy strategy_;

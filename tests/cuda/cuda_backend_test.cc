@@ -333,7 +333,10 @@ TEST(CudaBackendParity, EmptyModelRendersBackground) {
   EXPECT_EQ(out.num_visible, 0);
 }
 
-TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
+// The BA term with each penalty, with and without the track points' gradient.
+class ReprojectionParity : public ::testing::TestWithParam<ReprojectionLossType> {};
+
+TEST_P(ReprojectionParity, CameraAndTrackPointGradientsMatchCpu) {
   SKIP_WITHOUT_GPU();
   BackendPair b;
   // Every Gaussian behind the camera: nothing is rendered, so the photometric
@@ -346,43 +349,56 @@ TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
   const RenderCamera cam = MakeParityCamera();
   RenderOutput target;
   b.cpu->Render(cam, 1, {0, 0, 0}, &target);
-  // Observations: points 1.5-6.5 in front of the camera in its field of view, projected with
-  // ~2 px of noise, and one behind it (contributes 0 on both sides). Points near the near plane
-  // would make the comparison a float-vs-double test of 1/z there (they put the two 1.8e-3 apart).
+  // Track points 1.5-6.5 in front of the camera in its field of view, observed with ~2 px of
+  // noise (both sides of the 1 px Huber knee), one behind it (contributes 0 on both sides), and
+  // one never observed. Points near the near plane would make the comparison a float-vs-double
+  // test of 1/z there (they put the two 1.8e-3 apart).
   std::vector<ReprojectionObservation> obs;
+  std::vector<float> points;
   const std::vector<float> noise = RandomVector(400, 2.f, 9), xyz = RandomVector(600, 1.f, 10);
   for (int j = 0; j < 200; ++j) {
-    ReprojectionObservation o;
     const float depth = 4.f + std::max(-2.5f, std::min(2.5f, xyz[3 * j + 2]));
-    o.X = 0.3f * depth * xyz[3 * j];
-    o.Y = 0.3f * depth * xyz[3 * j + 1];
-    o.Z = depth + (j == 0 ? -50.f : 0.f);
+    const float X = 0.3f * depth * xyz[3 * j], Y = 0.3f * depth * xyz[3 * j + 1], Z = depth + (j == 0 ? -50.f : 0.f);
+    points.insert(points.end(), {X, Y, Z});
     const float* m = cam.cam_from_world.data();
-    const float px = m[0] * o.X + m[1] * o.Y + m[2] * o.Z + m[3];
-    const float py = m[4] * o.X + m[5] * o.Y + m[6] * o.Z + m[7];
-    const float pz = m[8] * o.X + m[9] * o.Y + m[10] * o.Z + m[11];
+    const float px = m[0] * X + m[1] * Y + m[2] * Z + m[3];
+    const float py = m[4] * X + m[5] * Y + m[6] * Z + m[7];
+    const float pz = m[8] * X + m[9] * Y + m[10] * Z + m[11];
+    ReprojectionObservation o;
     o.x = cam.fx * px / pz + cam.cx + noise[2 * j];
     o.y = cam.fy * py / pz + cam.cy + noise[2 * j + 1];
+    o.point = j;
     obs.push_back(o);
   }
+  points.insert(points.end(), {0.f, 0.f, 5.f});  // unobserved
   std::array<CameraGradient, 2> photometric, with_ba;
   std::array<StepStats, 2> stats;
+  std::array<TrackPointState, 2> tracks;
   int k = 0;
   for (Backend* be : {b.cpu.get(), b.gpu.get()}) {
     be->SetTrainingImages({cam}, {target.rgb.data()});
+    be->SetTrackPoints(points);
     be->SetTrainingObservations({obs});
     TrainStepConfig cfg;
     cfg.sh_degree = 1;
     be->TrainStep(cfg);
     photometric[k] = be->ReadCameraGradient();
     cfg.reprojection_weight = 0.5f;
+    cfg.reprojection_loss = GetParam();
+    cfg.huber_delta = 1.f;
+    cfg.track_point_gradients = true;
     be->TrainStep(cfg);
     with_ba[k] = be->ReadCameraGradient();
     stats[k] = be->LastStepStats();
+    TrackPointAdamConfig adam;
+    adam.lr = 1e-3f;
+    be->TrackPointAdamStep(adam);  // first moments = 0.1 * the gradient
+    be->ReadTrackPointState(&tracks[k]);
     ++k;
   }
   EXPECT_GT(stats[0].reprojection_error, 1.0);  // ~2 px noise
   EXPECT_NEAR(stats[1].reprojection_error, stats[0].reprojection_error, 1e-4 * stats[0].reprojection_error);
+  EXPECT_NEAR(stats[1].loss, stats[0].loss, 1e-4 * stats[0].loss);
   // The view matrix's 12 entries, then the 4 intrinsics.
   std::vector<float> ba_cpu(16), ba_gpu(16);
   for (int i = 0; i < 16; ++i) {
@@ -401,9 +417,25 @@ TEST(CudaBackendParity, ReprojectionTermMatchesCpu) {
   const std::vector<float> k_cpu(ba_cpu.begin() + 12, ba_cpu.end()), k_gpu(ba_gpu.begin() + 12, ba_gpu.end());
   EXPECT_GT(std::abs(k_cpu[2]) + std::abs(k_cpu[3]), 0.f);
   EXPECT_LE(RelL2(k_gpu, k_cpu), 1e-4) << "BA term's intrinsics gradient";
+  // Track points: the gradient (through the first moments) and the moved points.
+  ASSERT_EQ(tracks[1].m.size(), points.size());
+  EXPECT_GT(MaxAbsDiff(tracks[0].m, std::vector<float>(points.size(), 0.f)), 0.f);
+  EXPECT_LE(RelL2(tracks[1].m, tracks[0].m), 1e-4) << "track point gradient";
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(tracks[0].m[3 * 200 + c], 0.f);  // the unobserved point
+    EXPECT_EQ(tracks[1].m[3 * 200 + c], 0.f);
+    EXPECT_EQ(tracks[1].xyz[3 * 200 + c], points[3 * 200 + c]);
+  }
+  EXPECT_LE(MaxAbsDiff(tracks[1].xyz, tracks[0].xyz), 1e-5);
+  EXPECT_EQ(tracks[1].steps, 1);
 }
 
-TEST(CudaBackendParity, ImportanceAccumulationMatchesCpu) {
+INSTANTIATE_TEST_SUITE_P(Penalties, ReprojectionParity,
+                         ::testing::Values(ReprojectionLossType::kL2, ReprojectionLossType::kHuber));
+
+class ImportanceParity : public ::testing::TestWithParam<ImportanceAttribution> {};
+
+TEST_P(ImportanceParity, AccumulationMatchesCpu) {
   SKIP_WITHOUT_GPU();
   BackendPair b;
   const GaussianParams scene = MakeParityScene(400, 1, 71);
@@ -417,27 +449,32 @@ TEST(CudaBackendParity, ImportanceAccumulationMatchesCpu) {
     lo[p] = std::min(1.f, std::max(0.f, 0.5f - lo[p]));
   }
   ViewAccumulation ref, out;
-  b.cpu->AccumulateImportance(cam, 1, {0, 0, 0}, hi.data(), lo.data(), &ref);
-  b.gpu->AccumulateImportance(cam, 1, {0, 0, 0}, hi.data(), lo.data(), &out);
+  b.cpu->AccumulateImportance(cam, 1, {0, 0, 0}, hi.data(), lo.data(), GetParam(), &ref);
+  b.gpu->AccumulateImportance(cam, 1, {0, 0, 0}, hi.data(), lo.data(), GetParam(), &out);
   ASSERT_EQ(out.Size(), ref.Size());
   auto as_float = [](const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); };
   double total_w = 0;
-  for (double w : ref.sum_w) total_w += w;
-  ASSERT_GT(total_w, 0.2 * np);  // the scene covers a good part of the view
+  for (double w : ref.sum_weight) total_w += w;
+  // The scene covers a good part of the view (hits count every composited Gaussian of a pixel).
+  ASSERT_GT(total_w, 0.2 * np);
   // fp32 atomics vs fp64 sums; a Gaussian on the 1/255 skip may flip for a few pixels.
-  EXPECT_LE(RelL2(as_float(out.sum_w), as_float(ref.sum_w)), 1e-3);
-  EXPECT_LE(RelL2(as_float(out.sum_w_phi_hi), as_float(ref.sum_w_phi_hi)), 1e-3);
-  EXPECT_LE(RelL2(as_float(out.sum_w_phi_lo), as_float(ref.sum_w_phi_lo)), 1e-3);
+  EXPECT_LE(RelL2(as_float(out.sum_weight), as_float(ref.sum_weight)), 1e-3);
+  EXPECT_LE(RelL2(as_float(out.sum_phi_hi), as_float(ref.sum_phi_hi)), 1e-3);
+  EXPECT_LE(RelL2(as_float(out.sum_phi_lo), as_float(ref.sum_phi_lo)), 1e-3);
   // Integer radii: a box on a rounding boundary may differ by a pixel between fp32 and fp64.
   int footprint_mismatches = 0;
   for (size_t i = 0; i < ref.Size(); ++i) footprint_mismatches += out.footprint[i] != ref.footprint[i];
   EXPECT_LE(footprint_mismatches, static_cast<int>(ref.Size() / 50));
   // The scores built from them agree as well (what the sampler consumes).
-  const ImportanceOptions options;
+  ImportanceOptions options;
+  options.attribution = GetParam();
   const ImportanceScores a = ComputeImportanceScores({ref}, options), g = ComputeImportanceScores({out}, options);
   EXPECT_LE(RelL2(g.importance, a.importance), 2e-3);
   EXPECT_LE(RelL2(g.redundancy, a.redundancy), 2e-3);
 }
+
+INSTANTIATE_TEST_SUITE_P(Attributions, ImportanceParity,
+                         ::testing::Values(ImportanceAttribution::kHits, ImportanceAttribution::kBlendWeight));
 
 }  // namespace
 }  // namespace salientgs

@@ -107,7 +107,17 @@ TEST(ImportanceSampler, ScoresFollowCopiesAndBirths) {
   u.copy_dst = {1, 3, 4};
   sampler.OnPopulationUpdate(u);
   EXPECT_EQ(sampler.scores().importance, std::vector<float>({1, 3, 3, 1, 3}));
-  EXPECT_EQ(sampler.scores().redundancy, std::vector<float>({0.f, 0.5f, 0.5f, 0.f, 0.5f}));
+  // The relocated slot 1 starts with no redundancy (not relocated again before the next pass);
+  // births 3 and 4 inherit their parents'.
+  EXPECT_EQ(sampler.scores().redundancy, std::vector<float>({0.f, 0.f, 0.5f, 0.f, 0.5f}));
+  // The scores survive a checkpoint round trip.
+  ImportanceSampler restored{ImportanceSamplerOptions()};
+  restored.RestoreState(sampler.State());
+  EXPECT_TRUE(restored.HasScores());
+  EXPECT_EQ(restored.scores().importance, sampler.scores().importance);
+  EXPECT_EQ(restored.scores().redundancy, sampler.scores().redundancy);
+  EXPECT_THROW(restored.RestoreState(SamplerState{{1.f, 0.f, 0.f, 3.f, 1.f}, ""}), Error);
+  EXPECT_THROW(OpacitySampler().RestoreState(sampler.State()), Error);
 }
 
 GaussianParams RandomParams(int n, std::mt19937* rng) {

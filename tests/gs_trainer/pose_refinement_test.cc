@@ -78,7 +78,11 @@ TEST(Se3, ExpIsARigidMotionWithTheGivenTangent) {
   EXPECT_TRUE(((moved - x) / h).isApprox(xi.head<3>() + xi.tail<3>().cross(x), 1e-4));
 }
 
-TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
+// The BA term with each penalty: pose, intrinsics and track-point gradients against finite differences.
+class ReprojectionLossTest : public ::testing::TestWithParam<ReprojectionLossType> {};
+
+TEST_P(ReprojectionLossTest, GradientsMatchFiniteDifferencesAndZeroAtTruth) {
+  const ReprojectionLossType type = GetParam();
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   const Rigid3d truth(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0).normalized())),
@@ -86,18 +90,22 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
   RenderCamera cam;
   cam.fx = 300; cam.fy = 310; cam.cx = 160; cam.cy = 120; cam.width = 320; cam.height = 240;
   std::vector<ReprojectionObservation> obs;
+  std::vector<double> points;
   for (int j = 0; j < 50; ++j) {
     const Eigen::Vector3d X(u(rng), u(rng), u(rng));
     const Eigen::Vector3d p = truth * X;
     ReprojectionObservation o;
     o.x = static_cast<float>(cam.fx * p.x() / p.z() + cam.cx);
     o.y = static_cast<float>(cam.fy * p.y() / p.z() + cam.cy);
-    o.X = static_cast<float>(X.x()); o.Y = static_cast<float>(X.y()); o.Z = static_cast<float>(X.z());
+    o.point = j;
     obs.push_back(o);
+    points.insert(points.end(), {X.x(), X.y(), X.z()});
   }
+  points.insert(points.end(), {0.0, 0.0, 1.0});  // a point no observation refers to
   // `intrinsics`: offsets added to (fx, fy, cx, cy).
   auto loss_at = [&](const Rigid3d& pose, std::array<double, 16>* grad, const std::array<double, 4>& intrinsics = {},
-                     std::array<double, 4>* intrinsics_grad = nullptr) {
+                     std::array<double, 4>* intrinsics_grad = nullptr, const std::vector<double>* at_points = nullptr,
+                     std::vector<double>* points_grad = nullptr) {
     const Eigen::Matrix<double, 3, 4> m = pose.ToMatrix();
     cpu::CameraT<double> ct = cpu::CameraT<double>::From(WithPose(cam, pose));
     ct.R = m.leftCols<3>();  // full double precision for the finite differences
@@ -107,12 +115,15 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
     ct.cx += intrinsics[2];
     ct.cy += intrinsics[3];
     cpu::CameraGrad<double> g;
-    const double l = cpu::ReprojectionLoss<double>(ct, obs, 1.0, &g);
+    if (points_grad) points_grad->assign(points.size(), 0.0);
+    const cpu::ReprojectionResult r = cpu::ReprojectionLoss<double>(ct, obs, at_points ? *at_points : points, 1.0, type,
+                                                                    1.0, &g, points_grad);
     if (grad) *grad = g.viewmat;
     if (intrinsics_grad) *intrinsics_grad = g.intrinsics;
-    return l;
+    return r.mean_penalty;
   };
-  EXPECT_LT(loss_at(truth, nullptr), 0.02);  // float observations + the 1e-2 px smoothing
+  // Float observations (+ the 1e-2 px smoothing of l2).
+  EXPECT_LT(loss_at(truth, nullptr), type == ReprojectionLossType::kL2 ? 0.02 : 1e-6);
   Vector6d off;
   off << 0.02, -0.01, 0.03, 0.01, 0.005, -0.008;
   const Rigid3d pose = ExpSe3(off) * truth;
@@ -138,6 +149,32 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesAndZeroAtTruth) {
     EXPECT_GT(std::abs(fd_k), 1e-4) << "intrinsic " << k << ": the check would be vacuous";
     EXPECT_NEAR(gk[k], fd_k, 1e-4 * std::max(1.0, std::abs(fd_k))) << "intrinsic " << k;
   }
+
+  // Track points, at the perturbed pose (residuals of a few px: both Huber regimes).
+  std::vector<double> gp;
+  loss_at(pose, nullptr, {}, nullptr, nullptr, &gp);
+  int checked = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> plus = points, minus = points;
+    plus[i] += h;
+    minus[i] -= h;
+    const double fd_i = (loss_at(pose, nullptr, {}, nullptr, &plus) - loss_at(pose, nullptr, {}, nullptr, &minus)) / (2 * h);
+    EXPECT_NEAR(gp[i], fd_i, 1e-4 * std::max(1.0, std::abs(fd_i))) << "point coordinate " << i;
+    checked += std::abs(fd_i) > 1e-3 ? 1 : 0;
+  }
+  EXPECT_GT(checked, 100) << "the point check would be vacuous";
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(gp[3 * 50 + c], 0.0);  // the unobserved point
+}
+
+INSTANTIATE_TEST_SUITE_P(Penalties, ReprojectionLossTest,
+                         ::testing::Values(ReprojectionLossType::kL2, ReprojectionLossType::kHuber));
+
+TEST(ReprojectionLoss, HuberIsQuadraticInsideAndLinearOutsideItsWidth) {
+  for (const double r : {0.3, -0.9}) EXPECT_DOUBLE_EQ(cpu::ReprojectionPenalty<double>(ReprojectionLossType::kHuber, 1.0, r, 0.0), 0.5 * r * r);
+  EXPECT_DOUBLE_EQ(cpu::ReprojectionPenalty<double>(ReprojectionLossType::kHuber, 1.0, 3.0, -2.0), (3.0 - 0.5) + (2.0 - 0.5));
+  EXPECT_DOUBLE_EQ(cpu::ReprojectionPenalty<double>(ReprojectionLossType::kHuber, 2.0, 3.0, 0.0), 2.0 * (3.0 - 1.0));
+  EXPECT_NEAR(cpu::ReprojectionPenalty<double>(ReprojectionLossType::kL2, 1.0, 3.0, 4.0), 5.0, 1e-4);
 }
 
 TEST(PoseRefiner, FixedViewNeverMovesAndStateRoundTrips) {
@@ -151,8 +188,8 @@ TEST(PoseRefiner, FixedViewNeverMovesAndStateRoundTrips) {
   Eigen::Matrix<double, 3, 4> C = Eigen::Matrix<double, 3, 4>::Random();
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) g[r * 4 + c] = static_cast<float>(C(r, c));
-  EXPECT_FALSE(refiner.Step(0, g, 1.0));
-  EXPECT_TRUE(refiner.Step(1, g, 1.0));
+  EXPECT_TRUE(refiner.Step(0, g, 1.0).empty());
+  EXPECT_EQ(refiner.Step(1, g, 1.0), std::vector<int>{1});
   EXPECT_TRUE(refiner.Pose(0).ToMatrix() == poses[0].ToMatrix());
   EXPECT_LT(C.cwiseProduct(refiner.Pose(1).ToMatrix()).sum(), C.cwiseProduct(poses[1].ToMatrix()).sum());
   EXPECT_NEAR(refiner.RotationChangeDeg(1), std::sqrt(3.0) * o.rotation_lr * 180 / M_PI, 1e-6);
@@ -167,6 +204,41 @@ TEST(PoseRefiner, FixedViewNeverMovesAndStateRoundTrips) {
   EXPECT_EQ(other.State(), refiner.State());
   PoseRefiner fewer({poses[0]}, o);
   EXPECT_THROW(fewer.RestoreState(state), Error);
+}
+
+TEST(PoseRefiner, SharedOptimiserKeepsMovingEveryViewWithItsMomentum) {
+  std::mt19937 rng(8);
+  const std::vector<Rigid3d> poses = {RandomPose(&rng), RandomPose(&rng), RandomPose(&rng)};
+  std::array<float, 16> g{};
+  Eigen::Matrix<double, 3, 4> C = Eigen::Matrix<double, 3, 4>::Random();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) g[r * 4 + c] = static_cast<float>(C(r, c));
+  PoseRefinerOptions o;
+  o.fixed_view = 0;
+  o.shared = true;
+  PoseRefiner shared(poses, o);
+  o.shared = false;
+  PoseRefiner per_view(poses, o);
+  // View 1 gets a gradient, then view 2 does: the shared optimiser moves view 1 again, by
+  // lr * m_hat / sqrt(v_hat) of its decayed moments (t = 2: 0.09 g / 0.19 over sqrt(0.000999 g^2 / 0.001999)),
+  // and never the fixed view 0.
+  EXPECT_EQ(shared.Step(1, g, 1.0), std::vector<int>{1});
+  const double first = shared.RotationChangeDeg(1);
+  EXPECT_EQ(shared.Step(2, g, 1.0), (std::vector<int>{1, 2}));
+  const double factor = (0.09 / 0.19) / std::sqrt(0.000999 / (1 - 0.999 * 0.999));
+  EXPECT_NEAR(shared.RotationChangeDeg(1), first * (1 + factor), 1e-6 * first);
+  EXPECT_TRUE(shared.Pose(0).ToMatrix() == poses[0].ToMatrix());
+  EXPECT_EQ(per_view.Step(1, g, 1.0), std::vector<int>{1});
+  EXPECT_EQ(per_view.Step(2, g, 1.0), std::vector<int>{2});
+  EXPECT_NEAR(per_view.RotationChangeDeg(1), first, 1e-12);
+  // The state round trip carries the shared moments.
+  PoseRefinerOptions so = o;
+  so.shared = true;
+  PoseRefiner other(poses, so);
+  other.RestoreState(shared.State());
+  shared.Step(1, g, 0.5);
+  other.Step(1, g, 0.5);
+  EXPECT_EQ(other.State(), shared.State());
 }
 
 // --- Pose recovery on the ray-cast scene -----------------------------------------------------
@@ -200,7 +272,16 @@ SyntheticScene RecoveryScene() {
   return SynthesizeScene(so);
 }
 
-GsTrainOptions RecoveryOptions(bool ba_loss) {
+// The pose protocols under test: this project's first one and the released reference's.
+struct RecoveryCase {
+  bool ba_loss;
+  bool released;  // shared optimiser, free track points, Huber; else per-view, fixed points, l2
+  std::string Name() const {
+    return std::string(ba_loss ? "WithBa" : "PhotometricOnly") + (released ? "Released" : "PerView");
+  }
+};
+
+GsTrainOptions RecoveryOptions(const RecoveryCase& c) {
   GsTrainOptions options;
   options.device = "cpu";
   options.iterations = 600;
@@ -217,14 +298,23 @@ GsTrainOptions RecoveryOptions(bool ba_loss) {
   options.pose_opt_start = 0;
   options.pose_lr = 1e-2;
   options.pose_lr_final = 1e-3;
-  options.ba_loss = ba_loss;
+  options.ba_loss = c.ba_loss;
+  options.pose_optimizer = c.released ? "shared" : "per_view";
+  // A shared optimiser keeps moving each view with its momentum between that view's gradients
+  // (about 1 / (1 - beta1) = 10 steps' worth per gradient): a proportionally smaller lr.
+  if (c.released) {
+    options.pose_lr /= 5;
+    options.pose_lr_final /= 5;
+  }
+  options.ba_points = c.released ? "free" : "fixed";
+  options.ba_robust = c.released ? "huber" : "l2";
   return options;
 }
 
-class PoseRecovery : public ::testing::TestWithParam<bool> {};
+class PoseRecovery : public ::testing::TestWithParam<RecoveryCase> {};
 
 TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
-  const bool ba_loss = GetParam();
+  const bool ba_loss = GetParam().ba_loss;
   const SyntheticScene synth = RecoveryScene();
 
   // Perturb every pose but the first by 1 deg about a random axis and 2 % of the scene scale.
@@ -251,7 +341,7 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
   ASSERT_EQ(scene.train[0].name, synth.views[0].name);  // view 0 (by name) is the gauge
   ASSERT_GT(scene.train[1].observations.size(), 100u);
 
-  const GsTrainOptions options = RecoveryOptions(ba_loss);
+  const GsTrainOptions options = RecoveryOptions(GetParam());
   GsTrainer trainer(options, &scene, CreateBackend("cpu"));
   trainer.Initialize();
   std::vector<Rigid3d> before;
@@ -261,21 +351,34 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
   for (size_t i = 0; i < scene.train.size(); ++i) after.push_back(trainer.TrainingPose(static_cast<int>(i)));
 
   const PoseErrors e0 = Errors(before, truth), e1 = Errors(after, truth);
-  std::cout << (ba_loss ? "photometric + BA" : "photometric only") << ": median rotation error "
+  std::cout << GetParam().Name() << ": median rotation error "
             << e0.median_rotation_deg << " -> " << e1.median_rotation_deg << " deg, centre " << e0.median_center
             << " -> " << e1.median_center << " (scene scale " << scale << ")" << std::endl;
   EXPECT_NEAR(e0.median_rotation_deg, 1.0, 0.01);
-  // The bar (3x) for the full method; photometric only must still clearly help
-  // (measured here: 5.7x / 5.9x with BA, 4.5x / 3.1x without).
-  const double factor = ba_loss ? 3.0 : 2.0;
+  // 3x for the BA term on fixed points; free track points can follow the perturbed cameras part
+  // of the way, so the released protocol is held to 2.5x (rotation / centre, measured here:
+  // per view 5.7x / 6.0x with BA, 4.5x / 3.1x without; released 3.8x / 2.6x with, 3.2x / 2.3x without).
+  const double factor = ba_loss ? (GetParam().released ? 2.5 : 3.0) : 2.0;
   EXPECT_LT(e1.median_rotation_deg, e0.median_rotation_deg / factor);
   EXPECT_LT(e1.median_center, e0.median_center / factor);
   // Camera 0 is the gauge: bit-identical.
   EXPECT_TRUE(trainer.training_cameras()[0].cam_from_world == scene.train[0].camera.cam_from_world);
+  // Free track points move with the BA term; fixed ones (or no BA term) never do.
+  const std::vector<Eigen::Vector3d> points = trainer.TrackPoints();
+  ASSERT_EQ(points.size(), scene.points.size());
+  int moved = 0;
+  for (size_t i = 0; i < points.size(); ++i) moved += points[i] != scene.points[i];
+  if (ba_loss && GetParam().released) {
+    EXPECT_GT(moved, static_cast<int>(points.size() / 2));
+  } else {
+    EXPECT_EQ(moved, 0);
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Losses, PoseRecovery, ::testing::Values(true, false),
-                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "WithBa" : "PhotometricOnly"; });
+INSTANTIATE_TEST_SUITE_P(Protocols, PoseRecovery,
+                         ::testing::Values(RecoveryCase{true, false}, RecoveryCase{false, false}, RecoveryCase{true, true},
+                                           RecoveryCase{false, true}),
+                         [](const ::testing::TestParamInfo<RecoveryCase>& p) { return p.param.Name(); });
 
 TEST(IntrinsicsRefiner, ViewsOfOneCameraShareItsStepsAndStateRoundTrips) {
   // Views 0 and 2 use camera 0, view 1 camera 1.
@@ -331,7 +434,9 @@ TEST_P(IntrinsicsRecovery, JointTrainingUndoesIntrinsicsErrors) {
   const TrainingScene scene = AssembleTrainingScene(perturbed, views, load);
   ASSERT_FALSE(scene.test.empty());
 
-  GsTrainOptions options = RecoveryOptions(ba_loss);
+  GsTrainOptions options = RecoveryOptions({ba_loss, /*released=*/false});
+  options.pose_gauge = "first_train";  // the measured setting: the first training view fixed
+  options.test_pose_fit = "after";
   options.intrinsics_opt = true;
   options.focal_lr = 1e-3;
   options.principal_point_lr = 0.05;

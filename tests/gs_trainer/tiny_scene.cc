@@ -75,13 +75,27 @@ TinyScene MakeTinyScene(int num_views, int width, int height, int num_gaussians,
     tiny.images.push_back(out.rgb);
     tiny.reconstruction.AddImage(image);
   }
-  // Sparse points: noisy copies of the Gaussian centres, grey.
+  // Sparse points: noisy copies of the Gaussian centres, grey, observed by every view they
+  // project into with 0.5 px of keypoint noise (the BA term's tracks).
+  std::normal_distribution<double> pixel_noise(0, 0.5);
   for (int i = 0; i < num_gaussians; ++i) {
     for (int j = 0; j < 4; ++j) {
       Point3D p;
       for (int a = 0; a < 3; ++a) p.xyz(a) = gt.means[i * 3 + a] + 0.08 * u(rng);
       p.color = Eigen::Matrix<uint8_t, 3, 1>(128, 128, 128);
-      tiny.reconstruction.AddPoint3D(p);
+      for (image_t id : tiny.reconstruction.ImageIds()) {
+        Image& image = tiny.reconstruction.GetImage(id);
+        const Eigen::Vector3d x = image.cam_from_world * p.xyz;
+        if (x.z() <= 0.1) continue;
+        const Eigen::Vector2d xy(f * x.x() / x.z() + width / 2.0 + pixel_noise(rng),
+                                 f * x.y() / x.z() + height / 2.0 + pixel_noise(rng));
+        if (xy.x() < 0 || xy.y() < 0 || xy.x() >= width || xy.y() >= height) continue;
+        Point2D p2;
+        p2.xy = xy;
+        image.points2D.push_back(p2);
+        p.track.push_back({id, static_cast<point2D_t>(image.points2D.size() - 1)});
+      }
+      tiny.reconstruction.LinkTrack(tiny.reconstruction.AddPoint3D(p));
     }
   }
   return tiny;

@@ -115,6 +115,10 @@ class PoisoningBackend : public Backend {
   void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& o) override {
     inner_->SetTrainingObservations(o);
   }
+  void SetTrackPoints(const std::vector<float>& xyz) override { inner_->SetTrackPoints(xyz); }
+  void TrackPointAdamStep(const TrackPointAdamConfig& c) override { inner_->TrackPointAdamStep(c); }
+  void ReadTrackPointState(TrackPointState* s) const override { inner_->ReadTrackPointState(s); }
+  void WriteTrackPointState(const TrackPointState& s) override { inner_->WriteTrackPointState(s); }
   void TrainStep(const TrainStepConfig& c) override { inner_->TrainStep(c); }
   void AdamStep(const AdamConfig& c) override {
     inner_->AdamStep(c);
@@ -148,8 +152,8 @@ class PoisoningBackend : public Backend {
     inner_->RenderBackward(c, d, b, vr, va);
   }
   void AccumulateImportance(const RenderCamera& c, int d, const std::array<float, 3>& b, const float* hi,
-                            const float* lo, ViewAccumulation* out) override {
-    inner_->AccumulateImportance(c, d, b, hi, lo, out);
+                            const float* lo, ImportanceAttribution a, ViewAccumulation* out) override {
+    inner_->AccumulateImportance(c, d, b, hi, lo, a, out);
   }
   int64_t PeakDeviceMemoryBytes() const override { return 0; }
 
@@ -158,6 +162,68 @@ class PoisoningBackend : public Backend {
   int poison_after_;
   int steps_ = 0;
 };
+
+// The released protocol's state: held-out poses fitted during training, free track points
+// and importance scores reused between passes all survive a checkpoint bit for bit.
+TEST(Training, ResumeReproducesHeldOutFitTrackPointsAndScores) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(9, 48, 32, 12, 3);
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
+  ASSERT_EQ(scene.test.size(), 2u);
+  const int n_train = static_cast<int>(scene.train.size());
+  GsTrainOptions options = TinyOptions(6 * n_train);
+  options.refine_start = 10;
+  options.refine_every = 10;
+  options.pose_warmup = 20;  // importance passes at 20, 40, ...
+  options.importance_interval = 20;
+  options.importance_views = 2;
+  ASSERT_EQ(options.test_pose_fit, "during");
+  ASSERT_EQ(options.ba_points, "free");
+  ASSERT_EQ(options.pose_optimizer, "shared");
+  testing::TempDir dir;
+  const std::string ckpt = dir.File("checkpoint");
+  const int half = 3 * n_train + 5;  // mid-epoch, after held-out fits and importance passes
+
+  GsTrainer a(options, &scene, CreateBackend("cpu"));
+  a.Initialize();
+  a.TrainUntil(half);
+  WriteCheckpoint(ckpt, a.MakeCheckpoint());
+  a.TrainUntil(options.iterations);
+
+  GsTrainer b(options, &scene, CreateBackend("cpu"));
+  b.Restore(ReadCheckpoint(ckpt));
+  b.TrainUntil(options.iterations);
+  GaussianParams pa, pb;
+  a.backend()->ReadParameters(&pa);
+  b.backend()->ReadParameters(&pb);
+  EXPECT_EQ(pa.means, pb.means);
+  EXPECT_EQ(pa.opacity_logits, pb.opacity_logits);
+  TrackPointState ta, tb;
+  a.backend()->ReadTrackPointState(&ta);
+  b.backend()->ReadTrackPointState(&tb);
+  EXPECT_EQ(ta.xyz, tb.xyz);
+  EXPECT_EQ(ta.m, tb.m);
+  EXPECT_EQ(ta.steps, tb.steps);
+  // The track points moved (the BA term of training and held-out views), and the held-out poses
+  // were fitted (the gauge, view 0, excepted).
+  EXPECT_GT(ta.steps, 0);
+  ASSERT_GT(scene.train[0].observations.size(), 10u);
+  const std::vector<Eigen::Vector3d> points = a.TrackPoints();
+  double moved = 0;
+  for (size_t i = 0; i < points.size(); ++i) moved = std::max(moved, (points[i] - scene.points[i]).norm());
+  EXPECT_GT(moved, 0.0);
+  EXPECT_TRUE(a.HeldOutPose(0).ToMatrix() == PoseOf(scene.test[0].camera).ToMatrix());
+  EXPECT_FALSE(a.HeldOutPose(1).ToMatrix() == PoseOf(scene.test[1].camera).ToMatrix());
+  for (int k = 0; k < 2; ++k) EXPECT_TRUE(a.HeldOutPose(k).ToMatrix() == b.HeldOutPose(k).ToMatrix()) << k;
+  for (int i = 0; i < n_train; ++i) EXPECT_TRUE(a.TrainingPose(i).ToMatrix() == b.TrainingPose(i).ToMatrix()) << i;
+  // Importance passes ran, and their diagnostics reached the log.
+  ASSERT_FALSE(a.training_log().empty());
+  const ImportanceDiagnostics& d = a.training_log().back().importance;
+  EXPECT_GE(d.iteration, 20);
+  EXPECT_GT(d.importance_max, 0.0);
+  EXPECT_GT(d.ess_birth, 0.0);
+  EXPECT_LE(d.ess_birth, 1.0);
+  EXPECT_EQ(b.training_log().back().importance.iteration, d.iteration);
+}
 
 TEST(Training, NonFiniteParametersStopWithTheLastGoodCheckpoint) {
   const testing::TinyScene tiny = testing::MakeTinyScene(4, 32, 24, 6, 4);
@@ -221,7 +287,8 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
     const Image& b = refined.GetImage(id);
     EXPECT_EQ(a.name, b.name);
     const double angle = a.cam_from_world.rotation.angularDistance(b.cam_from_world.rotation);
-    if (a.name == "view_01.png") EXPECT_LT(angle, 1e-6);  // the first training view is the gauge
+    // The gauge is the first image by name, held out here: its pose never moves (nor is it fitted).
+    if (a.name == "view_00.png") EXPECT_EQ(angle, 0.0);
     moved += angle > 1e-7;
   }
   EXPECT_GE(moved, 5);

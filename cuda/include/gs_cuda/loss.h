@@ -40,11 +40,28 @@ void RegularizerLoss(int n, const float* opacity_logits /*[N]*/, const float* lo
                      double* sum_scale /*[1]*/, float* v_opacity_logits /*[N]*/, float* v_log_scales /*[N, 3]*/,
                      cudaStream_t stream);
 
-// BA term of pose refinement over `count` observations [M, 5] = (x, y, X, Y, Z) of one view:
-// *sum_distance += sum_j sqrt(|pi(W X_j) - x_j|^2 + epsilon^2) (0 for points with z <= near);
-// v_camera [kCameraGradientSize] (view matrix, then fx, fy, cx, cy) += weight / count * d(sum)/d(camera).
-void ReprojectionLoss(const float* observations, int count, const RasterCamera& camera, float weight, float epsilon,
-                      double* sum_distance, float* v_camera, cudaStream_t stream);
+// One SfM observation of the BA term: a keypoint (pixels) and the index of its track point
+// (the layout of the trainer's ReprojectionObservation).
+struct ReprojectionObservation {
+  float x, y;
+  int point;
+};
+constexpr int kReprojectionL2 = 0;     // rho = sqrt(|r|^2 + epsilon^2)
+constexpr int kReprojectionHuber = 1;  // rho = h(r_x) + h(r_y), Huber of width huber_delta
+struct ReprojectionTerm {
+  float weight = 0.f;
+  int penalty = kReprojectionL2;
+  float huber_delta = 1.f;
+  float epsilon = 1e-2f;
+};
+
+// BA term over one view's `count` observations of the track points [P, 3]: sums[0] += sum_j |r_j|,
+// sums[1] += sum_j rho(r_j) (0 for points with z <= near); v_camera [kCameraGradientSize] (view
+// matrix, then fx, fy, cx, cy) += weight / count * d(sum rho)/d(camera); v_points [P, 3] (null:
+// fixed points) += weight / count * d(sum rho)/dX.
+void ReprojectionLoss(const ReprojectionObservation* observations, int count, const float* points,
+                      const RasterCamera& camera, const ReprojectionTerm& term, double* sums /*[2]*/,
+                      float* v_camera, float* v_points, cudaStream_t stream);
 
 }  // namespace cuda
 }  // namespace salientgs

@@ -44,11 +44,11 @@ void RasterizeBackward(const RasterizeInputs& in, const float* final_transmittan
                        const int* last_contributor /*[H, W]*/, const float* v_image, const float* v_alpha,
                        const RasterizeGradients& grads, cudaStream_t stream);
 
-// Importance attribution (issue 6): the forward loop again, adding per Gaussian
-// (sum w phi_hi, sum w phi_lo, sum w) over the pixels it colours, w = T * alpha, into sums [N, 3].
-// phi_hi, phi_lo: [H, W] device pointers.
-void AccumulateImportance(const RasterizeInputs& in, const float* phi_hi, const float* phi_lo, float* sums,
-                          cudaStream_t stream);
+// Importance attribution: the forward loop again, adding per Gaussian (sum w phi_hi, sum w phi_lo,
+// sum w) over the pixels that composite it into sums [N, 3]; w = 1 per hit, or T * alpha with
+// `blend_weight`. phi_hi, phi_lo: [H, W] device pointers.
+void AccumulateImportance(const RasterizeInputs& in, const float* phi_hi, const float* phi_lo, bool blend_weight,
+                          float* sums, cudaStream_t stream);
 
 }  // namespace cuda
 }  // namespace salientgs

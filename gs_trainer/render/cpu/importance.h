@@ -1,9 +1,9 @@
-// CPU reference of the importance-score accumulation (issue 6,
-// gs_trainer/strategy/importance_scores.h): after RenderForward of a view,
+// CPU reference of the importance-score accumulation
+// (gs_trainer/strategy/importance_scores.h): after RenderForward of a view,
 // walk every pixel's front-to-back list exactly as the forward compositing does
-// and add, for each Gaussian that colours the pixel, its blend weight
-// w = T * alpha times the pixel's phi_hi / phi_lo, and w itself. A GPU twin
-// does the same inside the forward kernel with per-Gaussian atomics.
+// and add, for each Gaussian the pixel composites, w times the pixel's
+// phi_hi / phi_lo, and w itself; w = 1 (a hit) or its blend weight T * alpha.
+// The GPU twin (cuda/raster/rasterize_importance.cu) walks the same lists.
 // Per-thread buffers reduced in thread order: deterministic for a thread count.
 #pragma once
 
@@ -25,7 +25,7 @@ struct AccumulationSums {
 
 template <typename T>
 void AccumulateImportance(const RenderState<T>& st, const float* phi_hi, const float* phi_lo,
-                          AccumulationSums* out) {
+                          bool blend_weight, AccumulationSums* out) {
   const size_t n = st.projected.size();
   const int W = st.width, H = st.height;
   const int num_tiles = st.grid_x * st.grid_y;
@@ -60,7 +60,7 @@ void AccumulateImportance(const RenderState<T>& st, const float* phi_hi, const f
             }
             const T T_next = Tr * (T(1) - alpha);
             if (!st.settings.smooth && T_next < T(kTransmittanceMin)) break;
-            const double w = static_cast<double>(alpha * Tr);
+            const double w = blend_weight ? static_cast<double>(alpha * Tr) : 1.0;
             const size_t i = static_cast<size_t>(list[j]);
             a[3 * i] += w * hi;
             a[3 * i + 1] += w * lo;
@@ -84,10 +84,10 @@ void AccumulateImportance(const RenderState<T>& st, const float* phi_hi, const f
       out->w[i] += a[3 * i + 2];
     }
   }
-  // Footprint: the ellipse inscribed in the rasterizer's box of half-sides r_x, r_y.
+  // Footprint: the product of the screen box's half-sides (gsplat's radii), as the reference.
   for (size_t i = 0; i < n; ++i) {
     const ProjectedGaussian<T>& g = st.projected[i];
-    if (g.valid) out->footprint[i] = M_PI * static_cast<double>(g.radius_x) * static_cast<double>(g.radius_y);
+    if (g.valid) out->footprint[i] = static_cast<double>(g.radius_x) * static_cast<double>(g.radius_y);
   }
 }
 
