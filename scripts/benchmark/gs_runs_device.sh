@@ -7,9 +7,11 @@
 # (poses_input.json, poses_refined.json), appended run by run to $OUT/runs.tar.
 # Runs file lines:  NAME|IMAGES (relative to the bundle's data/)|MODEL (same)|TIMEOUT_S|FLAGS...
 # Usage (device tool, .device_bundle carried):
-#   scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
+#   [PARALLEL=N] scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
 # A run is started only while the call's elapsed time plus its own limit stays within DEADLINE_S
-# (the device tool stops a call at 600 s); skipped runs are listed.
+# (the device tool stops a call at 600 s); skipped runs are listed. PARALLEL (default 1) runs that
+# many trainings at once on the one GPU (small scenes leave most of it idle); their timings are
+# then not those of a lone run.
 set -uo pipefail
 runs="$1"
 skip_tests="${2:-0}"
@@ -30,15 +32,13 @@ if [[ "$skip_tests" != 1 ]]; then
     grep -E "FAILED|Failure" "$out/$name.log" | head -5
   done
 fi
-while IFS='|' read -r name images model limit flags; do
-  [[ -z "$name" || "$name" == \#* ]] && continue
-  if (($(date +%s) - start + limit > deadline)); then
-    echo "$name: skipped (deadline)"
-    continue
-  fi
-  dst="/tmp/gs_run_$name"
+parallel="${PARALLEL:-1}"
+run_one() {
+  local name=$1 images=$2 model=$3 limit=$4 flags=$5
+  local dst="/tmp/gs_run_$name"
   rm -rf "$dst"
   mkdir -p "$out/$name"
+  local t0 t1 rc
   t0=$(date +%s.%N)
   # shellcheck disable=SC2086
   timeout "$limit" colmap gs_train --image_path "$bundle/data/$images" --input_path "$bundle/data/$model" \
@@ -47,21 +47,33 @@ while IFS='|' read -r name images model limit flags; do
   rc=$?
   t1=$(date +%s.%N)
   tr '\r' '\n' <"$dst.log" | grep -vE "^training \[" | tail -n 30 >"$out/$name/log_tail.txt"
-  for f in metrics.json sparse/0/cameras.bin; do
+  grep -E "importance pass at" "$dst.log" >"$out/$name/importance.txt"
+  for f in metrics.json training_log.csv sparse/0/cameras.bin; do
     [[ -f "$dst/$f" ]] && cp "$dst/$f" "$out/$name/"
   done
   # The refined poses without images.bin's 2D points (MBs per model: the call's files come back
   # 16 MiB at most), and their accuracy when the model's folder holds a gt/ model.
   [[ -f "$dst/sparse/0/images.bin" ]] && python3 "$(dirname "$0")/colmap_poses.py" \
     "$dst/sparse/0/images.bin" >"$out/$name/poses.txt"
-  gt="$bundle/data/${model%/*}/gt"
+  local gt="$bundle/data/${model%/*}/gt"
   if [[ -d "$gt" && -f "$dst/sparse/0/images.bin" ]]; then
     colmap evaluate_poses --model_path "$bundle/data/$model" --gt_path "$gt" >"$out/$name/poses_input.json" 2>/dev/null
     colmap evaluate_poses --model_path "$dst/sparse/0" --gt_path "$gt" >"$out/$name/poses_refined.json" 2>/dev/null
   fi
   # One archive, grown run by run: the device tool returns only a handful of files per call, and
   # whatever is there when a call is cut short still comes back.
-  (cd "$out" && tar rf runs.tar "$name" && rm -rf "$name")
-  echo "$name: rc=$rc wall=$(awk "BEGIN {printf \"%.1f\", $t1 - $t0}") s $(grep -oE '"(mean_psnr|mean_psnr_pose_fit|train_seconds)": [0-9.a-z]+' "$dst/metrics.json" 2>/dev/null | tr '\n' ' ')"
+  (cd "$out" && flock .tar.lock tar rf runs.tar "$name" && rm -rf "$name")
+  rm -rf "$dst" "$dst.log"
+  echo "$name: rc=$rc wall=$(awk "BEGIN {printf \"%.1f\", $t1 - $t0}") s $(tar xOf "$out/runs.tar" "$name/metrics.json" 2>/dev/null | grep -oE '"(mean_psnr|mean_psnr_pose_fit|train_seconds)": [0-9.a-z]+' | tr '\n' ' ')"
+}
+while IFS='|' read -r name images model limit flags; do
+  [[ -z "$name" || "$name" == \#* ]] && continue
+  while (($(jobs -rp | wc -l) >= parallel)); do wait -n; done
+  if (($(date +%s) - start + limit > deadline)); then
+    echo "$name: skipped (deadline)"
+    continue
+  fi
+  run_one "$name" "$images" "$model" "$limit" "$flags" &
 done <"$bundle/$runs"
+wait
 exit 0
