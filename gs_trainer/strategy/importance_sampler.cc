@@ -39,6 +39,19 @@ double NormalizedEffectiveSampleSize(const std::vector<double>& w) {
   return sum * sum / (static_cast<double>(w.size()) * sum_sq);
 }
 
+double TotalVariationDistance(const std::vector<double>& a, const std::vector<double>& b) {
+  THROW_CHECK_EQ(a.size(), b.size());
+  double sa = 0, sb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sa += a[i];
+    sb += b[i];
+  }
+  if (!(sa > 0) || !(sb > 0)) return 0;
+  double tv = 0;
+  for (size_t i = 0; i < a.size(); ++i) tv += std::abs(a[i] / sa - b[i] / sb);
+  return 0.5 * tv;
+}
+
 std::string FormatImportanceDiagnostics(const ImportanceDiagnostics& d) {
   std::ostringstream s;
   s << std::setprecision(3) << "importance pass at iteration " << d.iteration << " (" << d.num_views << " views, "
@@ -46,7 +59,7 @@ std::string FormatImportanceDiagnostics(const ImportanceDiagnostics& d) {
     << "/" << d.importance_p50 << "/" << d.importance_p90 << "/" << d.importance_p99 << "/" << d.importance_max
     << ", " << 100 * d.fraction_above_tau_imp << " % above tau_imp, " << 100 * d.fraction_redundant
     << " % redundant; ESS/N birth " << d.ess_birth << ", relocation " << d.ess_relocation << " (opacity alone "
-    << d.ess_opacity << ")";
+    << d.ess_opacity << "); birth mass moved from vanilla " << d.tv_birth;
   return s.str();
 }
 
@@ -132,6 +145,7 @@ void ImportanceSampler::ComputeDiagnostics(const SamplerContext& ctx, double sec
   const std::vector<double> opacity(o.begin(), o.end());
   d.ess_opacity = NormalizedEffectiveSampleSize(opacity);
   d.ess_birth = NormalizedEffectiveSampleSize(options_.guided_birth ? guided : opacity);
+  d.tv_birth = options_.guided_birth ? TotalVariationDistance(guided, opacity) : 0;
   std::vector<double> live;
   const std::vector<double>& relocation = options_.guided_relocation ? guided : opacity;
   for (size_t i = 0; i < o.size(); ++i) {

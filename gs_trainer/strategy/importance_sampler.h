@@ -47,7 +47,13 @@ struct ImportanceDiagnostics {
   double ess_birth = 0;       // the guided birth weights
   double ess_relocation = 0;  // the guided relocation weights over the live Gaussians
   double ess_opacity = 0;     // plain opacity weights (vanilla MCMC), for comparison
+  // Total-variation distance between the guided birth distribution and vanilla MCMC's
+  // (opacity): the share of the sampling mass the guidance moves (0: none, 1: all).
+  double tv_birth = 0;
 };
+
+// Total-variation distance 0.5 sum |p - q| of the distributions proportional to a and b.
+double TotalVariationDistance(const std::vector<double>& a, const std::vector<double>& b);
 
 // Normalised effective sample size of non-negative weights (0 when all are 0 or none).
 double NormalizedEffectiveSampleSize(const std::vector<double>& weights);

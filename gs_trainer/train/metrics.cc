@@ -123,7 +123,7 @@ void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogR
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::ofstream f(tmp);
     f << "iteration,loss,l1,ssim,num_gaussians,seconds,reprojection_error,imp_iteration,imp_mean,imp_p50,imp_p90,"
-         "imp_p99,imp_max,imp_above_tau,red_above_tau,ess_birth,ess_relocation,ess_opacity\n";
+         "imp_p99,imp_max,imp_above_tau,red_above_tau,ess_birth,ess_relocation,ess_opacity,tv_birth\n";
     f.precision(7);
     for (const auto& r : rows) {
       f << r.iteration << "," << r.loss << "," << r.l1 << "," << r.ssim << "," << r.num_gaussians << "," << r.seconds
@@ -132,9 +132,10 @@ void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogR
       if (d.iteration >= 0) {
         f << "," << d.iteration << "," << d.importance_mean << "," << d.importance_p50 << "," << d.importance_p90 << ","
           << d.importance_p99 << "," << d.importance_max << "," << d.fraction_above_tau_imp << ","
-          << d.fraction_redundant << "," << d.ess_birth << "," << d.ess_relocation << "," << d.ess_opacity;
+          << d.fraction_redundant << "," << d.ess_birth << "," << d.ess_relocation << "," << d.ess_opacity << ","
+          << d.tv_birth;
       } else {
-        f << ",,,,,,,,,,,";
+        f << ",,,,,,,,,,,,";
       }
       f << "\n";
     }

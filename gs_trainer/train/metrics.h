@@ -77,7 +77,7 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& report);
 // training_log.csv, written atomically: iteration, loss, l1, ssim, num_gaussians, seconds,
 // reprojection_error, then the latest importance pass's diagnostics (imp_iteration, imp_mean,
 // imp_p50, imp_p90, imp_p99, imp_max, imp_above_tau, red_above_tau, ess_birth, ess_relocation,
-// ess_opacity; empty before the first pass).
+// ess_opacity, tv_birth; empty before the first pass).
 void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows);
 
 }  // namespace salientgs

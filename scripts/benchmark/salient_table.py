@@ -52,7 +52,7 @@ def main():
     def mean(xs):
         xs = [x for x in xs if x is not None]
         return (sum(xs) / len(xs), max(xs) - min(xs), len(xs)) if xs else (None, None, 0)
-    print("| scene | cap | variant | held-out PSNR (mean, spread, seeds) | vs vanilla | SSIM | Gaussians | train s | AUC@1 in -> out | last pass: s_imp p50/p90/p99, above tau, redundant, ESS birth/reloc/opacity |")
+    print("| scene | cap | variant | held-out PSNR (mean, spread, seeds) | vs vanilla | SSIM | Gaussians | train s | AUC@1 in -> out | last pass: s_imp p50/p90/p99, above tau, redundant, ESS birth/reloc/opacity, birth mass moved |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for (scene, cap, variant) in sorted(runs, key=lambda k: (k[0], k[1], k[2] != "full", k[2] != "vanilla", k[2])):
         rs = [r for _, r in runs[(scene, cap, variant)]]
@@ -66,9 +66,10 @@ def main():
         d = rs[0].get("diag")
         diag = "-"
         if d:
-            diag = "%.1f/%.1f/%.1f, %.0f %%, %.1f %%, %.2f/%.2f/%.2f" % (
+            diag = "%.1f/%.1f/%.1f, %.0f %%, %.2f %%, %.2f/%.2f/%.2f, %.2f" % (
                 float(d["imp_p50"]), float(d["imp_p90"]), float(d["imp_p99"]), 100 * float(d["imp_above_tau"]),
-                100 * float(d["red_above_tau"]), float(d["ess_birth"]), float(d["ess_relocation"]), float(d["ess_opacity"]))
+                100 * float(d["red_above_tau"]), float(d["ess_birth"]), float(d["ess_relocation"]), float(d["ess_opacity"]),
+                float(d.get("tv_birth") or 0))
         f = lambda x, q=2: "-" if x is None else f"{x:.{q}f}"
         vs = "-" if p is None or v is None or variant == "vanilla" else f"{p - v:+.2f}"
         auc = "-" if ai is None else f"{f(ai, 1)} -> {f(ao, 1)}"

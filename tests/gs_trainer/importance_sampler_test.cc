@@ -1,6 +1,6 @@
-// The importance-guided sampler (issue 6): unit-mean softplus factor, the
-// opacity mixing, the redundancy dead test, scores following population
-// changes, the switches, and MCMC with it never exceeding the cap.
+// The importance-guided sampler: unit-mean softplus factor, the opacity mixing,
+// the redundancy dead test, scores following population changes, the switches,
+// the per-pass diagnostics, and MCMC with it never exceeding the cap.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,6 +50,61 @@ ImportanceScores Scores(std::vector<float> importance, std::vector<float> redund
   s.redundancy = std::move(redundancy);
   s.num_views = 1;
   return s;
+}
+
+TEST(ImportanceDiagnostics, EffectiveSampleSizeAndMassMovedByHand) {
+  EXPECT_DOUBLE_EQ(NormalizedEffectiveSampleSize({1, 1, 1, 1}), 1.0);
+  EXPECT_DOUBLE_EQ(NormalizedEffectiveSampleSize({3, 0, 0, 0}), 0.25);
+  EXPECT_NEAR(NormalizedEffectiveSampleSize({2, 1, 1}), 16.0 / 18.0, 1e-12);
+  EXPECT_EQ(NormalizedEffectiveSampleSize({0, 0}), 0.0);
+  EXPECT_EQ(NormalizedEffectiveSampleSize({}), 0.0);
+  EXPECT_DOUBLE_EQ(TotalVariationDistance({1, 1}, {2, 0}), 0.5);
+  EXPECT_DOUBLE_EQ(TotalVariationDistance({1, 3}, {2, 6}), 0.0);
+}
+
+TEST(ImportanceDiagnostics, ComputedAtEachPass) {
+  ImportanceSamplerOptions so;
+  so.tau_imp = 5;
+  so.tau_red = 0.9;
+  ImportanceSampler sampler(so);
+  // Four Gaussians; the fake pass scores two of them, and Gaussian 3 is redundant.
+  const std::vector<float> o = {0.5f, 0.5f, 0.5f, 0.001f};
+  int passes = 0;
+  sampler.SetRefresh(100, 50, [&](int, Backend*, std::mt19937_64*) {
+    ++passes;
+    ImportanceScores s;
+    s.importance = {0, 10, 100, 0};
+    s.redundancy = {0, 0, 0.5f, 1};
+    s.num_views = 3;
+    return s;
+  });
+  SamplerContext early{50, &o, reinterpret_cast<Backend*>(1)};  // never dereferenced by the fake
+  sampler.SelectDead(early, 0.005);
+  EXPECT_EQ(sampler.Diagnostics(), nullptr);
+  SamplerContext ctx{100, &o, reinterpret_cast<Backend*>(1)};
+  sampler.SelectDead(ctx, 0.005);
+  ASSERT_NE(sampler.Diagnostics(), nullptr);
+  const ImportanceDiagnostics& d = *sampler.Diagnostics();
+  EXPECT_EQ(passes, 1);
+  EXPECT_EQ(d.iteration, 100);
+  EXPECT_EQ(d.num_views, 3);
+  EXPECT_EQ(d.num_gaussians, 4);
+  EXPECT_NEAR(d.importance_mean, 27.5, 1e-9);
+  EXPECT_NEAR(d.importance_p50, 5.0, 1e-6);  // between 0 and 10
+  EXPECT_EQ(d.importance_max, 100.0);
+  EXPECT_DOUBLE_EQ(d.fraction_above_tau_imp, 0.5);
+  EXPECT_DOUBLE_EQ(d.fraction_redundant, 0.25);
+  // The guided weights as the sampler draws them; relocation over the live ones (0, 1, 2).
+  const std::vector<double> guided = ImportanceWeights(o, ImportanceFactor({0, 10, 100, 0}, 5), 0.05);
+  EXPECT_NEAR(d.ess_birth, NormalizedEffectiveSampleSize(guided), 1e-12);
+  EXPECT_NEAR(d.ess_relocation, NormalizedEffectiveSampleSize({guided[0], guided[1], guided[2]}), 1e-12);
+  EXPECT_NEAR(d.ess_opacity, NormalizedEffectiveSampleSize({0.5, 0.5, 0.5, 0.001}), 1e-6);
+  EXPECT_GT(d.tv_birth, 0.3);  // most of the mass goes to Gaussian 2
+  EXPECT_NE(FormatImportanceDiagnostics(d).find("importance pass at iteration 100"), std::string::npos);
+  // The next pass only after the interval.
+  SamplerContext later{140, &o, reinterpret_cast<Backend*>(1)};
+  sampler.SelectDead(later, 0.005);
+  EXPECT_EQ(passes, 1);
 }
 
 TEST(ImportanceSampler, OpacitySamplerUntilScoresArrive) {
