@@ -9,6 +9,7 @@ find_package(SQLite3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
 # VLFeat (libvlfeat-dev) ships no CMake config.
 find_path(VLFEAT_INCLUDE_DIR vl/gmm.h REQUIRED)

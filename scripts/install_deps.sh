@@ -9,7 +9,7 @@ PACKAGES=(
   libboost-graph-dev libboost-program-options-dev
   libsqlite3-dev libvlfeat-dev libstb-dev
   libgoogle-glog-dev libgflags-dev libgtest-dev libgmock-dev
-  libjpeg-dev libpng-dev
+  libjpeg-dev libpng-dev nlohmann-json3-dev
   python3 python3-numpy
   imagemagick
   chromium

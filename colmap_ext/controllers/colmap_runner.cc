@@ -14,10 +14,28 @@
 
 namespace salientgs {
 
+namespace {
+
+// Whether `candidate` is this program, or our front-end installed elsewhere (it marks
+// itself with a sibling file): handing a command to it would run us again, forever.
+bool IsOurFrontEnd(const std::string& candidate) {
+  std::error_code ec;
+  const std::string self = std::filesystem::canonical(CurrentExecutablePath(), ec).string();
+  const std::string target = std::filesystem::canonical(candidate, ec).string();
+  if (!ec && target == self) return true;
+  return ExistsFile(candidate + ".salientgs") || (!target.empty() && ExistsFile(target + ".salientgs"));
+}
+
+}  // namespace
+
 std::string FindRealColmapExecutable() {
   if (const char* env = std::getenv("SALIENTGS_COLMAP_EXE"); env && *env) {
     if (access(env, X_OK) != 0) {
       THROW_ERROR("SALIENTGS_COLMAP_EXE=" << env << " is not an executable file");
+    }
+    if (IsOurFrontEnd(env)) {
+      THROW_ERROR("SALIENTGS_COLMAP_EXE=" << env << " is SalientGS's own `colmap` front-end, not COLMAP 3.8; "
+                  "point it at the real COLMAP executable (Debian: /usr/bin/colmap)");
     }
     return env;
   }
@@ -25,9 +43,7 @@ std::string FindRealColmapExecutable() {
   const std::string self = CurrentExecutablePath();
   const auto self_canonical = std::filesystem::canonical(self, ec).string();
   for (const auto& candidate : FindOnPath("colmap")) {
-    if (candidate == self || candidate == self_canonical) continue;
-    // Our front-end installed elsewhere marks itself with a sibling file.
-    if (ExistsFile(candidate + ".salientgs")) continue;
+    if (candidate == self || candidate == self_canonical || IsOurFrontEnd(candidate)) continue;
     return candidate;
   }
   THROW_ERROR("The real COLMAP executable was not found: set SALIENTGS_COLMAP_EXE or put "

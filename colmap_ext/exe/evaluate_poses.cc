@@ -7,6 +7,7 @@
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/global_sfm/pose_evaluation.h"
 #include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/logging.h"
 
 namespace salientgs {
 
@@ -18,7 +19,13 @@ int RunEvaluatePoses(int argc, char** argv) {
   if (!options.Parse(argc, argv)) return options.HelpRequested() ? 0 : 1;
   const Reconstruction model = ReadModel(model_path);
   const Reconstruction gt = ReadModel(gt_path);
-  std::cout << EvaluatePoses(model, gt).ToJson() << std::endl;
+  const PoseEvaluation evaluation = EvaluatePoses(model, gt);
+  // Fewer than two common images leave nothing to align or compare: an error, not a table of infs.
+  if (evaluation.num_registered < 2) {
+    THROW_ERROR("evaluate_poses: " << model_path << " and " << gt_path << " have " << evaluation.num_registered
+                                   << " image name(s) in common; at least 2 are needed");
+  }
+  std::cout << evaluation.ToJson() << std::endl;
   return 0;
 }
 

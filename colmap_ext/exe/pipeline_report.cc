@@ -6,13 +6,13 @@
 #include <fstream>
 #include <iostream>
 #include <iomanip>
-#include <regex>
 #include <sstream>
 
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/util/json.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
 
@@ -159,14 +159,6 @@ std::vector<std::pair<double, double>> ReadCsvSeries(const std::string& path, co
   return out;
 }
 
-// First number stored under "key" in a JSON text, or NaN.
-double JsonNumber(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\"\\s*:\\s*(-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (std::regex_search(json, m, re)) return std::stod(m[1]);
-  return std::numeric_limits<double>::quiet_NaN();
-}
-
 }  // namespace
 
 bool ImagesShareOneSize(const std::string& image_path) {
@@ -216,13 +208,13 @@ std::string SummarizeModel(const std::string& model_path) {
 }
 
 std::string SummarizeTraining(const std::string& gs_path) {
-  const std::string json = ReadTextFile(JoinPaths(gs_path, "metrics.json"));
+  const Json json = ReadJsonFile(JoinPaths(gs_path, "metrics.json"));
   std::ostringstream ss;
-  const bool held_out = json.find("\"split\": \"test\"") != std::string::npos;
-  ss << std::setprecision(4) << JsonNumber(json, "num_gaussians") << " Gaussians, "
-     << (held_out ? "held-out" : "training-view") << " PSNR " << JsonNumber(json, "mean_psnr") << " dB, SSIM "
-     << JsonNumber(json, "mean_ssim") << ", " << JsonNumber(json, "iterations_per_second") << " it/s";
-  const double fitted = JsonNumber(json, "mean_psnr_pose_fit");
+  const bool held_out = json.value("split", "") == "test";
+  ss << std::setprecision(4) << JsonNumberOr(json, "num_gaussians") << " Gaussians, "
+     << (held_out ? "held-out" : "training-view") << " PSNR " << JsonNumberOr(json, "mean_psnr") << " dB, SSIM "
+     << JsonNumberOr(json, "mean_ssim") << ", " << JsonNumberOr(json, "iterations_per_second") << " it/s";
+  const double fitted = JsonNumberOr(json, "mean_psnr_pose_fit");
   if (std::isfinite(fitted)) ss << ", PSNR after the held-out pose fit " << fitted << " dB";
   return ss.str();
 }

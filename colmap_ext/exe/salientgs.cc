@@ -38,6 +38,7 @@ int RunSalientGs(int argc, char** argv) {
   }
   if (!manager.Parse(argc, argv)) return manager.HelpRequested() ? 0 : 1;
   if (!options.Check()) return 1;
+  FindRealColmapExecutable();  // before anything is written: its stages need the real COLMAP
   for (const auto& section : PipelineOptions::kForwardedSections) {
     options.forwarded[section] = manager.PassThroughArgs(section);
   }

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "colmap_ext/global_sfm/geometry.h"
+#include "colmap_ext/util/json.h"
 
 namespace salientgs {
 
@@ -134,19 +135,21 @@ PoseEvaluation EvaluatePoses(const Reconstruction& model, const Reconstruction& 
 }
 
 std::string PoseEvaluation::ToJson() const {
-  std::ostringstream out;
-  out << std::setprecision(6) << "{\"num_gt_images\": " << num_gt_images << ", \"num_registered\": " << num_registered
-      << ", \"median_rotation_error_deg\": " << median_rotation_error
-      << ", \"max_rotation_error_deg\": " << max_rotation_error << ", \"median_center_error\": " << median_center_error
-      << ", \"median_relative_center_error\": " << median_relative_center_error
-      << ", \"median_relative_rotation_error_deg\": " << median_relative_rotation_error
-      << ", \"median_relative_translation_error_deg\": " << median_relative_translation_error
-      << ", \"auc1\": " << auc1 << ", \"auc3\": " << auc3 << ", \"auc5\": " << auc5 << ", \"focal_lengths\": {";
-  for (size_t k = 0; k < focal_lengths.size(); ++k) {
-    out << (k ? ", " : "") << "\"" << focal_lengths[k].first << "\": " << focal_lengths[k].second;
-  }
-  out << "}}";
-  return out.str();
+  Json focal = Json::object();
+  for (const auto& [id, f] : focal_lengths) focal[id] = JsonNumber(f);
+  const Json js = {{"num_gt_images", num_gt_images},
+                   {"num_registered", num_registered},
+                   {"median_rotation_error_deg", JsonNumber(median_rotation_error)},
+                   {"max_rotation_error_deg", JsonNumber(max_rotation_error)},
+                   {"median_center_error", JsonNumber(median_center_error)},
+                   {"median_relative_center_error", JsonNumber(median_relative_center_error)},
+                   {"median_relative_rotation_error_deg", JsonNumber(median_relative_rotation_error)},
+                   {"median_relative_translation_error_deg", JsonNumber(median_relative_translation_error)},
+                   {"auc1", JsonNumber(auc1)},
+                   {"auc3", JsonNumber(auc3)},
+                   {"auc5", JsonNumber(auc5)},
+                   {"focal_lengths", focal}};
+  return js.dump();
 }
 
 }  // namespace salientgs

@@ -105,6 +105,12 @@ void Camera::Verify() const {
                             << params[i] << ")");
     }
   }
+  for (int i : info.focal_idxs) {
+    if (!(params[i] > 0)) {
+      THROW_ERROR("Camera " << camera_id << " (" << info.name << ") has the focal length " << params[i]
+                            << "; it must be positive");
+    }
+  }
 }
 
 }  // namespace salientgs

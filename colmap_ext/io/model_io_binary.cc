@@ -1,5 +1,6 @@
 // cameras.bin / images.bin / points3D.bin exactly as COLMAP 3.8 writes them:
 // little-endian, packed, counts as uint64 (colmap_interface.md section 8).
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -164,6 +165,9 @@ void ParseImagesBinary(const std::string& bytes, const std::string& source,
       p.xy.x() = in.Read<double>("point2D x");
       p.xy.y() = in.Read<double>("point2D y");
       p.point3D_id = in.Read<point3D_t>("point2D point3D_id");
+      if (!p.xy.allFinite()) {
+        THROW_ERROR(source << ": image " << image.image_id << " has a non-finite 2D point");
+      }
     }
     WithSource(source, [&] { reconstruction->AddImage(std::move(image)); });
   }
@@ -184,6 +188,9 @@ void ParsePoints3DBinary(const std::string& bytes, const std::string& source,
     for (int k = 0; k < 3; ++k) point.xyz(k) = in.Read<double>("xyz");
     for (int k = 0; k < 3; ++k) point.color(k) = in.Read<uint8_t>("color");
     point.error = in.Read<double>("error");
+    if (!point.xyz.allFinite() || !std::isfinite(point.error)) {
+      THROW_ERROR(source << ": 3D point " << id << " has a non-finite position or error");
+    }
     const uint64_t track_length = in.ReadCount("track length", 4 + 4);
     point.track.resize(track_length);
     for (TrackElement& el : point.track) {

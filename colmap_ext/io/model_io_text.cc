@@ -54,6 +54,8 @@ class TextReader {
         Fail(std::string("cannot parse ") + what + " '" + token + "' as a number");
       }
     }
+    // strtod reads "inf" and "nan"; no field of a model may hold them (as the binary reader).
+    if (!std::isfinite(v)) Fail(std::string(what) + " '" + token + "' is not a finite number");
     return v;
   }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/util/json.h"
 #include "colmap_ext/util/logging.h"
 #include "gs_trainer/render/cpu/ssim.h"
 
@@ -17,15 +18,6 @@ std::vector<double> Clamped(const std::vector<float>& v) {
   std::vector<double> out(v.size());
   for (size_t i = 0; i < v.size(); ++i) out[i] = std::min(1.0, std::max(0.0, static_cast<double>(v[i])));
   return out;
-}
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace
@@ -63,60 +55,55 @@ double MeanOf(const std::vector<ViewMetrics>& views, double ViewMetrics::*field)
   for (const auto& v : views) s += v.*field;
   return s / views.size();
 }
-// JSON has no NaN: null instead.
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(8) << v;
-  return s.str();
-}
 }  // namespace
 
 double TrainingReport::MeanPsnrPoseFit() const { return MeanOf(views, &ViewMetrics::psnr_pose_fit); }
 double TrainingReport::MeanSsimPoseFit() const { return MeanOf(views, &ViewMetrics::ssim_pose_fit); }
 
 void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
-  std::ostringstream js;
-  js << std::setprecision(8);
-  js << "{\n  \"device\": " << JsonString(r.device) << ",\n  \"split\": " << JsonString(r.split)
-     << ",\n  \"iterations\": " << r.iterations << ",\n  \"num_gaussians\": " << r.num_gaussians
-     << ",\n  \"train_seconds\": " << r.train_seconds << ",\n  \"iterations_per_second\": "
-     << r.iterations_per_second << ",\n  \"peak_gpu_memory_bytes\": " << r.peak_gpu_memory_bytes
-     << ",\n  \"mean_psnr\": " << r.MeanPsnr() << ",\n  \"mean_ssim\": " << r.MeanSsim()
-     << ",\n  \"mean_psnr_pose_fit\": " << JsonNumber(r.MeanPsnrPoseFit())
-     << ",\n  \"mean_ssim_pose_fit\": " << JsonNumber(r.MeanSsimPoseFit());
+  Json js;
+  js["device"] = r.device;
+  js["split"] = r.split;
+  js["iterations"] = r.iterations;
+  js["num_gaussians"] = r.num_gaussians;
+  js["train_seconds"] = JsonNumber(r.train_seconds);
+  js["iterations_per_second"] = JsonNumber(r.iterations_per_second);
+  js["peak_gpu_memory_bytes"] = r.peak_gpu_memory_bytes;
+  js["mean_psnr"] = JsonNumber(r.MeanPsnr());
+  js["mean_ssim"] = JsonNumber(r.MeanSsim());
+  js["mean_psnr_pose_fit"] = JsonNumber(r.MeanPsnrPoseFit());
+  js["mean_ssim_pose_fit"] = JsonNumber(r.MeanSsimPoseFit());
   const PoseRefinementSummary& p = r.poses;
-  js << ",\n  \"pose_refinement\": {\"enabled\": " << (p.enabled ? "true" : "false")
-     << ", \"num_views\": " << p.num_views << ", \"median_rotation_change_deg\": " << p.median_rotation_change_deg
-     << ", \"max_rotation_change_deg\": " << p.max_rotation_change_deg
-     << ", \"median_center_change\": " << p.median_center_change << ", \"max_center_change\": " << p.max_center_change
-     << ", \"final_reprojection_error_px\": " << p.final_reprojection_error
-     << ", \"median_track_point_change\": " << p.median_track_point_change
-     << ", \"max_track_point_change\": " << p.max_track_point_change << "}";
-  js << ",\n  \"intrinsics_refinement\": {\"enabled\": " << (r.intrinsics.empty() ? "false" : "true")
-     << ", \"cameras\": [";
-  for (size_t i = 0; i < r.intrinsics.size(); ++i) {
-    const IntrinsicsChange& k = r.intrinsics[i];
-    js << (i ? ", " : "") << "{\"camera_id\": " << k.camera_id << ", \"fx\": [" << k.fx_before << ", " << k.fx_after
-       << "], \"fy\": [" << k.fy_before << ", " << k.fy_after << "], \"cx\": [" << k.cx_before << ", " << k.cx_after
-       << "], \"cy\": [" << k.cy_before << ", " << k.cy_after << "]}";
+  js["pose_refinement"] = {{"enabled", p.enabled},
+                           {"num_views", p.num_views},
+                           {"median_rotation_change_deg", JsonNumber(p.median_rotation_change_deg)},
+                           {"max_rotation_change_deg", JsonNumber(p.max_rotation_change_deg)},
+                           {"median_center_change", JsonNumber(p.median_center_change)},
+                           {"max_center_change", JsonNumber(p.max_center_change)},
+                           {"final_reprojection_error_px", JsonNumber(p.final_reprojection_error)},
+                           {"median_track_point_change", JsonNumber(p.median_track_point_change)},
+                           {"max_track_point_change", JsonNumber(p.max_track_point_change)}};
+  Json cameras = Json::array();
+  for (const IntrinsicsChange& k : r.intrinsics) {
+    cameras.push_back({{"camera_id", k.camera_id},
+                       {"fx", {JsonNumber(k.fx_before), JsonNumber(k.fx_after)}},
+                       {"fy", {JsonNumber(k.fy_before), JsonNumber(k.fy_after)}},
+                       {"cx", {JsonNumber(k.cx_before), JsonNumber(k.cx_after)}},
+                       {"cy", {JsonNumber(k.cy_before), JsonNumber(k.cy_after)}}});
   }
-  js << "]}";
-  js << ",\n  \"views\": [";
-  for (size_t i = 0; i < r.views.size(); ++i) {
-    const ViewMetrics& v = r.views[i];
-    js << (i ? "," : "") << "\n    {\"name\": " << JsonString(v.name) << ", \"psnr\": " << v.psnr
-       << ", \"ssim\": " << v.ssim << ", \"psnr_pose_fit\": " << JsonNumber(v.psnr_pose_fit)
-       << ", \"ssim_pose_fit\": " << JsonNumber(v.ssim_pose_fit)
-       << ", \"pose_fit_rotation_deg\": " << v.pose_fit_rotation_deg
-       << ", \"pose_fit_center_change\": " << v.pose_fit_center_change << "}";
+  js["intrinsics_refinement"] = {{"enabled", !r.intrinsics.empty()}, {"cameras", cameras}};
+  Json views = Json::array();
+  for (const ViewMetrics& v : r.views) {
+    views.push_back({{"name", v.name},
+                     {"psnr", JsonNumber(v.psnr)},
+                     {"ssim", JsonNumber(v.ssim)},
+                     {"psnr_pose_fit", JsonNumber(v.psnr_pose_fit)},
+                     {"ssim_pose_fit", JsonNumber(v.ssim_pose_fit)},
+                     {"pose_fit_rotation_deg", JsonNumber(v.pose_fit_rotation_deg)},
+                     {"pose_fit_center_change", JsonNumber(v.pose_fit_center_change)}});
   }
-  js << "\n  ]\n}\n";
-  WriteFileAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << js.str();
-    if (!out) THROW_ERROR("Cannot write " << path);
-  });
+  js["views"] = views;
+  WriteJsonFile(path, js);
 }
 
 void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows) {

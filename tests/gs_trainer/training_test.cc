@@ -17,6 +17,7 @@
 #include "gs_trainer/train/gs_train.h"
 #include "gs_trainer/train/trainer.h"
 #include "tests/gs_trainer/tiny_scene.h"
+#include "colmap_ext/util/json.h"
 #include "tests/testing/testing.h"
 
 namespace salientgs {
@@ -269,10 +270,11 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
   EXPECT_EQ(side.height, 32);
   const GaussianParams ply = ReadGaussianPly(JoinPaths(out, "point_cloud.ply"));
   EXPECT_EQ(static_cast<int64_t>(ply.Size()), report.num_gaussians);
-  const std::string json = ReadTextFile(JoinPaths(out, "metrics.json"));
-  EXPECT_NE(json.find("\"mean_psnr\""), std::string::npos);
-  EXPECT_NE(json.find("\"view_08.png\""), std::string::npos);
-  EXPECT_NE(json.find("\"mean_psnr_pose_fit\""), std::string::npos);
+  const Json json = ReadJsonFile(JoinPaths(out, "metrics.json"));  // valid JSON, parsed
+  EXPECT_NEAR(json["mean_psnr"].get<double>(), report.MeanPsnr(), 1e-9);
+  EXPECT_EQ(json["views"][1]["name"], "view_08.png");
+  EXPECT_NEAR(json["mean_psnr_pose_fit"].get<double>(), report.MeanPsnrPoseFit(), 1e-9);
+  EXPECT_EQ(json["pose_refinement"]["num_views"], 7);
   EXPECT_TRUE(std::isfinite(report.MeanPsnrPoseFit()));
   EXPECT_TRUE(report.poses.enabled);
   EXPECT_GT(report.poses.max_rotation_change_deg, 0.0);  // training views moved ...

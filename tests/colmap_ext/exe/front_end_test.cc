@@ -1,6 +1,7 @@
 // Drives the built `colmap` front-end as a user would.
 #include <fstream>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -81,6 +82,46 @@ TEST(FrontEnd, MissingRealColmapIsAClearError) {
   const FrontEndRun run = RunFrontEnd({"mapper"}, dir, {{"SALIENTGS_COLMAP_EXE", dir.File("nothing")}});
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.output.find("SALIENTGS_COLMAP_EXE"), std::string::npos) << run.output;
+}
+
+TEST(FrontEnd, ColmapExecutableThatIsOurselvesIsAClearError) {
+  // Pointing SALIENTGS_COLMAP_EXE at our own front-end (directly or through a link) used to hand
+  // every forwarded command back to ourselves, forever.
+  testing::TempDir dir;
+  const std::string link = dir.File("colmap");
+  ASSERT_EQ(symlink(testing::FrontEndExecutable().c_str(), link.c_str()), 0);
+  for (const std::string& exe : {testing::FrontEndExecutable(), link}) {
+    const FrontEndRun run = RunFrontEnd({"mapper", "--help"}, dir, {{"SALIENTGS_COLMAP_EXE", exe}});
+    EXPECT_EQ(run.exit_code, 1) << exe;
+    EXPECT_NE(run.output.find("own `colmap` front-end"), std::string::npos) << run.output;
+  }
+  // Our pipeline's own COLMAP stages see the same error, before anything is written.
+  const std::string images = dir.File("images");
+  CreateDirIfNotExists(images);
+  std::ofstream(JoinPaths(images, "a.jpg")) << "not decoded before the check";
+  const FrontEndRun run = RunFrontEnd({"salientgs", "--image_path", images, "--workspace_path", dir.File("ws")}, dir,
+                                      {{"SALIENTGS_COLMAP_EXE", link}});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("own `colmap` front-end"), std::string::npos) << run.output;
+  EXPECT_FALSE(ExistsDir(dir.File("ws")));
+}
+
+TEST(FrontEnd, EvaluatePosesWithoutCommonImagesIsAnErrorNotInfinities) {
+  testing::TempDir dir;
+  const std::string a = dir.File("a"), b = dir.File("b");
+  CreateDirIfNotExists(a);
+  CreateDirIfNotExists(b);
+  auto write_model = [](const std::string& path, const std::string& name) {
+    std::ofstream(JoinPaths(path, "cameras.txt")) << "1 PINHOLE 100 100 100 100 50 50\n";
+    std::ofstream(JoinPaths(path, "images.txt")) << "1 1 0 0 0 0 0 0 1 " << name << "\n\n";
+    std::ofstream(JoinPaths(path, "points3D.txt")) << "";
+  };
+  write_model(a, "x.jpg");
+  write_model(b, "y.jpg");
+  const FrontEndRun run = RunFrontEnd({"evaluate_poses", "--model_path", a, "--gt_path", b}, dir);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("0 image name(s) in common"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("inf"), std::string::npos) << run.output;
 }
 
 TEST(FrontEnd, OurCommandsAnswerHelp) {

@@ -2,6 +2,7 @@
 // file, never a crash, hang or giant allocation.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "colmap_ext/io/model_io.h"
@@ -177,6 +178,37 @@ TEST(BadModelInput, InconsistentModelIsRejected) {
   }
 }
 
+// The binary reader rejects what the text reader does: non-finite points and 2D points, no focal length.
+TEST_F(BadBinaryInput, NonFiniteValuesAndNonPositiveFocalLengthsAreRejected) {
+  const Reconstruction good = ReadModel(tmp_.path());
+  auto rejects = [&](Reconstruction rec, const char* word) {
+    TempDir dir;
+    WriteModel(dir.path(), rec, ModelFormat::kBinary);
+    try {
+      ReadModel(dir.path());
+      ADD_FAILURE() << "accepted a model with a bad " << word;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  };
+  {
+    Reconstruction rec = good;
+    rec.GetPoint3D(rec.Point3DIds()[0]).xyz.x() = std::numeric_limits<double>::infinity();
+    rejects(rec, "non-finite position");
+  }
+  {
+    Reconstruction rec = good;
+    rec.GetImage(rec.ImageIds()[0]).points2D[0].xy.y() = std::numeric_limits<double>::quiet_NaN();
+    rejects(rec, "non-finite 2D point");
+  }
+  {
+    Reconstruction rec = good;
+    Camera& camera = rec.GetCamera(rec.CameraIds()[0]);
+    camera.params[GetCameraModelInfo(camera.model_id).focal_idxs[0]] = 0;
+    rejects(rec, "focal length");
+  }
+}
+
 TEST(BadModelInput, BadTextLinesNameFileAndLine) {
   TempDir tmp;
   const std::vector<std::pair<std::string, std::string>> bad_cameras = {
@@ -186,6 +218,12 @@ TEST(BadModelInput, BadTextLinesNameFileAndLine) {
       {"1 PINHOLE -10 10 1 2 3 4\n", "WIDTH"},
       {"1 PINHOLE 10 10 1 2 3 abc\n", "abc"},
       {"1 PINHOLE 10 10 1 2 3 4\n1 PINHOLE 10 10 1 2 3 4\n", "twice"},
+      {"1 PINHOLE 10 10 inf 2 3 4\n", "finite"},          // non-finite values
+      {"1 PINHOLE 10 10 1 nan 3 4\n", "finite"},
+      {"1 SIMPLE_RADIAL 10 10 1 2 3 -inf\n", "finite"},
+      {"1 PINHOLE 10 10 0 2 3 4\n", "focal length"},      // no focal length
+      {"1 SIMPLE_PINHOLE 10 10 -5 3 4\n", "focal length"},
+      {"1 PINHOLE 10 10 100 -1 3 4\n", "focal length"},
   };
   for (const auto& [text, word] : bad_cameras) {
     WriteBytes(tmp.File("cameras.txt"), "# header\n" + text);
@@ -211,11 +249,31 @@ TEST(BadModelInput, BadTextLinesNameFileAndLine) {
     Reconstruction rec;
     EXPECT_THROW(ReadImagesText(tmp.File("images.txt"), &rec), Error) << text;
   }
+  // Every pose and 2D point field rejects inf and nan, naming the line.
+  const std::vector<std::string> non_finite_images = {
+      "1 1 0 0 0 inf 0 0 1 a.jpg\n\n",  "1 1 0 0 0 0 nan 0 1 a.jpg\n\n", "1 1 0 0 0 0 0 -inf 1 a.jpg\n\n",
+      "1 nan 0 0 0 0 0 0 1 a.jpg\n\n",  "1 1 0 inf 0 0 0 0 1 a.jpg\n\n",  "1 1 0 0 0 0 0 0 1 a.jpg\nnan 2 -1\n",
+      "1 1 0 0 0 0 0 0 1 a.jpg\n1 inf -1\n",
+  };
+  for (const std::string& text : non_finite_images) {
+    WriteBytes(tmp.File("images.txt"), text);
+    Reconstruction rec;
+    try {
+      ReadImagesText(tmp.File("images.txt"), &rec);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("images.txt line "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
+    }
+  }
   const std::vector<std::string> bad_points = {
       "1 0 0 0 1 2 3\n",            // no error field
       "1 0 0 0 1 2 256 0.5\n",      // color out of range
       "1 0 0 0 1 2 3 0.5 7\n",      // half a track element
       "0 0 0 0 1 2 3 0.5\n",        // id 0
+      "1 inf 0 0 1 2 3 0.5\n",      // non-finite position
+      "1 0 nan 0 1 2 3 0.5\n",
+      "1 0 0 0 1 2 3 nan\n",        // non-finite error
   };
   for (const std::string& text : bad_points) {
     WriteBytes(tmp.File("points3D.txt"), text);
