@@ -23,9 +23,8 @@ int RunGsTrain(int argc, char** argv) {
     return 1;
   }
   try {
-    CreateDirIfNotExists(output_path);
-    om.WriteIni(JoinPaths(output_path, "gs_train.ini"));
-    RunGsTrainImpl(image_path, input_path, output_path, options);
+    RunGsTrainImpl(image_path, input_path, output_path, options,
+                   [&](const std::string& dir) { om.WriteIni(JoinPaths(dir, "gs_train.ini")); });
   } catch (const std::exception& e) {
     std::cerr << "colmap gs_train: " << e.what() << std::endl;
     return 1;

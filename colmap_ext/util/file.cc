@@ -102,6 +102,27 @@ void WriteFileAtomically(const std::string& path,
   }
 }
 
+void MoveDirIntoPlace(const std::string& filled, const std::string& dir) {
+  std::string clean = dir;
+  while (clean.size() > 1 && clean.back() == '/') clean.pop_back();
+  std::error_code ec;
+  if (ExistsDir(clean)) {
+    const std::string old = TemporarySiblingPath(clean + ".old");
+    fs::rename(clean, old, ec);
+    if (ec) THROW_ERROR("Cannot replace folder " << clean << ": " << ec.message());
+    fs::rename(filled, clean, ec);
+    if (ec) {
+      std::error_code ec2;
+      fs::rename(old, clean, ec2);  // restore the previous output
+      THROW_ERROR("Cannot move the written folder " << filled << " into place at " << clean << ": " << ec.message());
+    }
+    fs::remove_all(old, ec);
+  } else {
+    fs::rename(filled, clean, ec);
+    if (ec) THROW_ERROR("Cannot move the written folder " << filled << " into place at " << clean << ": " << ec.message());
+  }
+}
+
 void WriteDirAtomically(const std::string& dir,
                         const std::function<void(const std::string&)>& write) {
   std::string clean = dir;
@@ -113,32 +134,10 @@ void WriteDirAtomically(const std::string& dir,
   if (ec) THROW_ERROR("Cannot create temporary folder " << tmp << ": " << ec.message());
   try {
     write(tmp);
+    MoveDirIntoPlace(tmp, clean);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
-  }
-  if (ExistsDir(clean)) {
-    const std::string old = TemporarySiblingPath(clean + ".old");
-    fs::rename(clean, old, ec);
-    if (ec) {
-      fs::remove_all(tmp, ec);
-      THROW_ERROR("Cannot replace folder " << clean << ": " << ec.message());
-    }
-    fs::rename(tmp, clean, ec);
-    if (ec) {
-      std::error_code ec2;
-      fs::rename(old, clean, ec2);  // restore the previous output
-      fs::remove_all(tmp, ec2);
-      THROW_ERROR("Cannot move the written folder into place at " << clean << ": " << ec.message());
-    }
-    fs::remove_all(old, ec);
-  } else {
-    fs::rename(tmp, clean, ec);
-    if (ec) {
-      std::error_code ec2;
-      fs::remove_all(tmp, ec2);
-      THROW_ERROR("Cannot move the written folder into place at " << clean << ": " << ec.message());
-    }
   }
 }
 

@@ -32,5 +32,8 @@ void WriteFileAtomically(const std::string& path,
 // replaces `dir` (an existing `dir` is removed only after the write succeeded).
 void WriteDirAtomically(const std::string& dir,
                         const std::function<void(const std::string& tmp_dir)>& write);
+// The second half of WriteDirAtomically: the finished folder `filled` (a sibling
+// of `dir`) replaces `dir`; on failure the previous `dir` is restored.
+void MoveDirIntoPlace(const std::string& filled, const std::string& dir);
 
 }  // namespace salientgs

@@ -90,6 +90,7 @@ void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
     w.Pod<int32_t>(c.order_position);
     w.Vector(c.pose_state);
     w.Vector(c.intrinsics_state);
+    w.String(c.scene_fingerprint);
     w.Vector(c.held_out_pose_state);
     w.Vector(c.track_points.xyz);
     w.Vector(c.track_points.m);
@@ -128,6 +129,7 @@ TrainingCheckpoint ReadCheckpoint(const std::string& path) {
   c.pose_state = r.Vector<double>();
   if (version >= 3) c.intrinsics_state = r.Vector<double>();
   if (version >= 4) {
+    c.scene_fingerprint = r.String();
     c.held_out_pose_state = r.Vector<double>();
     c.track_points.xyz = r.Vector<float>();
     c.track_points.m = r.Vector<float>();

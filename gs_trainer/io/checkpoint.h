@@ -15,6 +15,7 @@ namespace salientgs {
 struct TrainingCheckpoint {
   int iteration = 0;            // completed iterations
   int num_train_views = 0;      // guards against resuming on other data
+  std::string scene_fingerprint;  // SceneFingerprint of the data it was written for (empty before v4)
   GaussianParams params;
   OptimizerState optimizer;
   std::string rng_state;        // std::mt19937_64 as written by operator<<

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <exception>
+#include <functional>
+#include <sstream>
 #include <unordered_map>
 
 #include "colmap_ext/util/file.h"
@@ -158,6 +160,24 @@ TrainingScene AssembleTrainingScene(const Reconstruction& reconstruction, std::v
     scene.extent = 1.0;
   }
   return scene;
+}
+
+std::string SceneFingerprint(const TrainingScene& scene) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const auto* views : {&scene.train, &scene.test}) {
+    for (const TrainingView& v : *views) {
+      const RenderCamera& c = v.camera;
+      s << v.name << ' ' << c.width << ' ' << c.height << ' ' << c.fx << ' ' << c.fy << ' ' << c.cx << ' ' << c.cy;
+      for (float x : c.cam_from_world) s << ' ' << x;
+      s << '\n';
+    }
+    s << "|\n";
+  }
+  s << scene.points.size();
+  std::ostringstream hex;
+  hex << std::hex << std::hash<std::string>{}(s.str()) << '-' << scene.train.size() << '-' << scene.test.size();
+  return hex.str();
 }
 
 TrainingScene LoadTrainingScene(const Reconstruction& reconstruction, const std::string& image_path,

@@ -59,6 +59,10 @@ TrainingView MakeTrainingView(const Camera& camera, const Image& image, const Bi
 // Sorts `views` by name, splits them, copies the points, computes the extent.
 TrainingScene AssembleTrainingScene(const Reconstruction& reconstruction, std::vector<TrainingView> views,
                                     const SceneLoadOptions& options);
+// What a checkpoint must have been written for: the views (names, split, sizes,
+// input intrinsics and poses) and the point count, as one printable hash.
+std::string SceneFingerprint(const TrainingScene& scene);
+
 // Reads every registered image of `reconstruction` from `image_path`.
 TrainingScene LoadTrainingScene(const Reconstruction& reconstruction, const std::string& image_path,
                                 const SceneLoadOptions& options);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
@@ -119,11 +120,19 @@ void WriteRefinedModel(const std::string& sparse_dir, const Reconstruction& inpu
 
 }  // namespace
 
+std::string GsTrainWorkPath(const std::string& output_path) {
+  std::string clean = output_path;
+  while (clean.size() > 1 && clean.back() == '/') clean.pop_back();
+  return clean + ".partial";
+}
+
 TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& input_path,
-                              const std::string& output_path, const GsTrainOptions& options) {
+                              const std::string& output_path, const GsTrainOptions& options,
+                              const std::function<void(const std::string& dir)>& write_settings) {
   if (!options.Check()) THROW_ERROR("invalid --GsTrain options (see the log above)");
   Timer total;
   RequireDir(input_path, "--input_path");
+  if (ExistsFile(output_path)) THROW_ERROR("--output_path " << output_path << " is a file, not a folder");
   const Reconstruction reconstruction = ReadModel(input_path);
   SceneLoadOptions load;
   load.downscale = options.downscale;
@@ -132,21 +141,40 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
   load.background = options.BackgroundColor();
   const TrainingScene scene = LoadTrainingScene(reconstruction, image_path, load);
 
-  CreateDirIfNotExists(output_path);
-  const std::string checkpoint_path = JoinPaths(output_path, "checkpoint");
+  // Every input is read: from here on the run writes, but only into its working folder.
+  const std::string work = GsTrainWorkPath(output_path);
+  const std::string checkpoint_path = JoinPaths(work, "checkpoint");
+  std::string resume_from;
+  if (options.resume) {
+    const std::string finished = JoinPaths(output_path, "checkpoint");
+    resume_from = ExistsFile(checkpoint_path) ? checkpoint_path : ExistsFile(finished) ? finished : "";
+    if (resume_from.empty()) {
+      THROW_ERROR("--GsTrain.resume 1: there is no checkpoint to resume, neither an interrupted run's ("
+                  << checkpoint_path << ") nor a finished one's (" << finished << ")");
+    }
+  }
   std::unique_ptr<Backend> backend = CreateBackend(options.device);
   GsTrainer trainer(options, &scene, std::move(backend));
   if (options.resume) {
-    trainer.Restore(ReadCheckpoint(checkpoint_path));
+    try {
+      trainer.Restore(ReadCheckpoint(resume_from));
+    } catch (const Error& e) {
+      THROW_ERROR("Cannot resume from " << resume_from << ": " << e.what());
+    }
+    LOG(INFO) << "Resuming from " << resume_from;
   } else {
+    if (ExistsDir(work)) LOG(WARNING) << "Replacing the unfinished run in " << work << " (--GsTrain.resume 1 continues one)";
+    std::filesystem::remove_all(work);
     trainer.Initialize();
   }
-  LOG(INFO) << "Training " << options.iterations << " iterations on " << trainer.backend()->Name();
+  CreateDirIfNotExists(work);
+  if (write_settings) write_settings(work);
+  LOG(INFO) << "Training " << options.iterations << " iterations on " << trainer.backend()->Name() << " in " << work;
   trainer.TrainUntil(options.iterations, checkpoint_path);
 
   GaussianParams params;
   trainer.backend()->ReadParameters(&params);
-  WriteGaussianPly(JoinPaths(output_path, "point_cloud.ply"), params);
+  WriteGaussianPly(JoinPaths(work, "point_cloud.ply"), params);
 
   TrainingReport report;
   report.device = trainer.backend()->Name();
@@ -157,7 +185,7 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
   report.peak_gpu_memory_bytes = trainer.backend()->PeakDeviceMemoryBytes();
   const bool held_out = !scene.test.empty();
   report.split = held_out ? "test" : "train";
-  const std::string render_dir = JoinPaths(output_path, "renders");
+  const std::string render_dir = JoinPaths(work, "renders");
   if (held_out && options.save_renders) {
     WriteDirAtomically(render_dir, [&](const std::string& tmp) { report.views = trainer.EvaluateHeldOut(tmp); });
   } else if (held_out) {
@@ -170,9 +198,10 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
   for (const IntrinsicsChange& k : report.intrinsics)
     LOG(INFO) << "Camera " << k.camera_id << ": focal " << k.fx_before << " -> " << k.fx_after << ", principal point ("
               << k.cx_before << ", " << k.cy_before << ") -> (" << k.cx_after << ", " << k.cy_after << ")";
-  WriteRefinedModel(JoinPaths(output_path, "sparse"), reconstruction, scene, trainer, report.intrinsics);
-  WriteMetricsJson(JoinPaths(output_path, "metrics.json"), report);
-  WriteTrainingLogCsv(JoinPaths(output_path, "training_log.csv"), trainer.training_log());
+  WriteRefinedModel(JoinPaths(work, "sparse"), reconstruction, scene, trainer, report.intrinsics);
+  WriteTrainingLogCsv(JoinPaths(work, "training_log.csv"), trainer.training_log());
+  WriteMetricsJson(JoinPaths(work, "metrics.json"), report);  // last: its presence marks a finished run
+  MoveDirIntoPlace(work, output_path);
   LOG(INFO) << "gs_train done in " << total.ElapsedSeconds() << " s: " << report.num_gaussians << " Gaussians, "
             << report.iterations << " iterations in " << report.train_seconds << " s ("
             << report.iterations_per_second << " it/s), " << report.split << " PSNR " << report.MeanPsnr()

@@ -257,6 +257,10 @@ void GsTrainer::Initialize() {
 }
 
 void GsTrainer::Restore(const TrainingCheckpoint& c) {
+  if (!c.scene_fingerprint.empty() && c.scene_fingerprint != SceneFingerprint(*scene_)) {
+    THROW_ERROR("the checkpoint was written for another model, split or image size (other --input_path, "
+                "--GsTrain.downscale or --GsTrain.eval?)");
+  }
   THROW_CHECK_MSG(c.num_train_views == static_cast<int>(scene_->train.size()),
                   "the checkpoint was written for " << c.num_train_views << " training views, this scene has "
                                                     << scene_->train.size() << " (other data or --GsTrain.eval?)");
@@ -310,6 +314,7 @@ TrainingCheckpoint GsTrainer::MakeCheckpoint() const {
   TrainingCheckpoint c;
   c.iteration = iteration_;
   c.num_train_views = static_cast<int>(scene_->train.size());
+  c.scene_fingerprint = SceneFingerprint(*scene_);
   backend_->ReadParameters(&c.params);
   backend_->ReadOptimizerState(&c.optimizer);
   std::ostringstream rs;

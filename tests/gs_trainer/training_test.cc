@@ -3,8 +3,12 @@
 // entry point must write its outputs and reject bad input.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <iostream>
 #include <limits>
 
@@ -18,6 +22,13 @@
 #include "gs_trainer/train/trainer.h"
 #include "tests/gs_trainer/tiny_scene.h"
 #include "colmap_ext/util/json.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 #include "tests/testing/testing.h"
 
 namespace salientgs {
@@ -309,6 +320,91 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
   options.resume = true;
   const TrainingReport resumed = RunGsTrainImpl(dir.File("images"), dir.File("sparse"), out, options);
   EXPECT_EQ(resumed.iterations, 90);
+}
+
+// Starts `colmap gs_train ARGS` in the background (output to `log`); returns its pid.
+pid_t SpawnFrontEnd(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> storage = {testing::FrontEndExecutable(), "gs_train"};
+  storage.insert(storage.end(), args.begin(), args.end());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    std::vector<char*> argv;
+    for (std::string& a : storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::map<std::string, std::string> FolderContents(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[e.path().string()] = ReadTextFile(e.path().string());
+  return out;
+}
+
+// A finished output folder survives a new run into it that is interrupted (SIGINT mid-training)
+// or fails on its input, byte for byte; the interrupted run resumes from its own checkpoint;
+// a checkpoint of other data is refused.
+TEST(GsTrainCommand, FinishedOutputsSurviveInterruptedAndFailedRuns) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(6, 48, 32, 12, 8);
+  testing::TempDir dir;
+  testing::WriteTinyScene(tiny, dir.path());
+  const std::string out = dir.File("gs");
+  const std::vector<std::string> common = {"--image_path", dir.File("images"), "--input_path", dir.File("sparse"),
+                                           "--output_path", out, "--GsTrain.device", "cpu", "--GsTrain.cap_max",
+                                           "2000", "--GsTrain.refine_start", "10", "--GsTrain.refine_every", "10"};
+  auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = common;
+    args.insert(args.end(), extra.begin(), extra.end());
+    int status = 0;
+    waitpid(SpawnFrontEnd(args, dir.File("run.log")), &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  };
+  ASSERT_EQ(run({"--GsTrain.iterations", "40"}), 0) << ReadTextFile(dir.File("run.log"));
+  const auto finished = FolderContents(out);
+  ASSERT_TRUE(finished.count(JoinPaths(out, "metrics.json")));
+  ASSERT_TRUE(finished.count(JoinPaths(out, "gs_train.ini")));
+  EXPECT_FALSE(ExistsDir(GsTrainWorkPath(out)));
+
+  // A new, longer run into the same folder, interrupted once it has written a checkpoint.
+  std::vector<std::string> args = common;
+  args.insert(args.end(), {"--GsTrain.iterations", "200000", "--GsTrain.checkpoint_every", "20"});
+  const pid_t pid = SpawnFrontEnd(args, dir.File("interrupted.log"));
+  const std::string partial_checkpoint = JoinPaths(GsTrainWorkPath(out), "checkpoint");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (!ExistsFile(partial_checkpoint) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(ExistsFile(partial_checkpoint)) << ReadTextFile(dir.File("interrupted.log"));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) || WEXITSTATUS(status) != 0);
+  EXPECT_EQ(FolderContents(out), finished) << "the finished run's outputs changed";
+
+  // A run that fails on its input writes nothing, not even its settings.
+  std::rename(dir.File("images/view_03.png").c_str(), dir.File("view_03.png").c_str());
+  EXPECT_EQ(run({"--GsTrain.iterations", "40", "--GsTrain.sh_degree", "1"}), 1);
+  std::rename(dir.File("view_03.png").c_str(), dir.File("images/view_03.png").c_str());
+  EXPECT_EQ(FolderContents(out), finished);
+  EXPECT_TRUE(ExistsFile(partial_checkpoint));  // nor touches the interrupted run
+
+  // A checkpoint of other data (another downscale: other image sizes) is refused, naming it.
+  EXPECT_EQ(run({"--GsTrain.iterations", "100", "--GsTrain.resume", "1", "--GsTrain.downscale", "2"}), 1);
+  EXPECT_NE(ReadTextFile(dir.File("run.log")).find("another model, split or image size"), std::string::npos)
+      << ReadTextFile(dir.File("run.log"));
+  EXPECT_EQ(FolderContents(out), finished);
+
+  // Resuming finishes the interrupted run and only then replaces the folder.
+  ASSERT_EQ(run({"--GsTrain.iterations", "100", "--GsTrain.resume", "1", "--GsTrain.checkpoint_every", "20"}), 0)
+      << ReadTextFile(dir.File("run.log"));
+  EXPECT_NE(ReadTextFile(dir.File("run.log")).find("Resuming from " + partial_checkpoint), std::string::npos);
+  EXPECT_FALSE(ExistsDir(GsTrainWorkPath(out)));
+  EXPECT_EQ(ReadJsonFile(JoinPaths(out, "metrics.json"))["iterations"], 100);
 }
 
 TEST(GsTrainCommand, RejectsBadInput) {
