@@ -21,14 +21,6 @@ namespace fs = std::filesystem;
 namespace salientgs {
 namespace {
 
-bool IsImageFile(const std::string& name) {
-  const std::string lower = ToLower(name);
-  for (const char* ext : {".jpg", ".jpeg", ".png", ".bmp", ".tga"}) {
-    if (EndsWith(lower, ext)) return true;
-  }
-  return false;
-}
-
 std::string Base64(const std::string& bytes) {
   static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -160,27 +152,6 @@ std::vector<std::pair<double, double>> ReadCsvSeries(const std::string& path, co
 }
 
 }  // namespace
-
-bool ImagesShareOneSize(const std::string& image_path) {
-  BitmapSize first;
-  bool have_first = false;
-  for (const auto& entry : fs::recursive_directory_iterator(image_path)) {
-    if (!entry.is_regular_file() || !IsImageFile(entry.path().string())) continue;
-    BitmapSize size;
-    try {
-      size = ReadBitmapSize(entry.path().string());
-    } catch (const Error&) {
-      continue;  // COLMAP reports unreadable images itself
-    }
-    if (!have_first) {
-      first = size;
-      have_first = true;
-    } else if (size.width != first.width || size.height != first.height) {
-      return false;
-    }
-  }
-  return have_first;
-}
 
 std::string SummarizeDatabaseFeatures(const std::string& database_path) {
   Database db(database_path, /*create=*/false);

@@ -9,9 +9,6 @@
 
 namespace salientgs {
 
-// True when every image in the folder has the same width and height.
-bool ImagesShareOneSize(const std::string& image_path);
-
 std::string SummarizeDatabaseFeatures(const std::string& database_path);
 std::string SummarizeDatabasePairs(const std::string& database_path);
 std::string SummarizeModel(const std::string& model_path);

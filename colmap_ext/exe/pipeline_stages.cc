@@ -10,6 +10,7 @@
 
 #include "colmap_ext/controllers/colmap_runner.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/pipeline_photos.h"
 #include "colmap_ext/exe/pipeline_report.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
@@ -28,8 +29,9 @@ const std::vector<std::string> PipelineOptions::kForwardedSections = {
 bool PipelineOptions::Check() const {
   CHECK_OPTION_IMPL(!image_path.empty(), "--image_path", "no folder given");
   CHECK_OPTION_IMPL(ExistsDir(image_path), "--image_path", image_path << " is not a folder");
-  CHECK_OPTION_IMPL(!ListFileNames(image_path).empty(), "--image_path", image_path << " holds no files");
   CHECK_OPTION_IMPL(!workspace_path.empty(), "--workspace_path", "no folder given");
+  CHECK_OPTION_IMPL(!ListInputPhotos(image_path, workspace_path).empty(), "--image_path",
+                    image_path << " holds no image files (jpg, png, tif, bmp, ...)");
   CHECK_OPTION_IMPL(single_camera >= -1 && single_camera <= 1, "--single_camera", "must be -1, 0 or 1");
   return true;
 }
@@ -59,17 +61,6 @@ std::string Fingerprint(const std::vector<std::string>& args, const std::string&
   std::ostringstream ss;
   for (const auto& a : args) ss << a << '\x1f';
   ss << '\x1e' << upstream_stamp;
-  return std::to_string(std::hash<std::string>{}(ss.str()));
-}
-
-// Fingerprint of the input photos: names, sizes, modification times.
-std::string ImageFolderFingerprint(const std::string& image_path) {
-  std::ostringstream ss;
-  for (const auto& entry : fs::recursive_directory_iterator(image_path)) {
-    if (!entry.is_regular_file()) continue;
-    ss << entry.path().string() << ' ' << entry.file_size() << ' '
-       << entry.last_write_time().time_since_epoch().count() << '\n';
-  }
   return std::to_string(std::hash<std::string>{}(ss.str()));
 }
 
@@ -119,21 +110,35 @@ bool RunPipeline(const PipelineOptions& options) {
   const std::string model = JoinPaths(sparse, "0");
   const std::string gs = JoinPaths(ws, "gs");
 
+  // The photos: listed by us, so COLMAP never reads what we wrote (a workspace inside --image_path).
+  const std::vector<std::string> photos = ListInputPhotos(options.image_path, ws);
+  if (WorkspaceInsideImages(options.image_path, ws)) {
+    std::cout << "   the workspace lies inside --image_path: its output folders are not taken as photos" << std::endl;
+  }
+  const std::string image_list = JoinPaths(JoinPaths(ws, ".salientgs"), "image_list.txt");
+
   std::vector<Stage> stages;
   {
-    std::vector<std::string> args = {"--image_path", options.image_path,
+    std::vector<std::string> args = {"--image_path", options.image_path, "--image_list_path", image_list,
                                      "--SiftExtraction.use_gpu", options.use_gpu ? "1" : "0"};
     if (options.single_camera >= 0) {
       args.insert(args.end(), {"--ImageReader.single_camera", std::to_string(options.single_camera)});
     } else {
-      args.insert(args.end(), {"--ImageReader.single_camera", ImagesShareOneSize(options.image_path) ? "1" : "0"});
+      args.insert(args.end(),
+                  {"--ImageReader.single_camera", PhotosShareOneSize(options.image_path, photos) ? "1" : "0"});
     }
     const auto forwarded = options.Forwarded({"ImageReader", "SiftExtraction"});
     args.insert(args.end(), forwarded.begin(), forwarded.end());
-    args.push_back("#images=" + ImageFolderFingerprint(options.image_path));
+    args.push_back("#images=" + PhotoListFingerprint(options.image_path, photos));
     stages.push_back({"feature_extractor", args,
                       [=] { return ExistsFile(database); },
                       [=] {
+                        CreateDirIfNotExists(ParentPath(image_list));
+                        WriteFileAtomically(image_list, [&](const std::string& tmp) {
+                          std::ofstream f(tmp);
+                          for (const std::string& name : photos) f << name << "\n";
+                          if (!f) THROW_ERROR("Cannot write " << image_list);
+                        });
                         // Extract into a temporary database, then move it into place.
                         const std::string tmp = TemporarySiblingPath(database);
                         std::vector<std::string> colmap_args = {"--database_path", tmp};
@@ -150,7 +155,17 @@ bool RunPipeline(const PipelineOptions& options) {
                         }
                         fs::rename(tmp, database);
                       },
-                      [=] { return SummarizeDatabaseFeatures(database); }});
+                      [=] {
+                        std::string summary = SummarizeDatabaseFeatures(database);
+                        const std::vector<std::string> skipped = PhotosMissingFromDatabase(database, photos);
+                        if (!skipped.empty()) {
+                          summary += "; COLMAP could not read " + std::to_string(skipped.size()) + " of " +
+                                     std::to_string(photos.size()) + " image files:";
+                          for (size_t k = 0; k < skipped.size() && k < 10; ++k) summary += " " + skipped[k];
+                          if (skipped.size() > 10) summary += " ...";
+                        }
+                        return summary;
+                      }});
   }
   {
     std::vector<std::string> args = options.Forwarded({"FvMstMatching", "SiftMatching"});

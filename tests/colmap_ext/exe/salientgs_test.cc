@@ -125,6 +125,56 @@ TEST_F(SalientGsPipeline, ReportRendersInChromium) {
   EXPECT_NE(dom.find("Training (per logged iteration)"), std::string::npos) << "loss curves from training_log.csv";
 }
 
+// A workspace that is the image folder itself: a second run must not take the renders,
+// undistorted images or anything else we wrote there as photos (it used to register 26 "images").
+TEST(SalientGs, WorkspaceInsideTheImageFolderNeverEatsItsOutputs) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  const FrontEndRun scene = RunFrontEnd({"synthesize_scene", "--output_path", dir.File("scene"),
+                                         "--SyntheticScene.num_views", "8", "--SyntheticScene.width", "320",
+                                         "--SyntheticScene.height", "240"},
+                                        dir.File("scene.log"));
+  ASSERT_EQ(scene.exit_code, 0) << scene.output;
+  const std::string x = dir.File("scene/images");
+  const std::vector<std::string> run_args = {"salientgs", "--image_path", x, "--workspace_path", x,
+                                             "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "20",
+                                             "--GsTrain.device", "cpu"};
+  const FrontEndRun first = RunFrontEnd(run_args, dir.File("first.log"));
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("not taken as photos"), std::string::npos) << first.output;
+  ASSERT_TRUE(ExistsDir(JoinPaths(x, "gs/renders")));
+  // Nothing changed among the photos: every stage is current.
+  const FrontEndRun second = RunFrontEnd(run_args, dir.File("second.log"));
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_NE(second.output.find("8 images, "), std::string::npos) << second.output;
+  EXPECT_EQ(second.output.find("stage feature_extractor failed"), std::string::npos);
+  // Redoing the extraction reads the same 8 photos, with our outputs in place beside them.
+  std::vector<std::string> redo = run_args;
+  redo.insert(redo.end(), {"--overwrite", "1", "--skip_training", "1"});
+  const FrontEndRun third = RunFrontEnd(redo, dir.File("third.log"));
+  ASSERT_EQ(third.exit_code, 0) << third.output;
+  EXPECT_NE(third.output.find("8 images, "), std::string::npos) << third.output;
+  EXPECT_LE(ReadModel(JoinPaths(x, "sparse/0")).NumImages(), 8u);
+}
+
+// Files COLMAP cannot read are named in salientgs's own output, not dropped in silence.
+TEST(SalientGs, UnreadableImagesAreListed) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  const FrontEndRun scene = RunFrontEnd({"synthesize_scene", "--output_path", dir.File("scene"),
+                                         "--SyntheticScene.num_views", "6", "--SyntheticScene.width", "320",
+                                         "--SyntheticScene.height", "240"},
+                                        dir.File("scene.log"));
+  ASSERT_EQ(scene.exit_code, 0) << scene.output;
+  std::ofstream(dir.File("scene/images/empty.jpg")) << "";
+  std::ofstream(dir.File("scene/images/text.png")) << "not an image";
+  const FrontEndRun run = RunFrontEnd({"salientgs", "--image_path", dir.File("scene/images"), "--workspace_path",
+                                       dir.File("ws"), "--skip_training", "1", "--SiftExtraction.num_threads", "2"},
+                                      dir.File("run.log"));
+  EXPECT_NE(run.output.find("COLMAP could not read 2 of 8 image files: empty.jpg text.png"), std::string::npos)
+      << run.output;
+}
+
 TEST(SalientGs, BadInputIsAClearErrorPerStage) {
   SKIP_WITHOUT_COLMAP();
   testing::TempDir dir;
