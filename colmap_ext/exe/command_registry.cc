@@ -40,6 +40,7 @@ int RunCommand(const Command& command, int argc, char** argv) {
     return command.run(argc, argv);
   } catch (const Error& e) {
     std::cerr << "ERROR (colmap " << command.name << "): " << e.what() << std::endl;
+    if (InterruptSignal() != 0) return 128 + InterruptSignal();  // as a shell reports a signal
   } catch (const std::bad_alloc&) {
     std::cerr << "ERROR (colmap " << command.name << "): out of memory" << std::endl;
   } catch (const std::exception& e) {

@@ -93,6 +93,26 @@ void RunOurCommand(int (*run)(int, char**), const std::string& name, const std::
   if (rc != 0) THROW_ERROR("colmap " << name << " failed (exit code " << rc << "); see the messages above");
 }
 
+// A database file with SQLite's companions (-wal, -shm, -journal).
+void RemoveDatabaseFiles(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(path + suffix, ec);
+}
+
+// Temporary siblings that an interrupted run left in the workspace (ours: "." + name + ".tmp.").
+void RemoveStaleTemporaries(const std::string& ws) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(ws, ec)) {
+    const std::string name = entry.path().filename().string();
+    for (const char* ours : {".database.db.tmp.", ".undistorted.tmp.", ".report.html.tmp."}) {
+      if (name.rfind(ours, 0) == 0) {
+        fs::remove_all(entry.path(), ec);
+        break;
+      }
+    }
+  }
+}
+
 struct Stage {
   std::string name;
   std::vector<std::string> args;                  // what defines its result
@@ -110,6 +130,7 @@ bool RunPipeline(const PipelineOptions& options) {
   const std::string model = JoinPaths(sparse, "0");
   const std::string gs = JoinPaths(ws, "gs");
 
+  RemoveStaleTemporaries(ws);
   // The photos: listed by us, so COLMAP never reads what we wrote (a workspace inside --image_path).
   const std::vector<std::string> photos = ListInputPhotos(options.image_path, ws);
   if (WorkspaceInsideImages(options.image_path, ws)) {
@@ -149,8 +170,7 @@ bool RunPipeline(const PipelineOptions& options) {
                         try {
                           RunColmapCommand("feature_extractor", colmap_args, run_options);
                         } catch (...) {
-                          std::error_code ec;
-                          fs::remove(tmp, ec);
+                          RemoveDatabaseFiles(tmp);
                           throw;
                         }
                         fs::rename(tmp, database);
@@ -179,8 +199,7 @@ bool RunPipeline(const PipelineOptions& options) {
                         try {
                           RunOurCommand(&RunFvMstMatcher, "fv_mst_matcher", a);
                         } catch (...) {
-                          std::error_code ec;
-                          fs::remove(tmp, ec);
+                          RemoveDatabaseFiles(tmp);
                           throw;
                         }
                         fs::rename(tmp, database);

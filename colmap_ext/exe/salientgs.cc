@@ -18,6 +18,7 @@
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
+#include "colmap_ext/util/subprocess.h"
 #include "colmap_ext/util/timer.h"
 
 namespace salientgs {
@@ -48,7 +49,8 @@ int RunSalientGs(int argc, char** argv) {
   }
   CreateDirIfNotExists(options.workspace_path);
   manager.WriteIni(JoinPaths(options.workspace_path, "project.ini"));
-  return RunPipeline(options) ? 0 : 1;
+  if (RunPipeline(options)) return 0;
+  return InterruptSignal() != 0 ? 128 + InterruptSignal() : 1;  // as a shell reports a signal
 }
 
 }  // namespace salientgs

@@ -1,6 +1,7 @@
 #include "colmap_ext/util/subprocess.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -8,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <iterator>
 #include <filesystem>
 #include <fstream>
 
@@ -30,6 +32,43 @@ std::string SubprocessResult::Tail(int num_lines) const {
   return out;
 }
 
+namespace {
+
+constexpr int kForwardedSignals[] = {SIGINT, SIGTERM, SIGHUP};
+volatile sig_atomic_t g_child_pid = 0;
+volatile sig_atomic_t g_interrupt_signal = 0;
+
+void ForwardToChild(int sig) {
+  g_interrupt_signal = sig;
+  if (g_child_pid > 0) kill(static_cast<pid_t>(g_child_pid), sig);
+}
+
+// Forwards the interrupting signals to the child for its lifetime (RAII).
+class SignalForwarding {
+ public:
+  SignalForwarding() {
+    struct sigaction action = {};
+    action.sa_handler = ForwardToChild;
+    sigemptyset(&action.sa_mask);
+    for (size_t i = 0; i < std::size(kForwardedSignals); ++i) sigaction(kForwardedSignals[i], &action, &previous_[i]);
+  }
+  ~SignalForwarding() {
+    g_child_pid = 0;
+    for (size_t i = 0; i < std::size(kForwardedSignals); ++i) sigaction(kForwardedSignals[i], &previous_[i], nullptr);
+  }
+  void SetChild(pid_t pid) {
+    g_child_pid = pid;
+    if (g_interrupt_signal != 0) kill(pid, g_interrupt_signal);  // arrived between fork and here
+  }
+
+ private:
+  struct sigaction previous_[std::size(kForwardedSignals)];
+};
+
+}  // namespace
+
+int InterruptSignal() { return g_interrupt_signal; }
+
 static std::vector<char*> ToCharVector(const std::vector<std::string>& argv) {
   std::vector<char*> out;
   for (const auto& a : argv) out.push_back(const_cast<char*>(a.c_str()));
@@ -51,6 +90,7 @@ SubprocessResult RunSubprocess(const std::vector<std::string>& argv, const Subpr
   // Probe that the program can be started before forking, for a clear error.
   int exec_err_pipe[2];
   if (pipe2(exec_err_pipe, O_CLOEXEC) != 0) THROW_ERROR("pipe() failed: " << std::strerror(errno));
+  SignalForwarding forwarding;
   const pid_t pid = fork();
   if (pid < 0) THROW_ERROR("fork() failed: " << std::strerror(errno));
   if (pid == 0) {
@@ -69,18 +109,22 @@ SubprocessResult RunSubprocess(const std::vector<std::string>& argv, const Subpr
     _exit(127);
   }
   close(exec_err_pipe[1]);
+  forwarding.SetChild(pid);
   if (options.echo && log_fd >= 0) {
     close(pipe_fd[1]);
     char buf[4096];
     ssize_t n;
-    while ((n = read(pipe_fd[0], buf, sizeof(buf))) > 0) {
-      if (write(log_fd, buf, n) < 0 || write(2, buf, n) < 0) {
+    while ((n = read(pipe_fd[0], buf, sizeof(buf))) > 0 || (n < 0 && errno == EINTR)) {
+      if (n > 0 && (write(log_fd, buf, n) < 0 || write(2, buf, n) < 0)) {
       }
     }
     close(pipe_fd[0]);
   }
   int exec_errno = 0;
-  const bool exec_failed = read(exec_err_pipe[0], &exec_errno, sizeof(exec_errno)) == sizeof(exec_errno);
+  ssize_t got;
+  while ((got = read(exec_err_pipe[0], &exec_errno, sizeof(exec_errno))) < 0 && errno == EINTR) {
+  }
+  const bool exec_failed = got == sizeof(exec_errno);
   close(exec_err_pipe[0]);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
@@ -91,6 +135,10 @@ SubprocessResult RunSubprocess(const std::vector<std::string>& argv, const Subpr
     result.exit_code = WEXITSTATUS(status);
   } else if (WIFSIGNALED(status)) {
     result.exit_code = 128 + WTERMSIG(status);
+  }
+  if (g_interrupt_signal != 0) {
+    THROW_ERROR("interrupted by signal " << g_interrupt_signal << " (" << strsignal(g_interrupt_signal)
+                                         << ") while " << argv[0] << " ran; it was stopped too");
   }
   return result;
 }

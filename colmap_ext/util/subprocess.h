@@ -26,8 +26,14 @@ struct SubprocessOptions {
 
 // Runs argv[0] (searched on PATH when it has no '/'). Never throws for a
 // failing child; throws salientgs::Error when the program cannot be started.
+// SIGINT, SIGTERM and SIGHUP sent to us while the child runs are forwarded to
+// it; once it has exited, RunSubprocess throws salientgs::Error (so callers
+// clean up on the way out) and InterruptSignal() tells the command which signal.
 SubprocessResult RunSubprocess(const std::vector<std::string>& argv,
                                const SubprocessOptions& options = {});
+
+// The interrupting signal seen while a child ran (0: none).
+int InterruptSignal();
 
 // Replaces the current process image (execv). Only returns by throwing.
 [[noreturn]] void ExecProgram(const std::vector<std::string>& argv);

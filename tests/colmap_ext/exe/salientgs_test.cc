@@ -1,8 +1,17 @@
 // `colmap salientgs` end to end on a small rendered scene, through the built
 // front-end: outputs, resumability, the HTML report in a real browser, bad input.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -155,6 +164,73 @@ TEST(SalientGs, WorkspaceInsideTheImageFolderNeverEatsItsOutputs) {
   ASSERT_EQ(third.exit_code, 0) << third.output;
   EXPECT_NE(third.output.find("8 images, "), std::string::npos) << third.output;
   EXPECT_LE(ReadModel(JoinPaths(x, "sparse/0")).NumImages(), 8u);
+}
+
+// The pids of the processes whose parent is `parent` (from /proc).
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+  std::vector<pid_t> children;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || !std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string line;
+    if (!std::getline(stat, line)) continue;
+    // pid (comm) state ppid ...: comm may hold spaces, so parse after the last ')'.
+    const size_t close = line.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    char state;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) children.push_back(std::stoi(name));
+  }
+  return children;
+}
+
+// SIGINT to salientgs alone (as a job manager sends it) stops its COLMAP child too, waits for
+// it, removes the temporary database and exits 128 + 2.
+TEST(SalientGs, InterruptStopsTheColmapChildAndCleansUp) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  const FrontEndRun scene = RunFrontEnd({"synthesize_scene", "--output_path", dir.File("scene"),
+                                         "--SyntheticScene.num_views", "10", "--SyntheticScene.width", "400",
+                                         "--SyntheticScene.height", "300"},
+                                        dir.File("scene.log"));
+  ASSERT_EQ(scene.exit_code, 0) << scene.output;
+  const std::string ws = dir.File("ws");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(dir.File("run.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    setpgid(0, 0);  // its own group: only the signal we send reaches it
+    const std::string exe = testing::FrontEndExecutable(), images = dir.File("scene/images");
+    execl(exe.c_str(), exe.c_str(), "salientgs", "--image_path", images.c_str(), "--workspace_path", ws.c_str(),
+          "--SiftExtraction.num_threads", "1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for the feature_extractor child.
+  pid_t child = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+  while (child == 0 && std::chrono::steady_clock::now() < deadline) {
+    for (pid_t c : ChildrenOf(pid)) {
+      std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
+      const std::string args((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+      if (args.find("feature_extractor") != std::string::npos) child = c;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_NE(child, 0) << ReadTextFile(dir.File("run.log"));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "salientgs must exit, not die of the signal";
+  EXPECT_EQ(WEXITSTATUS(status), 130) << ReadTextFile(dir.File("run.log"));
+  EXPECT_NE(kill(child, 0), 0) << "the COLMAP child " << child << " is still running";
+  EXPECT_NE(ReadTextFile(dir.File("run.log")).find("interrupted by signal 2"), std::string::npos);
+  for (const auto& entry : std::filesystem::directory_iterator(ws))
+    EXPECT_EQ(entry.path().filename().string().find(".database.db.tmp."), std::string::npos) << entry.path();
+  EXPECT_FALSE(ExistsFile(JoinPaths(ws, "database.db")));
 }
 
 // Files COLMAP cannot read are named in salientgs's own output, not dropped in silence.
