@@ -178,6 +178,26 @@ std::string SummarizeModel(const std::string& model_path) {
   return ss.str();
 }
 
+std::string SummarizeModels(const std::string& sparse_path, int num_images) {
+  std::vector<size_t> sizes;
+  for (int k = 0; ExistsDir(JoinPaths(sparse_path, std::to_string(k))); ++k)
+    sizes.push_back(ReadModel(JoinPaths(sparse_path, std::to_string(k))).NumImages());
+  if (sizes.empty()) return "no model was written";
+  std::string summary = SummarizeModel(JoinPaths(sparse_path, "0"));
+  if (sizes.size() == 1) return summary;
+  size_t total = 0;
+  std::ostringstream ss;
+  ss << "the view graph fell into " << sizes.size() << " components, reconstructed as " << sparse_path << "/0.."
+     << sizes.size() - 1 << " with";
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    ss << (k ? ", " : " ") << sizes[k];
+    total += sizes[k];
+  }
+  ss << " images (" << total << " of " << num_images << " registered in all); the largest, " << sparse_path
+     << "/0, is the one trained: " << summary;
+  return ss.str();
+}
+
 std::string SummarizeTraining(const std::string& gs_path) {
   const Json json = ReadJsonFile(JoinPaths(gs_path, "metrics.json"));
   std::ostringstream ss;

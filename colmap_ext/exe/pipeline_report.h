@@ -12,6 +12,9 @@ namespace salientgs {
 std::string SummarizeDatabaseFeatures(const std::string& database_path);
 std::string SummarizeDatabasePairs(const std::string& database_path);
 std::string SummarizeModel(const std::string& model_path);
+// Every model of a sparse folder (0, 1, ...: one per view-graph component, largest first) and how
+// many of `num_images` they register.
+std::string SummarizeModels(const std::string& sparse_path, int num_images);
 std::string SummarizeTraining(const std::string& gs_path);
 
 // Writes <workspace>/report.html (atomically).

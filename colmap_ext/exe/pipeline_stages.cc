@@ -216,7 +216,7 @@ bool RunPipeline(const PipelineOptions& options) {
                         CreateDirIfNotExists(sparse);
                         RunOurCommand(&RunFirstOrderMapper, "first_order_mapper", a);
                       },
-                      [=] { return SummarizeModel(model); }});
+                      [=] { return SummarizeModels(sparse, static_cast<int>(photos.size())); }});
   }
   if (!options.skip_training) {
     // gs_train renders pinhole cameras: undistort first when the mapper estimated distortion.

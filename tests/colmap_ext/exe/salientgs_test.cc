@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -231,6 +232,31 @@ TEST(SalientGs, InterruptStopsTheColmapChildAndCleansUp) {
   for (const auto& entry : std::filesystem::directory_iterator(ws))
     EXPECT_EQ(entry.path().filename().string().find(".database.db.tmp."), std::string::npos) << entry.path();
   EXPECT_FALSE(ExistsFile(JoinPaths(ws, "database.db")));
+}
+
+// Photos of two unrelated scenes: the summary names both components and which one is trained.
+TEST(SalientGs, SeveralComponentsAreReported) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir.File("both"));
+  for (const auto& [name, seed, views] : {std::tuple<std::string, std::string, int>{"a", "1", 8}, {"b", "7", 8}}) {
+    const FrontEndRun scene = RunFrontEnd({"synthesize_scene", "--output_path", dir.File(name),
+                                           "--SyntheticScene.num_views", std::to_string(views),
+                                           "--SyntheticScene.width", "320", "--SyntheticScene.height", "240",
+                                           "--SyntheticScene.seed", seed},
+                                          dir.File(name + ".log"));
+    ASSERT_EQ(scene.exit_code, 0) << scene.output;
+    for (const std::string& f : ListFileNames(dir.File(name + "/images")))
+      std::filesystem::copy_file(dir.File(name + "/images/" + f), dir.File("both/" + name + "_" + f));
+  }
+  const FrontEndRun run = RunFrontEnd({"salientgs", "--image_path", dir.File("both"), "--workspace_path",
+                                       dir.File("ws"), "--skip_training", "1", "--SiftExtraction.num_threads", "2"},
+                                      dir.File("run.log"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("the view graph fell into 2 components, reconstructed as"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("of 16 registered in all); the largest"), std::string::npos) << run.output;
+  EXPECT_TRUE(ExistsDir(dir.File("ws/sparse/1")));
 }
 
 // Files COLMAP cannot read are named in salientgs's own output, not dropped in silence.
