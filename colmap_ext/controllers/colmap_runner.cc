@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -48,6 +50,35 @@ std::string FindRealColmapExecutable() {
   }
   THROW_ERROR("The real COLMAP executable was not found: set SALIENTGS_COLMAP_EXE or put "
               "COLMAP 3.8's `colmap` on PATH (Debian: apt-get install colmap)");
+}
+
+void CheckColmapOptions(const std::string& command, const std::vector<std::string>& args) {
+  std::vector<std::string> names;
+  for (const std::string& a : args)
+    if (StartsWith(a, "--")) names.push_back(a);
+  if (names.empty()) return;
+  static std::map<std::string, std::set<std::string>> known_by_command;  // one -h per command and process
+  std::set<std::string>& known = known_by_command[command];
+  if (known.empty()) {
+    const std::string log = (std::filesystem::temp_directory_path() /
+                             ("salientgs_colmap_help_" + command + "_" + std::to_string(getpid()) + ".log"))
+                                .string();
+    SubprocessOptions sub;
+    sub.log_path = log;
+    sub.env["QT_QPA_PLATFORM"] = "offscreen";
+    RunSubprocess({FindRealColmapExecutable(), command, "-h"}, sub);
+    for (const std::string& token : Split(ReadTextFile(log), " \t\n", /*skip_empty=*/true))
+      if (StartsWith(token, "--")) known.insert(token);
+    std::error_code ec;
+    std::filesystem::remove(log, ec);
+    if (known.empty()) THROW_ERROR("COLMAP's `" << command << " -h` lists no options; is it COLMAP 3.8?");
+  }
+  for (const std::string& name : names) {
+    if (!known.count(name)) {
+      THROW_ERROR("option " << name << " is not an option of COLMAP's " << command
+                            << " (see `colmap " << command << " -h`)");
+    }
+  }
 }
 
 // Which use_gpu flag a command needs for headless CPU operation.

@@ -21,6 +21,11 @@ struct ColmapRunOptions {
   bool use_gpu = false;
 };
 
+// Throws salientgs::Error naming the first "--Section.option" of `args` that
+// `colmap <command>` does not take (read from its -h listing), so a typo is
+// reported before any work starts.
+void CheckColmapOptions(const std::string& command, const std::vector<std::string>& args);
+
 // Runs `colmap <command> <args...>`. Returns on exit code 0.
 void RunColmapCommand(const std::string& command, std::vector<std::string> args,
                       const ColmapRunOptions& options = {});

@@ -105,19 +105,21 @@ std::string JoinThresholds(const std::vector<double>& v) {
   return out.str();
 }
 
-}  // namespace
-
-int RunFirstOrderMapper(int argc, char** argv) {
+// The command's options and their registration, shared by the run and the check.
+struct FirstOrderMapperCommand {
   std::string database_path, image_path, output_path;
   FirstOrderMapperOptions options;
   std::string prune_thresholds = JoinThresholds(options.epipolar_adjustment.prune_thresholds);
-  OptionManager om("first_order_mapper");
-  om.AddRequiredOption("database_path", &database_path, "COLMAP 3.8 database with verified two-view geometries");
-  om.AddDefaultOption("image_path", &image_path, "image folder (point colours); optional");
-  om.AddRequiredOption("output_path", &output_path, "sparse folder; models are written to output_path/0, /1, ... (largest first)");
-  AddMapperOptions(&om, &options, &prune_thresholds);
-  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
-  try {
+  OptionManager om{"first_order_mapper"};
+  FirstOrderMapperCommand() {
+    om.AddRequiredOption("database_path", &database_path, "COLMAP 3.8 database with verified two-view geometries");
+    om.AddDefaultOption("image_path", &image_path, "image folder (point colours); optional");
+    om.AddRequiredOption("output_path", &output_path,
+                         "sparse folder; models are written to output_path/0, /1, ... (largest first)");
+    AddMapperOptions(&om, &options, &prune_thresholds);
+  }
+  // The parsed thresholds and Check(); throws salientgs::Error for a malformed list.
+  bool Check() {
     options.epipolar_adjustment.prune_thresholds.clear();
     for (const std::string& field : Split(prune_thresholds, ",", /*skip_empty=*/true)) {
       try {
@@ -128,8 +130,36 @@ int RunFirstOrderMapper(int argc, char** argv) {
     }
     if (!options.Check()) {
       std::cerr << "first_order_mapper: invalid options (see the message above)" << std::endl;
-      return 1;
+      return false;
     }
+    return true;
+  }
+};
+
+}  // namespace
+
+bool CheckFirstOrderMapperOptions(const std::vector<std::string>& args) {
+  FirstOrderMapperCommand c;
+  std::vector<std::string> a = {"--database_path", "(checked later)", "--output_path", "(checked later)"};
+  a.insert(a.end(), args.begin(), args.end());
+  if (!c.om.Parse(a)) return false;
+  try {
+    return c.Check();
+  } catch (const Error& e) {
+    std::cerr << "first_order_mapper: " << e.what() << std::endl;
+    return false;
+  }
+}
+
+int RunFirstOrderMapper(int argc, char** argv) {
+  FirstOrderMapperCommand c;
+  if (!c.om.Parse(argc, argv)) return c.om.HelpRequested() ? 0 : 1;
+  const std::string& database_path = c.database_path;
+  const std::string& image_path = c.image_path;
+  const std::string& output_path = c.output_path;
+  const FirstOrderMapperOptions& options = c.options;
+  try {
+    if (!c.Check()) return 1;
     RequireFile(database_path, "--database_path");
     FirstOrderMapperSummary summary;
     std::vector<Reconstruction> models = RunFirstOrderMappingComponents(database_path, options, &summary);

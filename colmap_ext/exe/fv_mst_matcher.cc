@@ -4,6 +4,7 @@
 // matches_importer matches and verifies exactly those pairs.
 #include <iostream>
 
+#include "colmap_ext/controllers/colmap_runner.h"
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/retrieval/fv_mst_matching.h"
@@ -11,19 +12,51 @@
 
 namespace salientgs {
 
-int RunFvMstMatcher(int argc, char** argv) {
+namespace {
+
+// The command's options and their registration, shared by the run and the check.
+struct FvMstMatcherCommand {
   std::string database_path;
   FvMstMatchingOptions options;
-  OptionManager om("fv_mst_matcher");
-  om.AddRequiredOption("database_path", &database_path, "COLMAP database with SIFT features");
-  AddFvMstMatchingOptions(&om, &options);
-  om.AddPassThroughSection("SiftMatching",
-                           "COLMAP's matching + verification options, forwarded to matches_importer");
-  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
-  if (!options.Check()) {
-    std::cerr << "ERROR: invalid --FvMstMatching options (see above)" << std::endl;
-    return 1;
+  OptionManager om{"fv_mst_matcher"};
+  FvMstMatcherCommand() {
+    om.AddRequiredOption("database_path", &database_path, "COLMAP database with SIFT features");
+    AddFvMstMatchingOptions(&om, &options);
+    om.AddPassThroughSection("SiftMatching",
+                             "COLMAP's matching + verification options, forwarded to matches_importer");
   }
+  // Check() and the forwarded COLMAP options, before anything is read or written.
+  bool Check() {
+    if (!options.Check()) {
+      std::cerr << "ERROR: invalid --FvMstMatching options (see above)" << std::endl;
+      return false;
+    }
+    try {
+      CheckColmapOptions("matches_importer", om.PassThroughArgs("SiftMatching"));
+    } catch (const Error& e) {
+      std::cerr << "ERROR: " << e.what() << std::endl;
+      return false;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+bool CheckFvMstMatcherOptions(const std::vector<std::string>& args) {
+  FvMstMatcherCommand c;
+  std::vector<std::string> a = {"--database_path", "(checked later)"};
+  a.insert(a.end(), args.begin(), args.end());
+  return c.om.Parse(a) && c.Check();
+}
+
+int RunFvMstMatcher(int argc, char** argv) {
+  FvMstMatcherCommand c;
+  if (!c.om.Parse(argc, argv)) return c.om.HelpRequested() ? 0 : 1;
+  if (!c.Check()) return 1;
+  const std::string& database_path = c.database_path;
+  const FvMstMatchingOptions& options = c.options;
+  OptionManager& om = c.om;
   try {
     const FvMstMatchingSummary summary =
         RunFvMstMatching(database_path, options, om.PassThroughArgs("SiftMatching"));

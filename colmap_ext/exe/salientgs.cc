@@ -47,6 +47,15 @@ int RunSalientGs(int argc, char** argv) {
   if (!manager.IsSet("GsTrain.eval")) {
     options.forwarded["GsTrain"].insert(options.forwarded["GsTrain"].end(), {"--GsTrain.eval", "1"});
   }
+  // Every stage's options, before the first stage starts: a typo in the last stage's
+  // section must not wait for the SfM stages to finish.
+  CheckColmapOptions("feature_extractor", options.Forwarded({"ImageReader", "SiftExtraction"}));
+  if (!CheckFvMstMatcherOptions(options.Forwarded({"FvMstMatching", "SiftMatching"})) ||
+      !CheckFirstOrderMapperOptions(options.Forwarded({"FirstOrderMapper"})) ||
+      (!options.skip_training && !CheckGsTrainOptions(options.Forwarded({"GsTrain"})))) {
+    std::cerr << "ERROR: salientgs: invalid stage options (see above); nothing was run" << std::endl;
+    return 1;
+  }
   CreateDirIfNotExists(options.workspace_path);
   manager.WriteIni(JoinPaths(options.workspace_path, "project.ini"));
   if (RunPipeline(options)) return 0;

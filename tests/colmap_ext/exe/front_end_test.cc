@@ -124,6 +124,18 @@ TEST(FrontEnd, EvaluatePosesWithoutCommonImagesIsAnErrorNotInfinities) {
   EXPECT_EQ(run.output.find("inf"), std::string::npos) << run.output;
 }
 
+TEST(FrontEnd, MatcherChecksForwardedColmapOptionsFirst) {
+  SKIP_WITHOUT_COLMAP();
+  // The option is refused before the database is even opened (it used to write raw matches first).
+  testing::TempDir dir;
+  const FrontEndRun run = RunFrontEnd(
+      {"fv_mst_matcher", "--database_path", dir.File("not_there.db"), "--SiftMatching.bogus", "1"}, dir);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("--SiftMatching.bogus is not an option of COLMAP's matches_importer"), std::string::npos)
+      << run.output;
+  EXPECT_FALSE(ExistsFile(dir.File("not_there.db")));
+}
+
 TEST(FrontEnd, OurCommandsAnswerHelp) {
   testing::TempDir dir;
   for (const char* command : {"fv_mst_matcher", "first_order_mapper", "gs_train", "salientgs"}) {

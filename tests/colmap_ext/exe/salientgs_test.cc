@@ -277,6 +277,32 @@ TEST(SalientGs, UnreadableImagesAreListed) {
       << run.output;
 }
 
+// Every stage's options are checked before the first stage runs, naming the bad one.
+TEST(SalientGs, StageOptionsAreCheckedBeforeAnythingRuns) {
+  SKIP_WITHOUT_COLMAP();
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir.File("images"));
+  std::ofstream(dir.File("images/a.png")) << "never decoded: the options fail first";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--GsTrain.bogus", "1"}, "GsTrain.bogus"},
+      {{"--GsTrain.iterations", "-5"}, "iterations"},
+      {{"--FirstOrderMapper.nonsense", "2"}, "FirstOrderMapper.nonsense"},
+      {{"--FvMstMatching.num_neighbors", "-1"}, "num_neighbors"},
+      {{"--SiftMatching.bogus", "1"}, "SiftMatching.bogus"},
+      {{"--SiftExtraction.bogus", "1"}, "SiftExtraction.bogus"},
+  };
+  for (const auto& [extra, needle] : cases) {
+    std::vector<std::string> args = {"salientgs", "--image_path", dir.File("images"), "--workspace_path",
+                                     dir.File("ws")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const FrontEndRun run = RunFrontEnd(args, dir.File("run.log"));
+    EXPECT_EQ(run.exit_code, 1) << needle << ": " << run.output;
+    EXPECT_NE(run.output.find(needle), std::string::npos) << run.output;
+    EXPECT_EQ(run.output.find("== salientgs [1/"), std::string::npos) << "a stage ran: " << run.output;
+    EXPECT_FALSE(ExistsFile(dir.File("ws/database.db")));
+  }
+}
+
 TEST(SalientGs, BadInputIsAClearErrorPerStage) {
   SKIP_WITHOUT_COLMAP();
   testing::TempDir dir;
