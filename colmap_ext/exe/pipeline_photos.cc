@@ -104,7 +104,7 @@ bool PhotosShareOneSize(const std::string& image_path, const std::vector<std::st
 
 std::vector<std::string> PhotosMissingFromDatabase(const std::string& database_path,
                                                    const std::vector<std::string>& photos) {
-  const Database db(database_path, /*create=*/false);
+  const Database db(database_path, /*create=*/false, DatabaseAccess::kReadOnly);
   std::set<std::string> names;
   for (const auto& image : db.ReadAllImages()) names.insert(image.name);
   std::vector<std::string> missing;

@@ -154,7 +154,7 @@ std::vector<std::pair<double, double>> ReadCsvSeries(const std::string& path, co
 }  // namespace
 
 std::string SummarizeDatabaseFeatures(const std::string& database_path) {
-  Database db(database_path, /*create=*/false);
+  const Database db(database_path, /*create=*/false, DatabaseAccess::kReadOnly);
   const size_t n = db.NumImages();
   std::ostringstream ss;
   ss << n << " images, " << (n ? db.NumKeypoints() / n : 0) << " keypoints/image";
@@ -162,7 +162,7 @@ std::string SummarizeDatabaseFeatures(const std::string& database_path) {
 }
 
 std::string SummarizeDatabasePairs(const std::string& database_path) {
-  Database db(database_path, /*create=*/false);
+  const Database db(database_path, /*create=*/false, DatabaseAccess::kReadOnly);
   const size_t n = db.NumImages();
   std::ostringstream ss;
   ss << db.NumVerifiedPairs() << " verified pairs of " << db.NumMatchedPairs() << " matched (exhaustive: "

@@ -376,10 +376,17 @@ void WriteFirstOrderModels(const std::string& output_path, const std::vector<Rec
   for (size_t k = models.size();; ++k) {
     const std::string dir = JoinPaths(output_path, std::to_string(k));
     if (!ExistsFile(JoinPaths(dir, "cameras.bin")) && !ExistsFile(JoinPaths(dir, "cameras.txt"))) break;
-    LOG(INFO) << "Removing " << dir << " (a model of an earlier run)";
+    // Only the model files: anything else a user keeps there stays (and so does the folder then).
+    LOG(INFO) << "Removing the model of an earlier run in " << dir;
     std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-    THROW_CHECK_MSG(!ec, "cannot remove the stale model folder " << dir << ": " << ec.message());
+    for (const char* name : {"cameras", "images", "points3D"}) {
+      for (const char* ext : {".bin", ".txt"}) {
+        std::filesystem::remove(JoinPaths(dir, std::string(name) + ext), ec);
+        if (ec) THROW_ERROR("cannot remove the stale model file " << JoinPaths(dir, std::string(name) + ext) << ": "
+                                                                   << ec.message());
+      }
+    }
+    if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
   }
 }
 

@@ -33,7 +33,7 @@ ViewGraph ReadViewGraph(const std::string& database_path, const ViewGraphReadOpt
   ViewGraphReadSummary local_summary;
   ViewGraphReadSummary& s = summary ? *summary : local_summary;
   s = ViewGraphReadSummary();
-  const Database database(database_path, /*create=*/false);
+  const Database database(database_path, /*create=*/false, DatabaseAccess::kReadOnly);
 
   std::map<camera_t, Camera> cameras;
   for (Camera& camera : database.ReadAllCameras()) cameras.emplace(camera.camera_id, std::move(camera));

@@ -22,11 +22,16 @@ struct sqlite3;
 
 namespace salientgs {
 
+// kReadOnly: for commands that only read (the mapper, summaries); the file is
+// never modified, not even to add the schema to an empty one.
+enum class DatabaseAccess { kReadWrite, kReadOnly };
+
 class Database {
  public:
   Database();
   // Opens (and, when absent and create = true, creates) the database.
-  explicit Database(const std::string& path, bool create = true);
+  explicit Database(const std::string& path, bool create = true,
+                    DatabaseAccess access = DatabaseAccess::kReadWrite);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -34,7 +39,7 @@ class Database {
   // Creates the 3.8 tables when missing (CREATE TABLE IF NOT EXISTS, as COLMAP
   // does); rejects files that are not SQLite or whose tables do not have the
   // 3.8 columns.
-  void Open(const std::string& path, bool create = true);
+  void Open(const std::string& path, bool create = true, DatabaseAccess access = DatabaseAccess::kReadWrite);
   void Close();
   const std::string& Path() const { return path_; }
   bool IsOpen() const { return db_ != nullptr; }

@@ -117,17 +117,19 @@ std::string FileUri(const std::string& path, const std::string& query) {
 
 Database::Database() : impl_(std::make_unique<Impl>()) {}
 
-Database::Database(const std::string& path, bool create) : Database() { Open(path, create); }
+Database::Database(const std::string& path, bool create, DatabaseAccess access) : Database() {
+  Open(path, create, access);
+}
 
 Database::~Database() { Close(); }
 
-void Database::Open(const std::string& path, bool create) {
+void Database::Open(const std::string& path, bool create, DatabaseAccess access) {
   Close();
   std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
   if (path.empty()) THROW_ERROR("Database path is empty");
   if (ExistsDir(path)) THROW_ERROR("Database " << path << " is a folder, not a file");
   const bool exists = ExistsFile(path);
-  if (!exists && !create) THROW_ERROR("Database " << path << " does not exist");
+  if (!exists && (!create || access == DatabaseAccess::kReadOnly)) THROW_ERROR("Database " << path << " does not exist");
   if (exists) {
     // SQLite only notices a foreign file at the first query; check the magic.
     std::ifstream file(path, std::ios::binary);
@@ -138,12 +140,15 @@ void Database::Open(const std::string& path, bool create) {
       THROW_ERROR("Database " << path << " is not an SQLite database");
     }
   }
-  const bool writable =
-      exists ? access(path.c_str(), W_OK) == 0 && access(ParentPath(path).c_str(), W_OK) == 0
-             : true;
+  const bool file_writable =
+      exists ? ::access(path.c_str(), W_OK) == 0 && ::access(ParentPath(path).c_str(), W_OK) == 0 : true;
+  const bool writable = file_writable && access == DatabaseAccess::kReadWrite;
   int rc;
   if (writable) {
     rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  } else if (file_writable) {
+    // Read-only by choice: SQLite may still need the -shm of a WAL database next to it.
+    rc = sqlite3_open_v2(FileUri(path, "mode=ro").c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
   } else {
     // Read-only share: `immutable` lets SQLite read a WAL database without
     // creating -wal/-shm files next to it.
@@ -201,7 +206,7 @@ void Database::CreateOrCheckSchema(bool writable) {
   Exec(db_, path_, "PRAGMA foreign_keys=ON;");
 
   if (tables.empty()) {
-    if (!writable) THROW_ERROR("Database " << path_ << " is empty and read-only");
+    if (!writable) THROW_ERROR("Database " << path_ << " is empty: it has none of COLMAP's tables");
     for (const char* ddl : {kCreateCameras, kCreateImages, kCreateKeypoints, kCreateDescriptors,
                             kCreateMatches, kCreateTwoViewGeometries}) {
       Exec(db_, path_, ddl);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "colmap_ext/global_sfm/pose_evaluation.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
@@ -117,13 +119,19 @@ TEST(FirstOrderMapper, DisconnectedComponentsAreEachReconstructed) {
     EXPECT_GT(models[k].NumPoints3D(), 100u);
   }
 
-  // Written as output/0 and output/1; a third model of an earlier run is removed.
+  // Written as output/0 and output/1; the models of an earlier run in 2 and 3 are removed, but a
+  // user's own file in 3 stays (with its folder).
   const std::string output = dir.File("sparse");
   WriteModelAtomically(JoinPaths(output, "2"), models[1]);
+  WriteModel(JoinPaths(output, "3"), models[1], ModelFormat::kText);
+  std::ofstream(JoinPaths(output, "3/notes.txt")) << "mine";
   WriteFirstOrderModels(output, models);
   EXPECT_EQ(ReadModel(JoinPaths(output, "0")).NumImages(), 18u);
   EXPECT_EQ(ReadModel(JoinPaths(output, "1")).NumImages(), 16u);
   EXPECT_FALSE(ExistsDir(JoinPaths(output, "2")));
+  EXPECT_EQ(ReadTextFile(JoinPaths(output, "3/notes.txt")), "mine");
+  EXPECT_FALSE(ExistsFile(JoinPaths(output, "3/cameras.txt")));
+  EXPECT_FALSE(ExistsFile(JoinPaths(output, "3/images.txt")));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include "colmap_ext/io/database.h"
+#include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "tests/colmap_ext/io/io_test_utils.h"
 #include "tests/testing/testing.h"
@@ -73,6 +74,44 @@ TEST(DatabaseBadInput, NotSqliteIsRejectedAndUntouched) {
   EXPECT_NE(OpenError(tmp.path()).find("folder"), std::string::npos);
   EXPECT_NE(OpenError(tmp.File("missing.db"), /*create=*/false).find("does not exist"), std::string::npos);
   EXPECT_NE(OpenError(tmp.File("no/such/dir/x.db")), "");
+}
+
+// What only reads a database never writes to it: a 0-byte file or an SQLite file without
+// COLMAP's tables is an error, and stays as it was (no schema added).
+TEST(DatabaseBadInput, ReadOnlyOpensNeverWrite) {
+  TempDir tmp;
+  const std::string empty = tmp.File("empty.db");
+  WriteBytes(empty, "");
+  try {
+    Database db(empty, /*create=*/false, DatabaseAccess::kReadOnly);
+    ADD_FAILURE() << "opened an empty file as a database";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("none of COLMAP's tables"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(ReadBytes(empty), "");
+  const std::string other = tmp.File("other.db");
+  ExecSql(other, "CREATE TABLE people(name TEXT);");
+  const std::string before = ReadBytes(other);
+  EXPECT_THROW(Database(other, false, DatabaseAccess::kReadOnly), Error);
+  EXPECT_EQ(ReadBytes(other), before);
+  EXPECT_THROW(Database(tmp.File("absent.db"), true, DatabaseAccess::kReadOnly), Error);
+  EXPECT_FALSE(ExistsFile(tmp.File("absent.db")));
+  // A real database reads fine read-only, and refuses writes.
+  const std::string good = tmp.File("good.db");
+  {
+    Database db(good);
+    Camera camera;
+    camera.model_id = CameraModelId::kSimplePinhole;
+    camera.width = camera.height = 10;
+    camera.params = {10, 5, 5};
+    db.WriteCamera(camera);
+  }
+  const std::string good_before = ReadBytes(good);
+  {
+    Database db(good, false, DatabaseAccess::kReadOnly);
+    EXPECT_EQ(db.ReadAllCameras().size(), 1u);
+  }
+  EXPECT_EQ(ReadBytes(good), good_before);
 }
 
 TEST(DatabaseBadInput, WrongSchemaIsRejected) {
