@@ -12,7 +12,7 @@
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
-#include "colmap_ext/util/json.h"
+#include "gs_trainer/train/metrics.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
 
@@ -199,13 +199,13 @@ std::string SummarizeModels(const std::string& sparse_path, int num_images) {
 }
 
 std::string SummarizeTraining(const std::string& gs_path) {
-  const Json json = ReadJsonFile(JoinPaths(gs_path, "metrics.json"));
+  const TrainingReport metrics = ReadMetricsJson(JoinPaths(gs_path, "metrics.json"));
   std::ostringstream ss;
-  const bool held_out = json.value("split", "") == "test";
-  ss << std::setprecision(4) << JsonNumberOr(json, "num_gaussians") << " Gaussians, "
-     << (held_out ? "held-out" : "training-view") << " PSNR " << JsonNumberOr(json, "mean_psnr") << " dB, SSIM "
-     << JsonNumberOr(json, "mean_ssim") << ", " << JsonNumberOr(json, "iterations_per_second") << " it/s";
-  const double fitted = JsonNumberOr(json, "mean_psnr_pose_fit");
+  const bool held_out = metrics.split == "test";
+  ss << std::setprecision(4) << metrics.num_gaussians << " Gaussians, " << (held_out ? "held-out" : "training-view")
+     << " PSNR " << metrics.MeanPsnr() << " dB, SSIM " << metrics.MeanSsim() << ", " << metrics.iterations_per_second
+     << " it/s";
+  const double fitted = metrics.MeanPsnrPoseFit();
   if (std::isfinite(fitted)) ss << ", PSNR after the held-out pose fit " << fitted << " dB";
   return ss.str();
 }

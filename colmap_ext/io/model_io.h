@@ -43,5 +43,8 @@ void WritePoints3DText(const std::string& path, const Reconstruction& reconstruc
 void ParseCamerasBinary(const std::string& bytes, const std::string& source, Reconstruction* reconstruction);
 void ParseImagesBinary(const std::string& bytes, const std::string& source, Reconstruction* reconstruction);
 void ParsePoints3DBinary(const std::string& bytes, const std::string& source, Reconstruction* reconstruction);
+void ParseCamerasText(const std::string& text, const std::string& source, Reconstruction* reconstruction);
+void ParseImagesText(const std::string& text, const std::string& source, Reconstruction* reconstruction);
+void ParsePoints3DText(const std::string& text, const std::string& source, Reconstruction* reconstruction);
 
 }  // namespace salientgs

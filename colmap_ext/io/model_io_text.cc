@@ -19,8 +19,8 @@ namespace {
 // Line-oriented reader that names the file and line in every error.
 class TextReader {
  public:
-  TextReader(const std::string& path, const std::string& what)
-      : path_(path), text_(internal::ReadWholeFile(path, what)) {}
+  // `text` is the content of `path` (which names it in errors).
+  TextReader(std::string text, const std::string& path) : path_(path), text_(std::move(text)) {}
 
   // Next line (without '\n', trimmed); false at the end of the file.
   bool NextLine(std::string* line) {
@@ -112,7 +112,11 @@ std::string DropTrailingSpace(const std::string& s) {
 }  // namespace
 
 void ReadCamerasText(const std::string& path, Reconstruction* reconstruction) {
-  TextReader in(path, "Cameras file");
+  ParseCamerasText(internal::ReadWholeFile(path, "Cameras file"), path, reconstruction);
+}
+
+void ParseCamerasText(const std::string& text, const std::string& path, Reconstruction* reconstruction) {
+  TextReader in(text, path);
   std::string line;
   while (in.NextDataLine(&line)) {
     const std::vector<std::string> t = Tokens(line);
@@ -131,7 +135,11 @@ void ReadCamerasText(const std::string& path, Reconstruction* reconstruction) {
 }
 
 void ReadImagesText(const std::string& path, Reconstruction* reconstruction) {
-  TextReader in(path, "Images file");
+  ParseImagesText(internal::ReadWholeFile(path, "Images file"), path, reconstruction);
+}
+
+void ParseImagesText(const std::string& text, const std::string& path, Reconstruction* reconstruction) {
+  TextReader in(text, path);
   std::string line;
   while (in.NextDataLine(&line)) {
     const std::vector<std::string> t = Tokens(line);
@@ -173,7 +181,11 @@ void ReadImagesText(const std::string& path, Reconstruction* reconstruction) {
 }
 
 void ReadPoints3DText(const std::string& path, Reconstruction* reconstruction) {
-  TextReader in(path, "Points3D file");
+  ParsePoints3DText(internal::ReadWholeFile(path, "Points3D file"), path, reconstruction);
+}
+
+void ParsePoints3DText(const std::string& text, const std::string& path, Reconstruction* reconstruction) {
+  TextReader in(text, path);
   std::string line;
   while (in.NextDataLine(&line)) {
     const std::vector<std::string> t = Tokens(line);

@@ -1,6 +1,7 @@
 #include "gs_trainer/io/checkpoint.h"
 
 #include <fstream>
+#include <sstream>
 
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -34,12 +35,15 @@ class Writer {
   std::ofstream* out_;
 };
 
+// Reads the blocks of a checkpoint of `size` bytes; every count is checked against what is
+// left, so a corrupt count is an error, never a giant allocation.
 class Reader {
  public:
-  Reader(std::ifstream* in, const std::string& path) : in_(in), path_(path) {}
+  Reader(std::istream* in, uint64_t size, const std::string& path) : in_(in), left_(size), path_(path) {}
   template <typename T>
   T Pod() {
     T v;
+    Take(sizeof(T));
     in_->read(reinterpret_cast<char*>(&v), sizeof(T));
     if (!*in_) THROW_ERROR("Checkpoint " << path_ << " is truncated");
     return v;
@@ -47,11 +51,15 @@ class Reader {
   template <typename T>
   std::vector<T> Vector() {
     const uint64_t n = Pod<uint64_t>();
-    if (n > (uint64_t(1) << 36)) THROW_ERROR("Checkpoint " << path_ << " is corrupt (block of " << n << ")");
+    if (n > left_ / sizeof(T)) THROW_ERROR("Checkpoint " << path_ << " is truncated or corrupt (block of " << n << ")");
+    Take(n * sizeof(T));
     std::vector<T> v(n);
     in_->read(reinterpret_cast<char*>(v.data()), n * sizeof(T));
     if (!*in_) THROW_ERROR("Checkpoint " << path_ << " is truncated");
     return v;
+  }
+  void ExpectEnd() const {
+    if (left_ != 0) THROW_ERROR("Checkpoint " << path_ << " has " << left_ << " bytes after its end");
   }
   std::string String() {
     const std::vector<char> c = Vector<char>();
@@ -67,9 +75,58 @@ class Reader {
   }
 
  private:
-  std::ifstream* in_;
+  void Take(uint64_t bytes) {
+    if (bytes > left_) THROW_ERROR("Checkpoint " << path_ << " is truncated");
+    left_ -= bytes;
+  }
+  std::istream* in_;
+  uint64_t left_;
   std::string path_;
 };
+
+TrainingCheckpoint ParseCheckpointStream(std::istream* in, uint64_t size, const std::string& path) {
+  char magic[8];
+  if (size < sizeof(magic) || !in->read(magic, sizeof(magic)))
+    THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
+  const std::string m(magic, 8);
+  const int version = m == std::string(kMagic, 8)         ? 4
+                      : m == std::string(kMagicVersion3, 8) ? 3
+                      : m == std::string(kMagicVersion2, 8) ? 2
+                                                            : 0;
+  if (version == 0) THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
+  Reader r(in, size - sizeof(magic), path);
+  TrainingCheckpoint c;
+  c.iteration = r.Pod<int32_t>();
+  c.num_train_views = r.Pod<int32_t>();
+  c.params = r.Params();
+  c.optimizer.m = r.Params();
+  c.optimizer.v = r.Params();
+  for (int64_t& s : c.optimizer.steps) s = r.Pod<int64_t>();
+  c.rng_state = r.String();
+  c.image_order = r.Vector<int>();
+  c.order_position = r.Pod<int32_t>();
+  c.pose_state = r.Vector<double>();
+  if (version >= 3) c.intrinsics_state = r.Vector<double>();
+  if (version >= 4) {
+    c.scene_fingerprint = r.String();
+    c.held_out_pose_state = r.Vector<double>();
+    c.track_points.xyz = r.Vector<float>();
+    c.track_points.m = r.Vector<float>();
+    c.track_points.v = r.Vector<float>();
+    c.track_points.steps = r.Pod<int64_t>();
+    c.sampler_state.values = r.Vector<float>();
+    c.sampler_state.rng = r.String();
+    if (c.track_points.m.size() != c.track_points.xyz.size() || c.track_points.v.size() != c.track_points.xyz.size())
+      THROW_ERROR("Checkpoint " << path << " is inconsistent (track point moments)");
+  }
+  r.ExpectEnd();
+  if (c.optimizer.m.Size() != c.params.Size() || c.optimizer.v.Size() != c.params.Size() ||
+      c.optimizer.m.sh_degree != c.params.sh_degree || c.optimizer.v.sh_degree != c.params.sh_degree)
+    THROW_ERROR("Checkpoint " << path << " is inconsistent (moments vs parameters)");
+  if (c.iteration < 0 || c.num_train_views < 0 || c.order_position < 0)
+    THROW_ERROR("Checkpoint " << path << " is corrupt (negative counters)");
+  return c;
+}
 
 }  // namespace
 
@@ -104,46 +161,16 @@ void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
 }
 
 TrainingCheckpoint ReadCheckpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) THROW_ERROR("Cannot open checkpoint " << path << " (nothing to resume)");
-  char magic[8];
-  in.read(magic, sizeof(magic));
-  const std::string m(magic, 8);
-  const int version = !in ? 0
-                      : m == std::string(kMagic, 8)         ? 4
-                      : m == std::string(kMagicVersion3, 8) ? 3
-                      : m == std::string(kMagicVersion2, 8) ? 2
-                                                            : 0;
-  if (version == 0) THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
-  Reader r(&in, path);
-  TrainingCheckpoint c;
-  c.iteration = r.Pod<int32_t>();
-  c.num_train_views = r.Pod<int32_t>();
-  c.params = r.Params();
-  c.optimizer.m = r.Params();
-  c.optimizer.v = r.Params();
-  for (int64_t& s : c.optimizer.steps) s = r.Pod<int64_t>();
-  c.rng_state = r.String();
-  c.image_order = r.Vector<int>();
-  c.order_position = r.Pod<int32_t>();
-  c.pose_state = r.Vector<double>();
-  if (version >= 3) c.intrinsics_state = r.Vector<double>();
-  if (version >= 4) {
-    c.scene_fingerprint = r.String();
-    c.held_out_pose_state = r.Vector<double>();
-    c.track_points.xyz = r.Vector<float>();
-    c.track_points.m = r.Vector<float>();
-    c.track_points.v = r.Vector<float>();
-    c.track_points.steps = r.Pod<int64_t>();
-    c.sampler_state.values = r.Vector<float>();
-    c.sampler_state.rng = r.String();
-    THROW_CHECK_MSG(c.track_points.m.size() == c.track_points.xyz.size() &&
-                        c.track_points.v.size() == c.track_points.xyz.size(),
-                    "Checkpoint " << path << " is inconsistent (track point moments)");
-  }
-  THROW_CHECK_MSG(c.optimizer.m.Size() == c.params.Size() && c.optimizer.v.Size() == c.params.Size(),
-                  "Checkpoint " << path << " is inconsistent (moments vs parameters)");
-  return c;
+  const uint64_t size = static_cast<uint64_t>(in.tellg());
+  in.seekg(0);
+  return ParseCheckpointStream(&in, size, path);
+}
+
+TrainingCheckpoint ParseCheckpoint(const std::string& bytes, const std::string& source) {
+  std::istringstream in(bytes);
+  return ParseCheckpointStream(&in, bytes.size(), source);
 }
 
 }  // namespace salientgs

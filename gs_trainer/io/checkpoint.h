@@ -31,5 +31,7 @@ struct TrainingCheckpoint {
 void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& checkpoint);
 // Throws salientgs::Error naming the file when it is missing, truncated or not a checkpoint.
 TrainingCheckpoint ReadCheckpoint(const std::string& path);
+// The same from memory (what the fuzzer drives); `source` names it in errors.
+TrainingCheckpoint ParseCheckpoint(const std::string& bytes, const std::string& source);
 
 }  // namespace salientgs

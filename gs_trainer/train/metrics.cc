@@ -106,6 +106,70 @@ void WriteMetricsJson(const std::string& path, const TrainingReport& r) {
   WriteJsonFile(path, js);
 }
 
+TrainingReport ParseMetricsJson(const std::string& text, const std::string& source) {
+  Json js;
+  try {
+    js = Json::parse(text);
+  } catch (const Json::exception& e) {
+    THROW_ERROR(source << " is not valid JSON: " << e.what());
+  }
+  if (!js.is_object()) THROW_ERROR(source << " is not a metrics object");
+  auto number = [](const Json& o, const char* key, double fallback) {
+    const double v = JsonNumberOr(o, key);
+    return std::isnan(v) ? fallback : v;
+  };
+  auto text_of = [](const Json& o, const char* key) {
+    const auto it = o.find(key);
+    return it != o.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  auto count = [&](const Json& o, const char* key) {
+    const double v = number(o, key, 0);
+    return std::isfinite(v) && std::abs(v) < 9e15 ? static_cast<int64_t>(v) : int64_t(0);
+  };
+  TrainingReport r;
+  r.device = text_of(js, "device");
+  r.split = text_of(js, "split");
+  r.iterations = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(count(js, "iterations"), 1 << 30)));
+  r.num_gaussians = count(js, "num_gaussians");
+  r.train_seconds = number(js, "train_seconds", 0);
+  r.iterations_per_second = number(js, "iterations_per_second", 0);
+  r.peak_gpu_memory_bytes = count(js, "peak_gpu_memory_bytes");
+  const auto views = js.find("views");
+  if (views != js.end() && views->is_array()) {
+    for (const Json& v : *views) {
+      if (!v.is_object()) continue;
+      ViewMetrics m;
+      m.name = text_of(v, "name");
+      m.psnr = number(v, "psnr", 0);
+      m.ssim = number(v, "ssim", 0);
+      m.psnr_pose_fit = JsonNumberOr(v, "psnr_pose_fit");
+      m.ssim_pose_fit = JsonNumberOr(v, "ssim_pose_fit");
+      m.pose_fit_rotation_deg = number(v, "pose_fit_rotation_deg", 0);
+      m.pose_fit_center_change = number(v, "pose_fit_center_change", 0);
+      r.views.push_back(m);
+    }
+  }
+  const auto poses = js.find("pose_refinement");
+  if (poses != js.end() && poses->is_object()) {
+    const auto enabled = poses->find("enabled");
+    r.poses.enabled = enabled != poses->end() && enabled->is_boolean() && enabled->get<bool>();
+    r.poses.num_views = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(count(*poses, "num_views"), 1 << 30)));
+    r.poses.median_rotation_change_deg = number(*poses, "median_rotation_change_deg", 0);
+    r.poses.max_rotation_change_deg = number(*poses, "max_rotation_change_deg", 0);
+    r.poses.median_center_change = number(*poses, "median_center_change", 0);
+    r.poses.max_center_change = number(*poses, "max_center_change", 0);
+    r.poses.final_reprojection_error = number(*poses, "final_reprojection_error_px", 0);
+    r.poses.median_track_point_change = number(*poses, "median_track_point_change", 0);
+    r.poses.max_track_point_change = number(*poses, "max_track_point_change", 0);
+  }
+  return r;
+}
+
+TrainingReport ReadMetricsJson(const std::string& path) {
+  if (!ExistsFile(path)) THROW_ERROR(path << " does not exist");
+  return ParseMetricsJson(ReadTextFile(path), path);
+}
+
 void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows) {
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::ofstream f(tmp);

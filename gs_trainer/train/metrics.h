@@ -74,6 +74,11 @@ struct TrainingLogRow {
 
 // metrics.json, written atomically.
 void WriteMetricsJson(const std::string& path, const TrainingReport& report);
+// Its reader (the report's): what WriteMetricsJson wrote (absent or null fields stay at their
+// defaults; NaN for the pose-fit metrics). Throws salientgs::Error naming the file when it is not
+// JSON or not an object; never anything else.
+TrainingReport ReadMetricsJson(const std::string& path);
+TrainingReport ParseMetricsJson(const std::string& text, const std::string& source);
 // training_log.csv, written atomically: iteration, loss, l1, ssim, num_gaussians, seconds,
 // reprojection_error, then the latest importance pass's diagnostics (imp_iteration, imp_mean,
 // imp_p50, imp_p90, imp_p99, imp_max, imp_above_tau, red_above_tau, ess_birth, ess_relocation,

@@ -13,3 +13,4 @@ salientgs_add_test(NAME gs_trainer/importance_sampler_test SRCS importance_sampl
 salientgs_add_test(NAME gs_trainer/importance_training_test SRCS importance_training_test.cc LINK gs_trainer_test_scene TIMEOUT 300)
 salientgs_add_test(NAME gs_trainer/pose_refinement_test SRCS pose_refinement_test.cc
   LINK gs_trainer colmap_ext_synthetic TIMEOUT 600)
+add_subdirectory(fuzz)

@@ -8,6 +8,7 @@
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "gs_trainer/io/checkpoint.h"
+#include "gs_trainer/train/metrics.h"
 #include "gs_trainer/io/ply_io.h"
 #include "tests/testing/testing.h"
 
@@ -115,6 +116,53 @@ TEST(Checkpoint, RoundTrip) {
   }
   EXPECT_THROW(ReadCheckpoint(dir.File("truncated")), Error);
   EXPECT_THROW(ReadCheckpoint(dir.File("nothing")), Error);
+  // Every truncation and trailing garbage is an error, from memory too.
+  for (size_t cut : {size_t(0), size_t(7), size_t(8), size_t(12), bytes.size() - 1}) {
+    EXPECT_THROW(ParseCheckpoint(bytes.substr(0, cut), "cut"), Error) << cut;
+  }
+  EXPECT_THROW(ParseCheckpoint(bytes + "x", "longer"), Error);
+  EXPECT_EQ(ParseCheckpoint(bytes, "memory").iteration, 1234);
+  // A corrupt block count (the first parameter block, right after the header and the SH degree) is
+  // an error against the bytes left, not a 2^60-element allocation.
+  std::string huge = bytes;
+  const uint64_t count = uint64_t(1) << 60;
+  std::memcpy(&huge[8 + 4 + 4 + 4], &count, sizeof(count));
+  EXPECT_THROW(ParseCheckpoint(huge, "huge"), Error);
+}
+
+TEST(MetricsJson, ReaderTakesWhatTheWriterWritesAndIgnoresWrongTypes) {
+  testing::TempDir dir;
+  TrainingReport r;
+  r.device = "cpu";
+  r.split = "test";
+  r.iterations = 30;
+  r.num_gaussians = 1234;
+  r.views = {{"a.png", 20.5, 0.8, 21.0, 0.81, 0.1, 0.01}, {"b.png", 22.5, 0.9, 23.0, 0.91, 0.2, 0.02}};
+  r.poses.enabled = true;
+  r.poses.num_views = 7;
+  WriteMetricsJson(dir.File("metrics.json"), r);
+  const TrainingReport back = ReadMetricsJson(dir.File("metrics.json"));
+  EXPECT_EQ(back.split, "test");
+  EXPECT_EQ(back.num_gaussians, 1234);
+  ASSERT_EQ(back.views.size(), 2u);
+  EXPECT_EQ(back.views[1].name, "b.png");
+  EXPECT_DOUBLE_EQ(back.MeanPsnr(), r.MeanPsnr());
+  EXPECT_DOUBLE_EQ(back.MeanPsnrPoseFit(), r.MeanPsnrPoseFit());
+  EXPECT_TRUE(back.poses.enabled);
+  // Wrong types and absent fields take the defaults; only non-JSON is an error.
+  const TrainingReport odd = ParseMetricsJson(
+      R"({"split": 5, "num_gaussians": "many", "iterations": 1e300, "views": [3, {"name": 7, "psnr": null}],
+          "pose_refinement": {"enabled": "yes"}})",
+      "odd");
+  EXPECT_EQ(odd.split, "");
+  EXPECT_EQ(odd.num_gaussians, 0);
+  EXPECT_EQ(odd.iterations, 0);  // out of range: the default
+  ASSERT_EQ(odd.views.size(), 1u);
+  EXPECT_EQ(odd.views[0].psnr, 0.0);
+  EXPECT_FALSE(odd.poses.enabled);
+  EXPECT_THROW(ParseMetricsJson("{\"mean_psnr\": inf}", "bad"), Error);  // not JSON: what we used to write
+  EXPECT_THROW(ParseMetricsJson("[1, 2]", "array"), Error);
+  EXPECT_THROW(ReadMetricsJson(dir.File("none.json")), Error);
 }
 
 }  // namespace
