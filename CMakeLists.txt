@@ -62,4 +62,6 @@ if(SALIENTGS_TESTS)
 elseif(SALIENTGS_FUZZ)
   # The libFuzzer targets need no GoogleTest (docs/formats.md, "Fuzzing").
   add_subdirectory(tests/colmap_ext/io/fuzz)
+  add_subdirectory(tests/colmap_ext/controllers/fuzz)
+  add_subdirectory(tests/gs_trainer/fuzz)
 endif()
