@@ -15,6 +15,7 @@ std::vector<SelectedPair> SelectImagePairs(const FisherVectors& vectors,
                                            PairSelectionStats* stats, double* knn_seconds) {
   THROW_CHECK(stats != nullptr);
   THROW_CHECK_GE(options.sequential_overlap, 0);
+  THROW_CHECK_GE(options.extra_edges_per_image, 0);
   const int n = static_cast<int>(vectors.rows());
   *stats = PairSelectionStats();
   stats->num_images = n;
@@ -26,11 +27,17 @@ std::vector<SelectedPair> SelectImagePairs(const FisherVectors& vectors,
     return inserted;
   };
 
+  // One search serves both: the first k neighbours of each image are its k-NN
+  // pairs, the deeper ones only candidates for the extra edges.
   Timer knn_timer;
-  const KnnSearchResult knn = FindNearestNeighbors(vectors, options.knn);
+  KnnSearchOptions search = options.knn;
+  search.num_neighbors += options.extra_edges_per_image;
+  const KnnSearchResult knn = FindNearestNeighbors(vectors, search);
   if (knn_seconds) *knn_seconds = knn_timer.ElapsedSeconds();
   stats->exact_search = knn.exact;
-  const std::vector<SimilarityEdge> knn_edges = SymmetrizeNeighbors(knn.neighbors);
+  std::vector<std::vector<Neighbor>> nearest = knn.neighbors;
+  for (auto& list : nearest) list.resize(std::min<size_t>(list.size(), options.knn.num_neighbors));
+  const std::vector<SimilarityEdge> knn_edges = SymmetrizeNeighbors(nearest);
   for (const auto& e : knn_edges) add(e.image1, e.image2, e.similarity, kPairFromKnn);
   stats->num_knn_pairs = static_cast<int64_t>(knn_edges.size());
 
@@ -51,6 +58,16 @@ std::vector<SelectedPair> SelectImagePairs(const FisherVectors& vectors,
   for (const auto& e : tree) add(e.image1, e.image2, e.similarity, kPairFromSpanningTree);
   for (const auto& e : tree) {
     if (!(pairs.at({e.image1, e.image2}).sources & kPairFromKnn)) ++stats->num_tree_only_pairs;
+  }
+
+  if (options.extra_edges_per_image > 0) {
+    std::vector<SimilarityEdge> selected;
+    selected.reserve(pairs.size());
+    for (const auto& [key, pair] : pairs) selected.push_back({pair.image1, pair.image2, pair.similarity});
+    const std::vector<SimilarityEdge> extra = StrongestExtraEdgesPerImage(
+        n, SymmetrizeNeighbors(knn.neighbors), selected, options.extra_edges_per_image);
+    for (const auto& e : extra) add(e.image1, e.image2, e.similarity, kPairFromExtraEdge);
+    stats->num_extra_pairs = static_cast<int64_t>(extra.size());
   }
 
   if (options.sequential_overlap > 0) {

@@ -1,7 +1,7 @@
 // Which image pairs to match: k-NN by Fisher-vector similarity, plus a
 // maximum spanning tree so the selection is connected (components of the k-NN
 // graph are bridged by their most similar cross pairs first), plus optional
-// sequential pairs.
+// extra edges per image and sequential pairs.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +18,7 @@ enum PairSource : uint8_t {
   kPairFromSpanningTree = 2,
   kPairFromBridge = 4,  // also in the spanning tree
   kPairFromSequential = 8,
+  kPairFromExtraEdge = 16,
 };
 
 struct SelectedPair {
@@ -29,6 +30,10 @@ struct SelectedPair {
 
 struct PairSelectionOptions {
   KnnSearchOptions knn;
+  // Per image, up to this many most similar pairs beyond the k-NN pairs and the
+  // spanning tree (StrongestExtraEdgesPerImage), drawn from a k-NN search that
+  // is this much deeper; 0 = off.
+  int extra_edges_per_image = 0;
   int sequential_overlap = 0;  // pairs (i, i+1..i+overlap) in `sequential_order`
 };
 
@@ -39,6 +44,7 @@ struct PairSelectionStats {
   int64_t num_knn_pairs = 0;       // symmetrised k-NN edges
   int64_t num_tree_edges = 0;      // maximum spanning tree edges
   int64_t num_tree_only_pairs = 0; // tree edges not among the k-NN edges (= bridges)
+  int64_t num_extra_pairs = 0;     // extra edges per image (never k-NN or tree edges)
   int64_t num_sequential_only_pairs = 0;
   int components_before = 0;       // of the k-NN graph
   int components_after = 0;        // of the selection (1 unless no images)

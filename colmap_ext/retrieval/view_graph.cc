@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 #include <utility>
 
 #include <boost/graph/adjacency_list.hpp>
@@ -133,6 +134,41 @@ std::vector<SimilarityEdge> BridgeComponents(const FisherVectors& vectors,
   }
   std::sort(bridges.begin(), bridges.end(), EdgeOrder);
   return bridges;
+}
+
+std::vector<SimilarityEdge> StrongestExtraEdgesPerImage(int num_images,
+                                                        const std::vector<SimilarityEdge>& candidates,
+                                                        const std::vector<SimilarityEdge>& selected,
+                                                        int edges_per_image) {
+  THROW_CHECK_GE(edges_per_image, 0);
+  std::vector<SimilarityEdge> added;
+  if (edges_per_image == 0) return added;
+  // Each image's candidates, most similar first.
+  std::vector<std::vector<Neighbor>> ranked(num_images);
+  for (const auto& e : candidates) {
+    THROW_CHECK_LT(e.image1, num_images);
+    THROW_CHECK_LT(e.image2, num_images);
+    THROW_CHECK_NE(e.image1, e.image2);
+    ranked[e.image1].push_back({e.image2, e.similarity});
+    ranked[e.image2].push_back({e.image1, e.similarity});
+  }
+  std::set<std::pair<int, int>> taken;
+  for (const auto& e : selected) taken.emplace(std::min(e.image1, e.image2), std::max(e.image1, e.image2));
+  for (int i = 0; i < num_images; ++i) {
+    std::sort(ranked[i].begin(), ranked[i].end(), [](const Neighbor& a, const Neighbor& b) {
+      return a.similarity != b.similarity ? a.similarity > b.similarity : a.index < b.index;
+    });
+    int count = 0;
+    for (const Neighbor& nb : ranked[i]) {
+      if (count == edges_per_image) break;
+      const std::pair<int, int> key(std::min(i, nb.index), std::max(i, nb.index));
+      if (!taken.insert(key).second) continue;
+      added.push_back({key.first, key.second, nb.similarity});
+      ++count;
+    }
+  }
+  std::sort(added.begin(), added.end(), EdgeOrder);
+  return added;
 }
 
 }  // namespace salientgs

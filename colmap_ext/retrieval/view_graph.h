@@ -37,4 +37,15 @@ std::vector<SimilarityEdge> MaximumSpanningForest(int num_images,
 std::vector<SimilarityEdge> BridgeComponents(const FisherVectors& vectors,
                                              const std::vector<SimilarityEdge>& edges);
 
+// Densifies a selection: every image, in index order, adds its up to
+// `edges_per_image` most similar `candidates` that are not selected yet (ties:
+// the smaller other image first). A pair already in `selected`, or added by an
+// image before, is skipped and does not count, so the image takes its next
+// candidate; an image with too few candidates adds fewer. Returns the added
+// edges, sorted by (image1, image2).
+std::vector<SimilarityEdge> StrongestExtraEdgesPerImage(int num_images,
+                                                        const std::vector<SimilarityEdge>& candidates,
+                                                        const std::vector<SimilarityEdge>& selected,
+                                                        int edges_per_image);
+
 }  // namespace salientgs

@@ -1,6 +1,6 @@
 # tests for colmap_ext/retrieval
 foreach(name descriptor_sampling_test pca_test fisher_vector_test knn_index_test view_graph_test
-             fv_retrieval_test pair_list_test)
+             fv_retrieval_test pair_list_test pair_selection_test)
   salientgs_add_test(NAME colmap_ext/retrieval/${name} SRCS ${name}.cc LINK colmap_ext_retrieval_core)
 endforeach()
 # The command body on small synthetic databases (no COLMAP needed except for one case).

@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "colmap_ext/util/logging.h"
+
 namespace salientgs {
 namespace {
 
@@ -94,6 +96,57 @@ TEST(ViewGraph, ManySingletonsEndConnected) {
   EXPECT_EQ(bridges.size(), 39u);  // Boruvka on singletons: a spanning tree
   std::vector<int> labels;
   EXPECT_EQ(ConnectedComponents(40, bridges, &labels), 1);
+}
+
+// A hand-made similarity graph, worked through by hand with one extra edge per
+// image, images in index order:
+//   0: 0-1 is selected (skipped, not counted), takes 0-2 (0.8).
+//   1: 1-0 selected, takes 1-2 (0.85).
+//   2: 2-1 and 2-0 were just taken by images 1 and 0, takes its third, 2-4 (0.4).
+//   3: 3-4 selected, takes 3-0 (0.7).
+//   4: 4-3 selected, takes 4-0 (0.6); 1-3 (0.5) is nobody's strongest free edge.
+const std::vector<SimilarityEdge> kCandidates = {{0, 1, 0.9f}, {0, 2, 0.8f}, {0, 3, 0.7f}, {0, 4, 0.6f},
+                                                 {1, 2, 0.85f}, {1, 3, 0.5f}, {2, 4, 0.4f}, {3, 4, 0.75f}};
+
+std::vector<std::pair<int, int>> Keys(const std::vector<SimilarityEdge>& edges) {
+  std::vector<std::pair<int, int>> keys;
+  for (const auto& e : edges) keys.emplace_back(e.image1, e.image2);
+  return keys;
+}
+
+TEST(ViewGraph, ExtraEdgesTakeEachImagesStrongestFreeCandidatesInImageOrder) {
+  // The selection as the caller has it: one pair given larger index first.
+  const std::vector<SimilarityEdge> selected = {{0, 1, 0.9f}, {4, 3, 0.75f}};
+  const auto extra = StrongestExtraEdgesPerImage(5, kCandidates, selected, 1);
+  EXPECT_EQ(Keys(extra), (std::vector<std::pair<int, int>>{{0, 2}, {0, 3}, {0, 4}, {1, 2}, {2, 4}}));
+  ASSERT_EQ(extra.size(), 5u);
+  EXPECT_FLOAT_EQ(extra[0].similarity, 0.8f);
+  EXPECT_FLOAT_EQ(extra[3].similarity, 0.85f);
+  EXPECT_FLOAT_EQ(extra[4].similarity, 0.4f);
+}
+
+TEST(ViewGraph, ExtraEdgesStopAtTheQuotaOrWhenCandidatesRunOut) {
+  const std::vector<SimilarityEdge> selected = {{0, 1, 0.9f}, {3, 4, 0.75f}};
+  // Two per image: 0 takes 0-2, 0-3; 1 takes 1-2, 1-3; 2 has only 2-4 left;
+  // 3 finds nothing free, 4 only 4-0. Every free candidate ends up selected.
+  EXPECT_EQ(Keys(StrongestExtraEdgesPerImage(5, kCandidates, selected, 2)),
+            (std::vector<std::pair<int, int>>{{0, 2}, {0, 3}, {0, 4}, {1, 2}, {1, 3}, {2, 4}}));
+  EXPECT_TRUE(StrongestExtraEdgesPerImage(5, kCandidates, selected, 0).empty());
+  // Nothing free: the selected pairs are never returned.
+  EXPECT_TRUE(StrongestExtraEdgesPerImage(5, kCandidates, kCandidates, 3).empty());
+  EXPECT_THROW(StrongestExtraEdgesPerImage(5, kCandidates, selected, -1), Error);
+  EXPECT_THROW(StrongestExtraEdgesPerImage(4, kCandidates, selected, 1), Error);  // image 4 out of range
+}
+
+TEST(ViewGraph, ExtraEdgeTiesGoToTheSmallerImage) {
+  const std::vector<SimilarityEdge> candidates = {{0, 3, 0.5f}, {0, 2, 0.5f}, {0, 1, 0.5f}};
+  // Image 0 takes 0-1 (tie broken by index); image 1 has nothing left, images
+  // 2 and 3 take their only candidates.
+  EXPECT_EQ(Keys(StrongestExtraEdgesPerImage(4, candidates, {}, 1)),
+            (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {0, 3}}));
+  // 0-1 already selected: image 0 moves on to 0-2, which leaves image 2 nothing.
+  EXPECT_EQ(Keys(StrongestExtraEdgesPerImage(4, candidates, {{0, 1, 0.5f}}, 1)),
+            (std::vector<std::pair<int, int>>{{0, 2}, {0, 3}}));
 }
 
 }  // namespace
