@@ -1,7 +1,7 @@
 // `colmap fv_mst_matcher`: a drop-in for exhaustive_matcher / vocab_tree_matcher
 // (run after feature_extractor, before a mapper). Pairs come from Fisher-vector
-// retrieval plus a maximum spanning tree (colmap_ext/retrieval); COLMAP's
-// matches_importer matches and verifies exactly those pairs.
+// retrieval plus a maximum spanning tree (colmap_ext/retrieval); our matcher
+// (or COLMAP's) matches them and COLMAP's matches_importer verifies them.
 #include <iostream>
 
 #include "colmap_ext/controllers/option_manager.h"
@@ -17,8 +17,11 @@ int RunFvMstMatcher(int argc, char** argv) {
   OptionManager om("fv_mst_matcher");
   om.AddRequiredOption("database_path", &database_path, "COLMAP database with SIFT features");
   AddFvMstMatchingOptions(&om, &options);
+  std::string defaults;
+  for (const auto& [key, value] : FvMstSiftMatchingDefaults()) defaults += " " + key + "=" + value;
   om.AddPassThroughSection("SiftMatching",
-                           "COLMAP's matching + verification options, forwarded to matches_importer");
+                           "COLMAP's matching + verification options, forwarded to matches_importer; "
+                           "defaults differing from COLMAP's:" + defaults);
   if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
   if (!options.Check()) {
     std::cerr << "ERROR: invalid --FvMstMatching options (see above)" << std::endl;

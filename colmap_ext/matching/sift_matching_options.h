@@ -15,8 +15,8 @@ struct SiftMatchingOptions {
   double max_distance = 0.7;
   // Keep a match only when it is also the best in the other direction.
   bool cross_check = true;
-  // COLMAP's guided matching re-matches with the verified geometry; only
-  // COLMAP's own matcher does it.
+  // COLMAP's verification re-matches each verified pair under its geometry
+  // (also when the raw matches are ours); our matcher only reports it.
   bool guided_matching = false;
   // Verified pairs need this many inliers (COLMAP's verification).
   int min_num_inliers = 15;

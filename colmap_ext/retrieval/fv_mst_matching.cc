@@ -1,5 +1,6 @@
 #include "colmap_ext/retrieval/fv_mst_matching.h"
 
+#include <map>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -32,6 +33,8 @@ void AddFvMstMatchingOptions(OptionManager* om, FvMstMatchingOptions* o) {
   om->AddDefaultOption(s + "exact_search_max_images", &o->exact_search_max_images,
                        "exact FAISS search up to this many images, HNSW above");
   om->AddDefaultOption(s + "hnsw_ef_search", &o->hnsw_ef_search, "HNSW search breadth (approximate index)");
+  om->AddDefaultOption(s + "extra_edges_per_image", &o->extra_edges_per_image,
+                       "per image, up to N more of its most similar images beyond k-NN + spanning tree (0 = off)");
   om->AddDefaultOption(s + "sequential_overlap", &o->sequential_overlap,
                        "extra pairs with the next N images in name order (video; 0 = off)");
   om->AddDefaultOption(s + "seed", &o->seed, "random seed (sampling, GMM initialisation)");
@@ -43,18 +46,39 @@ void AddFvMstMatchingOptions(OptionManager* om, FvMstMatchingOptions* o) {
   om->AddDefaultOption(s + "num_threads", &o->num_threads, "CPU threads (-1 = all)");
 }
 
+const std::vector<std::pair<std::string, std::string>>& FvMstSiftMatchingDefaults() {
+  // Guided matching as the released reference runs it: COLMAP re-matches each
+  // verified pair with its geometry (epipolar-constrained ratio test).
+  static const std::vector<std::pair<std::string, std::string>> defaults = {{"guided_matching", "1"}};
+  return defaults;
+}
+
+std::vector<std::string> WithFvMstSiftMatchingDefaults(const std::vector<std::string>& sift_matching_args) {
+  OptionManager om("SiftMatching");
+  om.AddPassThroughSection("SiftMatching", "COLMAP's matching options");
+  if (!om.Parse(sift_matching_args)) THROW_ERROR("Invalid --SiftMatching options (see the message above)");
+  const std::map<std::string, std::string> given = om.PassThroughValues("SiftMatching");
+  std::vector<std::string> args = om.PassThroughArgs("SiftMatching");
+  for (const auto& [key, value] : FvMstSiftMatchingDefaults()) {
+    if (!given.count(key)) args.insert(args.end(), {"--SiftMatching." + key, value});
+  }
+  return args;
+}
+
 std::string FvMstPairListPath(const std::string& database_path, const FvMstMatchingOptions& options) {
   if (!options.pair_list_path.empty()) return options.pair_list_path;
   return JoinPaths(ParentPath(database_path), "fv_mst_pairs.txt");
 }
 
 FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const FvMstMatchingOptions& options,
-                                      const std::vector<std::string>& sift_matching_args) {
+                                      const std::vector<std::string>& given_sift_matching_args) {
   if (!options.Check()) THROW_ERROR("Invalid --FvMstMatching options (see the messages above)");
   RequireFile(database_path, "--database_path");
   FvMstMatchingSummary summary;
+  const std::vector<std::string> sift_matching_args = WithFvMstSiftMatchingDefaults(given_sift_matching_args);
   const SiftMatchingOptions sift_matching = ReadSiftMatchingOptions(sift_matching_args);
   summary.min_num_inliers = sift_matching.min_num_inliers;
+  summary.guided_matching = sift_matching.guided_matching;
   summary.pair_list_path = FvMstPairListPath(database_path, options);
   if (!ExistsDir(ParentPath(summary.pair_list_path))) {
     THROW_ERROR("Cannot write the pair list " << summary.pair_list_path << ": its folder does not exist");
@@ -92,12 +116,9 @@ FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const Fv
   LOG(INFO) << "Wrote " << names.size() << " pairs to " << summary.pair_list_path;
   if (options.pairs_only) return summary;
 
-  // With raw matches in the database, matches_importer only verifies.
-  bool ours = options.descriptor_matcher == "salientgs";
-  if (ours && sift_matching.guided_matching) {
-    LOG(WARNING) << "--SiftMatching.guided_matching 1: COLMAP's matcher matches the pairs (ours is not guided)";
-    ours = false;
-  }
+  // With raw matches in the database, matches_importer only verifies them (and,
+  // with guided matching, re-matches each verified pair under its geometry).
+  const bool ours = options.descriptor_matcher == "salientgs";
   if (ours) {
     std::vector<std::pair<image_t, image_t>> id_pairs;
     id_pairs.reserve(retrieval.pairs.size());
@@ -146,6 +167,7 @@ std::string FormatFvMstSummary(const FvMstMatchingSummary& s) {
       << "    k-NN pairs:         " << s.selection.num_knn_pairs << " (" << s.index_name << ")\n"
       << "    spanning-tree only: " << s.selection.num_tree_only_pairs << " (tree edges "
       << s.selection.num_tree_edges << ")\n"
+      << "    extra edges:        " << s.selection.num_extra_pairs << "\n"
       << "    sequential only:    " << s.selection.num_sequential_only_pairs << "\n"
       << "  components:           " << s.selection.components_before << " in the k-NN graph, "
       << s.selection.components_after << " after the spanning tree\n"
@@ -166,7 +188,7 @@ std::string FormatFvMstSummary(const FvMstMatchingSummary& s) {
       out << "  time matching:        " << FormatDuration(s.matching_s) << " (" << s.descriptor_matcher << ")\n"
           << "  time COLMAP verification: " << FormatDuration(s.verification_s) << "\n";
     }
-    out
+    out << "  guided matching:      " << (s.guided_matching ? "on" : "off") << " (COLMAP's verification)\n"
         << "  verified pairs:       " << s.num_verified_pairs << " of " << s.num_pairs << " with >= "
         << s.min_num_inliers << " inliers\n";
   } else {

@@ -14,6 +14,7 @@ bool FvMstMatchingOptions::Check() const {
   CHECK_OPTION_LE(pca_dims, 128);
   CHECK_OPTION_GE(exact_search_max_images, 0);
   CHECK_OPTION_GE(hnsw_ef_search, 1);
+  CHECK_OPTION_GE(extra_edges_per_image, 0);
   CHECK_OPTION_GE(sequential_overlap, 0);
   CHECK_OPTION(num_threads, num_threads == -1 || num_threads >= 1);
   CHECK_OPTION(descriptor_matcher, descriptor_matcher == "salientgs" || descriptor_matcher == "colmap");

@@ -31,6 +31,12 @@ struct FvMstMatchingOptions {
   // HNSW search breadth (efSearch) of the approximate index; larger = closer
   // to exact, slower.
   int hnsw_ef_search = 128;
+  // Per image, up to this many more pairs beyond the k-NN pairs and the
+  // spanning tree: its most similar images among the num_neighbors +
+  // extra_edges_per_image nearest (symmetrised) that are not paired yet, images
+  // taken in name order; 0 = off. The released reference densifies its
+  // spanning forest this way (3 per image).
+  int extra_edges_per_image = 3;
   // Extra pairs between each image and the next `sequential_overlap` images
   // in name order (video-like input); 0 = off.
   int sequential_overlap = 0;
@@ -42,7 +48,8 @@ struct FvMstMatchingOptions {
   // "salientgs": our matcher (colmap_ext/matching: COLMAP 3.8's CPU matches,
   //   found ~10x faster), then `matches_importer` only verifies;
   // "colmap": COLMAP's `matches_importer` matches and verifies.
-  // --SiftMatching.guided_matching 1 always uses COLMAP's (only it re-matches guided).
+  // Either way COLMAP's verification does the guided re-matching
+  // (--SiftMatching.guided_matching).
   std::string descriptor_matcher = "salientgs";
   // Where the pair list is written; empty = "<database_path>.fv_mst_pairs.txt".
   std::string pair_list_path;

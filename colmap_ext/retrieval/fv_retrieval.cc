@@ -104,6 +104,7 @@ RetrievalResult RetrieveImagePairs(const std::vector<FeatureDescriptors>& descri
   selection.knn.exact_search_max_images = options.exact_search_max_images;
   selection.knn.hnsw_ef_search = options.hnsw_ef_search;
   selection.knn.num_threads = options.num_threads;
+  selection.extra_edges_per_image = options.extra_edges_per_image;
   selection.sequential_overlap = options.sequential_overlap;
   timer.Restart();
   std::vector<SelectedPair> pairs = SelectImagePairs(vectors, order, selection, &result.stats,
@@ -120,7 +121,8 @@ RetrievalResult RetrieveImagePairs(const std::vector<FeatureDescriptors>& descri
   result.pairs = std::move(pairs);
   LOG(INFO) << "Selected " << result.stats.num_pairs << " pairs (" << result.stats.num_knn_pairs
             << " k-NN, " << result.stats.num_tree_only_pairs << " spanning-tree only, "
-            << result.stats.num_sequential_only_pairs << " sequential only); k-NN graph components: "
+            << result.stats.num_extra_pairs << " extra edges, " << result.stats.num_sequential_only_pairs
+            << " sequential only); k-NN graph components: "
             << result.stats.components_before << ", after: " << result.stats.components_after;
   return result;
 }

@@ -1,6 +1,7 @@
 // The in-memory retrieval pipeline of fv_mst_matcher (paper section 3.1):
 // descriptor sampling -> RootSIFT (+ PCA) -> GMM -> improved Fisher vectors ->
-// FAISS k-NN -> symmetrised graph + maximum spanning tree -> pairs.
+// FAISS k-NN -> symmetrised graph + maximum spanning tree (+ extra edges per
+// image) -> pairs.
 // Reads no files; fv_mst_matching.h feeds it from a COLMAP database.
 #pragma once
 
@@ -19,7 +20,7 @@ struct RetrievalTimings {
   double gmm_s = 0;
   double encoding_s = 0;  // Fisher vectors
   double knn_s = 0;       // FAISS index + search
-  double graph_s = 0;     // components, bridges, spanning tree, sequential pairs
+  double graph_s = 0;     // components, bridges, spanning tree, extra edges, sequential pairs
   double Total() const { return sampling_s + pca_s + gmm_s + encoding_s + knn_s + graph_s; }
 };
 

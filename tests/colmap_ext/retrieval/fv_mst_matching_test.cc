@@ -1,5 +1,10 @@
 #include "colmap_ext/retrieval/fv_mst_matching.h"
 
+#include <sys/stat.h>
+
+#include <cstdlib>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "colmap_ext/controllers/option_manager.h"
@@ -8,6 +13,7 @@
 #include "colmap_ext/retrieval/pair_list.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
 #include "tests/colmap_ext/retrieval/synthetic_places.h"
 #include "tests/testing/testing.h"
 
@@ -109,6 +115,9 @@ TEST(FvMstMatching, BadInputGivesClearErrors) {
   o = SmallOptions();
   o.num_components = 0;
   EXPECT_THROW(RunFvMstMatching(dir.File("ok.db"), o, {}), Error);
+  o = SmallOptions();
+  o.extra_edges_per_image = -1;
+  EXPECT_THROW(RunFvMstMatching(dir.File("ok.db"), o, {}), Error);
 }
 
 TEST(FvMstMatching, OptionsParseFromTheCommandLine) {
@@ -116,14 +125,92 @@ TEST(FvMstMatching, OptionsParseFromTheCommandLine) {
   OptionManager om("fv_mst_matcher");
   AddFvMstMatchingOptions(&om, &o);
   om.AddPassThroughSection("SiftMatching", "forwarded");
+  EXPECT_EQ(o.extra_edges_per_image, 3);
   ASSERT_TRUE(om.Parse({"--FvMstMatching.num_neighbors", "7", "--FvMstMatching.pairs_only",
-                        "1", "--SiftMatching.max_ratio", "0.7"}));
+                        "1", "--SiftMatching.max_ratio", "0.7", "--FvMstMatching.extra_edges_per_image", "5"}));
   EXPECT_EQ(o.num_neighbors, 7);
+  EXPECT_EQ(o.extra_edges_per_image, 5);
   EXPECT_TRUE(o.pairs_only);
   EXPECT_EQ(o.num_components, 64);
   EXPECT_EQ(om.PassThroughArgs("SiftMatching"), (std::vector<std::string>{"--SiftMatching.max_ratio", "0.7"}));
   EXPECT_EQ(o.descriptor_matcher, "salientgs");
   EXPECT_FALSE(om.Parse({"--FvMstMatching.descriptor_matcher", "flann"}));
+}
+
+// A stand-in for COLMAP that records its command line, one argument per line.
+class RecordingColmap {
+ public:
+  explicit RecordingColmap(const testing::TempDir& dir)
+      : script_(dir.File("fake_colmap.sh")), args_(dir.File("colmap_args.txt")) {
+    std::ofstream(script_) << "#!/bin/sh\nprintf '%s\\n' \"$@\" > '" << args_ << "'\n";
+    chmod(script_.c_str(), 0755);
+    const char* old = std::getenv("SALIENTGS_COLMAP_EXE");
+    if (old) saved_ = old;
+    had_ = old != nullptr;
+    setenv("SALIENTGS_COLMAP_EXE", script_.c_str(), 1);
+  }
+  ~RecordingColmap() {
+    if (had_) {
+      setenv("SALIENTGS_COLMAP_EXE", saved_.c_str(), 1);
+    } else {
+      unsetenv("SALIENTGS_COLMAP_EXE");
+    }
+  }
+  std::vector<std::string> Args() const {
+    std::vector<std::string> lines = Split(ReadTextFile(args_), "\n");
+    while (!lines.empty() && lines.back().empty()) lines.pop_back();
+    return lines;
+  }
+  // The values that follow `key` in the last command line.
+  std::vector<std::string> ValuesOf(const std::string& key) const {
+    const auto args = Args();
+    std::vector<std::string> values;
+    for (size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i] == key) values.push_back(args[i + 1]);
+    return values;
+  }
+
+ private:
+  std::string script_, args_, saved_;
+  bool had_ = false;
+};
+
+TEST(FvMstMatching, GuidedMatchingReachesColmapsVerificationByDefault) {
+  testing::TempDir dir;
+  const auto places = testing::MakeSyntheticPlaces(2, 3, 120);
+  FvMstMatchingOptions o = SmallOptions();
+  o.pairs_only = false;
+  const RecordingColmap colmap(dir);
+  for (const std::string guided : {"", "0", "1"}) {
+    const std::string path = dir.File("db" + guided + ".db");
+    WriteSyntheticDatabase(path, places);
+    std::vector<std::string> args = {"--SiftMatching.max_ratio", "0.75"};
+    if (!guided.empty()) args.insert(args.end(), {"--SiftMatching.guided_matching", guided});
+    const FvMstMatchingSummary s = RunFvMstMatching(path, o, args);
+    const auto argv = colmap.Args();
+    ASSERT_FALSE(argv.empty());
+    EXPECT_EQ(argv[0], "matches_importer");
+    EXPECT_EQ(colmap.ValuesOf("--match_type"), std::vector<std::string>{"pairs"});
+    EXPECT_EQ(colmap.ValuesOf("--SiftMatching.guided_matching"),
+              std::vector<std::string>{guided.empty() ? "1" : guided});
+    EXPECT_EQ(colmap.ValuesOf("--SiftMatching.max_ratio"), std::vector<std::string>{"0.75"});
+    EXPECT_EQ(colmap.ValuesOf("--SiftMatching.use_gpu"), std::vector<std::string>{"0"});
+    EXPECT_EQ(s.guided_matching, guided != "0");
+    EXPECT_NE(FormatFvMstSummary(s).find(guided == "0" ? "guided matching:      off" : "guided matching:      on"),
+              std::string::npos);
+    // Our matcher still matched every pair; COLMAP only verifies (and re-matches guided).
+    EXPECT_EQ(s.descriptor_matcher.rfind("salientgs", 0), 0u) << s.descriptor_matcher;
+    Database db(path, false);
+    EXPECT_EQ(static_cast<int64_t>(db.NumMatchedPairs()), s.num_pairs);
+  }
+}
+
+TEST(FvMstMatching, SiftMatchingDefaultsFillOnlyWhatIsNotGiven) {
+  EXPECT_EQ(WithFvMstSiftMatchingDefaults({}),
+            (std::vector<std::string>{"--SiftMatching.guided_matching", "1"}));
+  EXPECT_EQ(WithFvMstSiftMatchingDefaults({"--SiftMatching.num_threads", "2", "--SiftMatching.guided_matching", "0"}),
+            (std::vector<std::string>{"--SiftMatching.num_threads", "2", "--SiftMatching.guided_matching", "0"}));
+  EXPECT_THROW(WithFvMstSiftMatchingDefaults({"--Mapper.num_threads", "2"}), Error);
 }
 
 TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
@@ -145,18 +232,22 @@ TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
     EXPECT_EQ(static_cast<int64_t>(db.NumMatchedPairs()), s.num_pairs);
     EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
   }
-  // COLMAP's matcher instead (and guided matching, which only it does): same pairs.
-  for (const bool guided : {false, true}) {
-    WriteSyntheticDatabase(dir.File(guided ? "guided.db" : "colmap.db"), places);
-    FvMstMatchingOptions c = o;
-    c.descriptor_matcher = guided ? "salientgs" : "colmap";
-    const FvMstMatchingSummary sc = RunFvMstMatching(
-        dir.File(guided ? "guided.db" : "colmap.db"), c,
-        {"--SiftMatching.num_threads", "1", "--SiftMatching.guided_matching", guided ? "1" : "0"});
-    EXPECT_EQ(sc.descriptor_matcher, "colmap");
-    EXPECT_EQ(sc.num_pairs, s.num_pairs);
-    Database db(dir.File(guided ? "guided.db" : "colmap.db"), false);
-    EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
+  // Guided matching is on by default and keeps our matcher; COLMAP's matcher on request.
+  EXPECT_TRUE(s.guided_matching);
+  for (const std::string matcher : {"salientgs", "colmap"}) {
+    for (const bool guided : {false, true}) {
+      const std::string path = dir.File(matcher + (guided ? "_guided.db" : ".db"));
+      WriteSyntheticDatabase(path, places);
+      FvMstMatchingOptions c = o;
+      c.descriptor_matcher = matcher;
+      const FvMstMatchingSummary sc = RunFvMstMatching(
+          path, c, {"--SiftMatching.num_threads", "1", "--SiftMatching.guided_matching", guided ? "1" : "0"});
+      EXPECT_EQ(sc.descriptor_matcher.rfind(matcher, 0), 0u) << sc.descriptor_matcher;
+      EXPECT_EQ(sc.guided_matching, guided);
+      EXPECT_EQ(sc.num_pairs, s.num_pairs);
+      Database db(path, false);
+      EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
+    }
   }
   // A COLMAP failure (bad forwarded option) is an error, not a crash.
   EXPECT_THROW(RunFvMstMatching(dir.File("db.db"), o, {"--SiftMatching.no_such_option", "1"}), Error);
