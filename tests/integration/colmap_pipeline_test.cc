@@ -8,14 +8,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <set>
 
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/matching/sift_matcher.h"
+#include "colmap_ext/retrieval/fv_mst_matching.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/controllers/colmap_runner.h"
 #include "colmap_ext/synthetic/synthetic_database.h"
@@ -180,6 +183,48 @@ TEST(ColmapPipeline, OurDescriptorMatcherAgreesWithColmapsRawMatches) {
   EXPECT_GT(num_colmap, 1000u);
   EXPECT_GE(num_ours, num_colmap * 98 / 100);
   EXPECT_GE(num_shared, std::max(num_ours, num_colmap) * 93 / 100);  // measured: 95.6 %
+}
+
+// fv_mst_matcher's default path with guided matching: our descriptor matcher
+// writes the raw matches and COLMAP's verification re-matches every verified
+// pair under its geometry. Plain verification keeps a subset of the raw
+// matches; the guided one must find inliers our raw matches lack.
+TEST(ColmapPipeline, GuidedMatchingReMatchesOurRawMatchesInColmapsVerification) {
+  GET_RUN_OR_SKIP(run);
+  FvMstMatchingOptions options;
+  options.num_neighbors = run->options.num_views;  // every pair
+  std::map<bool, std::pair<size_t, size_t>> inliers;  // guided -> (all, not among the raw matches)
+  for (const bool guided : {false, true}) {
+    const std::string db = run->dir.File(guided ? "fv_mst_guided.db" : "fv_mst_plain.db");
+    std::filesystem::copy_file(run->database_path, db, std::filesystem::copy_options::overwrite_existing);
+    {
+      Database database(db, /*create=*/false);
+      database.ClearMatches();
+      database.ClearTwoViewGeometries();
+    }
+    options.pair_list_path = run->dir.File(guided ? "pairs_guided.txt" : "pairs_plain.txt");
+    const FvMstMatchingSummary summary = RunFvMstMatching(
+        db, options, {"--SiftMatching.num_threads", "2", "--SiftMatching.guided_matching", guided ? "1" : "0"});
+    EXPECT_EQ(summary.descriptor_matcher.rfind("salientgs", 0), 0u) << summary.descriptor_matcher;
+    EXPECT_EQ(summary.guided_matching, guided);
+    EXPECT_EQ(summary.num_pairs, run->options.num_views * (run->options.num_views - 1) / 2);
+    Database database(db, /*create=*/false);
+    for (const auto& [pair_id, geometry] : database.ReadTwoViewGeometries()) {
+      const auto [id1, id2] = Database::PairIdToImagePair(pair_id);
+      std::set<std::pair<point2D_t, point2D_t>> raw;
+      for (const FeatureMatch& m : database.ReadMatches(id1, id2)) raw.emplace(m.point2D_idx1, m.point2D_idx2);
+      for (const FeatureMatch& m : geometry.inlier_matches) {
+        ++inliers[guided].first;
+        inliers[guided].second += raw.count({m.point2D_idx1, m.point2D_idx2}) == 0;
+      }
+    }
+  }
+  std::cout << "inliers: plain " << inliers[false].first << ", guided " << inliers[true].first << " ("
+            << inliers[true].second << " not among our raw matches)" << std::endl;
+  EXPECT_GT(inliers[false].first, 1000u);
+  EXPECT_EQ(inliers[false].second, 0u);
+  EXPECT_GT(inliers[true].second, 0u);
+  EXPECT_GT(inliers[true].first, inliers[false].first);
 }
 
 TEST(ColmapPipeline, AllImagesRegisteredAndOurReprojectionErrorsMatchColmap) {
