@@ -201,44 +201,13 @@ def stages(ws, column):
     else:
         rows = [l.split() for l in open(path)]
     return {r[0]: (float(r[1]), float(r[2]), r[3], r[4]) for r in rows}
-def models(sparse):
-    ms = []
-    for m in sorted(os.listdir(sparse)) if os.path.isdir(sparse) else []:
-        p = os.path.join(sparse, m)
-        if os.path.isfile(os.path.join(p, "images.bin")):
-            ms.append((p, read_registered_names(p)))
-    return sorted(ms, key=lambda x: -len(x[1]))
+models = fv_mst_real.read_models
 def points(model):
     import struct
     return struct.unpack("<Q", open(os.path.join(model, "points3D.bin"), "rb").read(8))[0]
-def evaluate(model, gt):
-    if not os.access(ours, os.X_OK):
-        return {}
-    r = subprocess.run([ours, "evaluate_poses", "--model_path", model, "--gt_path", gt],
-                       capture_output=True, text=True)
-    try:
-        return json.loads(r.stdout.strip().splitlines()[-1])
-    except Exception:
-        return {}
-def prefixed_gt(scene):
-    # the scene's gt/ with names as in the mixed40 folder ("scene__name")
-    d = os.path.join(out_dir, "mixed40", "gt_" + scene)
-    if not os.path.isdir(d):
-        os.makedirs(d)
-        src = os.path.join(data, scene, "gt")
-        for f in ("cameras.txt", "points3D.txt"):
-            open(os.path.join(d, f), "w").write(open(os.path.join(src, f)).read())
-        lines, k = [], 0
-        for l in open(os.path.join(src, "images.txt")):
-            if l.startswith("#"):
-                lines.append(l); continue
-            if k % 2 == 0 and l.strip():
-                p = l.split()
-                p[9] = scene + "__" + p[9]
-                l = " ".join(p) + "\n"
-            lines.append(l); k += 1
-        open(os.path.join(d, "images.txt"), "w").writelines(lines)
-    return d
+evaluate = lambda model, gt: fv_mst_real.evaluate_poses(ours, model, gt)
+prefixed_gt = lambda scene: fv_mst_real.prefixed_gt(os.path.join(data, scene, "gt"), scene + "__",
+                                                    os.path.join(out_dir, "mixed40", "gt_" + scene))
 cols = ["scene", "column", "stage", "wall_s", "cpu_s", "load1_before", "load1_after", "images", "pairs_matched",
         "pairs_verified", "models", "registered", "points", "median_rot_deg", "median_rel_center", "auc1", "auc3",
         "auc5", "registered_per_subscene", "machine"]

@@ -112,6 +112,50 @@ def read_registered_names(model_dir):
     return names
 
 
+def read_models(sparse):
+    """[(model folder, registered image names)] of a mapper's output folder, largest first."""
+    ms = []
+    for m in sorted(os.listdir(sparse)) if os.path.isdir(sparse) else []:
+        p = os.path.join(sparse, m)
+        if os.path.isfile(os.path.join(p, "images.bin")):
+            ms.append((p, read_registered_names(p)))
+    return sorted(ms, key=lambda x: -len(x[1]))
+
+
+def evaluate_poses(frontend, model, gt):
+    """`colmap evaluate_poses` (our front-end) as a dict; {} when it cannot run."""
+    if not os.access(frontend, os.X_OK):
+        return {}
+    r = subprocess.run([frontend, "evaluate_poses", "--model_path", model, "--gt_path", gt],
+                       capture_output=True, text=True)
+    try:
+        return json.loads(r.stdout.strip().splitlines()[-1])
+    except Exception:
+        return {}
+
+
+def prefixed_gt(gt_dir, prefix, out_dir):
+    """The text model gt_dir copied to out_dir (once) with `prefix` before every image name, e.g. the
+    "scene__name" links of the mixed40 folder, so that evaluate_poses pairs the images by name."""
+    if not os.path.isdir(out_dir):
+        os.makedirs(out_dir)
+        for f in ("cameras.txt", "points3D.txt"):
+            open(os.path.join(out_dir, f), "w").write(open(os.path.join(gt_dir, f)).read())
+        lines, k = [], 0
+        for l in open(os.path.join(gt_dir, "images.txt")):
+            if l.startswith("#"):
+                lines.append(l)
+                continue
+            if k % 2 == 0 and l.strip():
+                p = l.split()
+                p[9] = prefix + p[9]
+                l = " ".join(p) + "\n"
+            lines.append(l)
+            k += 1
+        open(os.path.join(out_dir, "images.txt"), "w").writelines(lines)
+    return out_dir
+
+
 def run_mapper(colmap, db, image_root, out_dir, logs):
     shutil.rmtree(out_dir, ignore_errors=True)
     os.makedirs(out_dir)
