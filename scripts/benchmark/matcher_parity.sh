@@ -5,8 +5,11 @@
 # end_to_end.sh, run once and shared by every configuration).
 #
 # Usage: scripts/benchmark/matcher_parity.sh run SCENE CONFIG...   SCENE: lego | mixed40
-#          CONFIG: EXTRA:GUIDED, e.g. 0:0 (no extra edges, no guided matching) 3:1 (the reference's)
-#        scripts/benchmark/matcher_parity.sh report                 markdown table of every run
+#          CONFIG: EXTRA:GUIDED[:RUN], e.g. 0:0 (no extra edges, no guided matching) 3:1 (the
+#          reference's); RUN (default 1) numbers repeats: COLMAP's RANSAC is not seeded, so the
+#          verified inliers, and the poses, vary from run to run
+#        scripts/benchmark/matcher_parity.sh report     markdown table: per configuration the mean
+#          over its runs, [min-max] where they differ
 # Environment: BUILD_DIR (our build, default build), OUT_DIR (default bench_out/matcher_parity),
 #   LEGO_MAX_IMAGE_SIZE / MIXED_MAX_IMAGE_SIZE / MIXED_MAX_NUM_FEATURES as in end_to_end.sh.
 # Per stage: wall and CPU seconds (user+sys with children); the report adds pairs matched / verified
@@ -29,8 +32,8 @@ extract() {  # the scene's SIFT database, once
   mv "$db.tmp" "$db"
 }
 
-run_config() {  # scene extra guided
-  local ws="$OUT_DIR/$1/e$2_g$3"
+run_config() {  # scene extra guided run
+  local ws="$OUT_DIR/$1/e$2_g$3_r$4"
   rm -rf "$ws"; mkdir -p "$ws/sparse"
   cp "$OUT_DIR/$1/features.db" "$ws/database.db"
   timed "$ws/stages.txt" matcher "$ws/fv_mst_matcher.log" "$OURS" fv_mst_matcher --database_path "$ws/database.db" \
@@ -47,49 +50,76 @@ out_dir, ours, data, root = sys.argv[1:]
 sys.path.insert(0, os.path.join(root, "scripts", "benchmark"))
 import fv_mst_real
 from fv_mst_real import evaluate_poses, prefixed_gt, read_models
-fv_mst_real.scene_of = lambda name: name.split("__")[0] if "__" in name else "lego"
+scene_of = fv_mst_real.scene_of = lambda name: name.split("__")[0] if "__" in name else "lego"
 strecha = ("fountain-P11", "Herz-Jesus-P8", "entry-P10")
 machine = subprocess.run("lscpu | sed -n 's/^Model name: *//p' | head -1", shell=True, capture_output=True,
                          text=True).stdout.strip() + ", %d cores" % os.cpu_count()
+
+def measure(scene, ws):
+    """One run's numbers (pose accuracy per Strecha sub-scene for mixed40)."""
+    st = {r[0]: [float(x) for x in r[1:5]] for r in (l.split() for l in open(os.path.join(ws, "stages.txt")))}
+    db = fv_mst_real.db_stats(os.path.join(ws, "database.db"), 15)
+    ms = read_models(os.path.join(ws, "sparse"))
+    v = {"pairs": db["pairs_tried"], "verified": db["pairs_verified"], "images": db["images"],
+         "models": len(ms), "registered": sum(len(n) for _, n in ms),
+         "loads": [st[k][i] for k in ("matcher", "mapper") for i in (2, 3)]}
+    for k in ("matcher", "mapper"):
+        v[k + "_wall"], v[k + "_cpu"] = st[k][0], st[k][1]
+    v["sfm_wall"], v["sfm_cpu"] = v["matcher_wall"] + v["mapper_wall"], v["matcher_cpu"] + v["mapper_cpu"]
+    evals = []
+    if scene == "lego":
+        evals.append(("", ms[0][0] if ms else None, os.path.join(data, "nerf-synthetic-lego", "gt")))
+        v["registered_largest"] = len(ms[0][1]) if ms else 0
+    else:
+        for s in strecha + ("sceaux-castle",):
+            cnt = [(sum(scene_of(n) == s for n in names), p) for p, names in ms]
+            c, p = max(cnt) if cnt else (0, None)
+            v["registered_" + s] = c
+            if s in strecha:
+                evals.append((s, p if c >= 3 else None, prefixed_gt(
+                    os.path.join(data, s, "gt"), s + "__", os.path.join(out_dir, "mixed40", "gt_" + s))))
+    for s, model, gt in evals:
+        ev = evaluate_poses(ours, model, gt) if model else {}
+        for k in ("auc1", "auc3", "auc5", "median_rotation_error_deg"):
+            v[k + s] = ev.get(k, float("nan"))
+    return v
+
+def cell(runs, key, fmt):
+    """Mean over the runs, with [min-max] where they differ."""
+    xs = [r[key] for r in runs]
+    mean, lo, hi = fmt % (sum(xs) / len(xs)), fmt % min(xs), fmt % max(xs)
+    return mean if lo == hi else "%s [%s-%s]" % (mean, lo, hi)
+
 print("Machine:", machine)
-print("| scene | extra edges / guided | pairs matched / verified | matcher wall / CPU s | mapper wall / CPU s "
-      "| SfM wall / CPU s | load (1 min) | registered | AUC@1/3/5 deg | rot. err. (median deg) |")
-print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+print("| scene | extra edges / guided | runs | pairs matched / verified | matcher wall / CPU s | mapper wall / CPU s "
+      "| SfM wall / CPU s | load (1 min) | registered | AUC@1 / @3 / @5 deg | rot. err. (median deg) |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for scene in ("lego", "mixed40"):
-    for ws in sorted(glob.glob(os.path.join(out_dir, scene, "e*_g*"))):
-        m = re.match(r"e(\d+)_g(\d)$", os.path.basename(ws))
-        if not m or not os.path.isfile(os.path.join(ws, "stages.txt")):
-            continue
-        st = {r[0]: r[1:] for r in (l.split() for l in open(os.path.join(ws, "stages.txt")))}
-        if "mapper" not in st:
-            continue
-        db = fv_mst_real.db_stats(os.path.join(ws, "database.db"), 15)
-        ms = read_models(os.path.join(ws, "sparse"))
-        t = lambda k: "%.1f / %.1f" % (float(st[k][0]), float(st[k][1]))
-        total = "%.1f / %.1f" % tuple(sum(float(st[k][i]) for k in ("matcher", "mapper")) for i in (0, 1))
-        loads = [float(st[k][i]) for k in ("matcher", "mapper") for i in (2, 3)]
+    configs = {}
+    for ws in sorted(glob.glob(os.path.join(out_dir, scene, "e*_g*_r*"))):
+        m = re.match(r"e(\d+)_g(\d)_r(\d+)$", os.path.basename(ws))
+        stages = os.path.join(ws, "stages.txt")
+        if m and os.path.isfile(stages) and any(l.startswith("mapper ") for l in open(stages)):
+            configs.setdefault((int(m.group(1)), int(m.group(2))), []).append(measure(scene, ws))
+    for (extra, guided), runs in sorted(configs.items()):
+        t = lambda k: "%s / %s" % (cell(runs, k + "_wall", "%.1f"), cell(runs, k + "_cpu", "%.1f"))
+        loads = [x for r in runs for x in r["loads"]]
         if scene == "lego":
-            ev = evaluate_poses(ours, ms[0][0], os.path.join(data, "nerf-synthetic-lego", "gt")) if ms else {}
-            reg = "%d / %d" % (len(ms[0][1]) if ms else 0, db["images"])
-            auc = "%.1f / %.1f / %.1f" % (ev["auc1"], ev["auc3"], ev["auc5"]) if ev else "-"
-            rot = "%.3f" % ev["median_rotation_error_deg"] if ev else "-"
+            reg = "%s / %d" % (cell(runs, "registered_largest", "%d"), runs[0]["images"])
+            auc = " / ".join(cell(runs, k, "%.1f") for k in ("auc1", "auc3", "auc5"))
+            rot = cell(runs, "median_rotation_error_deg", "%.3f")
         else:
-            regs, aucs, rots = [], [], []
-            for s in strecha + ("sceaux-castle",):
-                cnt = [(sum(fv_mst_real.scene_of(n) == s for n in names), p) for p, names in ms]
-                c, p = max(cnt) if cnt else (0, None)
-                regs.append("%s %d" % (s.split("-")[0], c))
-                if s in strecha:
-                    gt = prefixed_gt(os.path.join(data, s, "gt"), s + "__", os.path.join(out_dir, "mixed40", "gt_" + s))
-                    ev = evaluate_poses(ours, p, gt) if p and c >= 3 else {}
-                    aucs.append("%.1f/%.1f/%.1f" % (ev["auc1"], ev["auc3"], ev["auc5"]) if ev else "-")
-                    rots.append("%.3f" % ev["median_rotation_error_deg"] if ev else "-")
-            reg = "%d / %d in %d models (%s)" % (sum(len(n) for _, n in ms), db["images"], len(ms), ", ".join(regs))
-            auc = "; ".join(aucs) + " (fountain; Herz-Jesus; entry)"
-            rot = " / ".join(rots)
-        print("| %s | %s / %s | %d / %d | %s | %s | **%s** | %.1f-%.1f | %s | %s | %s |" % (
-            scene, m.group(1), "on" if m.group(2) == "1" else "off", db["pairs_tried"], db["pairs_verified"],
-            t("matcher"), t("mapper"), total, min(loads), max(loads), reg, auc, rot))
+            reg = "%s / %d in %s models (%s)" % (
+                cell(runs, "registered", "%d"), runs[0]["images"], cell(runs, "models", "%d"),
+                ", ".join("%s %s" % (s.split("-")[0], cell(runs, "registered_" + s, "%d"))
+                          for s in strecha + ("sceaux-castle",)))
+            auc = "; ".join("%s %s" % (s.split("-")[0], " / ".join(cell(runs, k + s, "%.1f")
+                                                                   for k in ("auc1", "auc3", "auc5")))
+                            for s in strecha)
+            rot = " / ".join(cell(runs, "median_rotation_error_deg" + s, "%.3f") for s in strecha)
+        print("| %s | %d / %s | %d | %s / %s | %s | %s | **%s** | %.1f-%.1f | %s | %s | %s |" % (
+            scene, extra, "on" if guided else "off", len(runs), cell(runs, "pairs", "%d"),
+            cell(runs, "verified", "%d"), t("matcher"), t("mapper"), t("sfm"), min(loads), max(loads), reg, auc, rot))
 EOF
 }
 
@@ -100,8 +130,9 @@ case "${1:-}" in
     [[ -x "$OURS" ]] || { echo "build bin/colmap in $BUILD_DIR first" >&2; exit 2; }
     extract "$scene"
     for config in "$@"; do
-      echo "$(date -u +%H:%M:%S) $scene extra:guided $config start (load $(load1))"
-      run_config "$scene" "${config%%:*}" "${config##*:}"
+      IFS=: read -r extra guided run <<< "$config"
+      echo "$(date -u +%H:%M:%S) $scene extra:guided:run $config start (load $(load1))"
+      run_config "$scene" "$extra" "$guided" "${run:-1}"
       echo "$(date -u +%H:%M:%S) $scene $config done (load $(load1))"
     done ;;
   report) report ;;
