@@ -17,11 +17,8 @@ int RunFvMstMatcher(int argc, char** argv) {
   OptionManager om("fv_mst_matcher");
   om.AddRequiredOption("database_path", &database_path, "COLMAP database with SIFT features");
   AddFvMstMatchingOptions(&om, &options);
-  std::string defaults;
-  for (const auto& [key, value] : FvMstSiftMatchingDefaults()) defaults += " " + key + "=" + value;
   om.AddPassThroughSection("SiftMatching",
-                           "COLMAP's matching + verification options, forwarded to matches_importer; "
-                           "defaults differing from COLMAP's:" + defaults);
+                           "COLMAP's matching + verification options, forwarded to matches_importer");
   if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
   if (!options.Check()) {
     std::cerr << "ERROR: invalid --FvMstMatching options (see above)" << std::endl;

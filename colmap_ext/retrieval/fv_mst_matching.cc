@@ -1,6 +1,5 @@
 #include "colmap_ext/retrieval/fv_mst_matching.h"
 
-#include <map>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -46,36 +45,16 @@ void AddFvMstMatchingOptions(OptionManager* om, FvMstMatchingOptions* o) {
   om->AddDefaultOption(s + "num_threads", &o->num_threads, "CPU threads (-1 = all)");
 }
 
-const std::vector<std::pair<std::string, std::string>>& FvMstSiftMatchingDefaults() {
-  // Guided matching as the released reference runs it: COLMAP re-matches each
-  // verified pair with its geometry (epipolar-constrained ratio test).
-  static const std::vector<std::pair<std::string, std::string>> defaults = {{"guided_matching", "1"}};
-  return defaults;
-}
-
-std::vector<std::string> WithFvMstSiftMatchingDefaults(const std::vector<std::string>& sift_matching_args) {
-  OptionManager om("SiftMatching");
-  om.AddPassThroughSection("SiftMatching", "COLMAP's matching options");
-  if (!om.Parse(sift_matching_args)) THROW_ERROR("Invalid --SiftMatching options (see the message above)");
-  const std::map<std::string, std::string> given = om.PassThroughValues("SiftMatching");
-  std::vector<std::string> args = om.PassThroughArgs("SiftMatching");
-  for (const auto& [key, value] : FvMstSiftMatchingDefaults()) {
-    if (!given.count(key)) args.insert(args.end(), {"--SiftMatching." + key, value});
-  }
-  return args;
-}
-
 std::string FvMstPairListPath(const std::string& database_path, const FvMstMatchingOptions& options) {
   if (!options.pair_list_path.empty()) return options.pair_list_path;
   return JoinPaths(ParentPath(database_path), "fv_mst_pairs.txt");
 }
 
 FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const FvMstMatchingOptions& options,
-                                      const std::vector<std::string>& given_sift_matching_args) {
+                                      const std::vector<std::string>& sift_matching_args) {
   if (!options.Check()) THROW_ERROR("Invalid --FvMstMatching options (see the messages above)");
   RequireFile(database_path, "--database_path");
   FvMstMatchingSummary summary;
-  const std::vector<std::string> sift_matching_args = WithFvMstSiftMatchingDefaults(given_sift_matching_args);
   const SiftMatchingOptions sift_matching = ReadSiftMatchingOptions(sift_matching_args);
   summary.min_num_inliers = sift_matching.min_num_inliers;
   summary.guided_matching = sift_matching.guided_matching;

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "colmap_ext/retrieval/fv_mst_options.h"
@@ -18,16 +17,6 @@ class OptionManager;
 
 // Registers every field as --FvMstMatching.<field>.
 void AddFvMstMatchingOptions(OptionManager* options, FvMstMatchingOptions* fv_mst);
-
-// fv_mst_matcher's values of COLMAP's --SiftMatching.* options where they
-// differ from COLMAP 3.8's defaults (key without the section -> value); a
-// value given by the user wins.
-const std::vector<std::pair<std::string, std::string>>& FvMstSiftMatchingDefaults();
-
-// `sift_matching_args` (["--SiftMatching.key", "value", ...]) with the keys of
-// FvMstSiftMatchingDefaults() that it lacks appended: what COLMAP receives.
-// Throws salientgs::Error on an option outside the SiftMatching section.
-std::vector<std::string> WithFvMstSiftMatchingDefaults(const std::vector<std::string>& sift_matching_args);
 
 struct FvMstMatchingSummary {
   int num_images = 0;
@@ -56,7 +45,7 @@ struct FvMstMatchingSummary {
 std::string FvMstPairListPath(const std::string& database_path, const FvMstMatchingOptions& options);
 
 // `sift_matching_args`: ["--SiftMatching.key", "value", ...] forwarded to COLMAP
-// (with FvMstSiftMatchingDefaults() for the keys not given).
+// (guided_matching acts in COLMAP's verification, whoever matched).
 // Throws salientgs::Error on bad input or a COLMAP failure. The database gains
 // rows only: raw matches (ours, in batched transactions, or COLMAP's) and
 // COLMAP's verified geometries.

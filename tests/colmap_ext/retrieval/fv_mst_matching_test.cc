@@ -175,7 +175,9 @@ class RecordingColmap {
   bool had_ = false;
 };
 
-TEST(FvMstMatching, GuidedMatchingReachesColmapsVerificationByDefault) {
+// Guided matching is COLMAP's (off unless asked for, as in COLMAP); asked for,
+// it reaches COLMAP's verification and our matcher still matches the pairs.
+TEST(FvMstMatching, GuidedMatchingReachesColmapsVerificationWithOurMatcher) {
   testing::TempDir dir;
   const auto places = testing::MakeSyntheticPlaces(2, 3, 120);
   FvMstMatchingOptions o = SmallOptions();
@@ -192,25 +194,17 @@ TEST(FvMstMatching, GuidedMatchingReachesColmapsVerificationByDefault) {
     EXPECT_EQ(argv[0], "matches_importer");
     EXPECT_EQ(colmap.ValuesOf("--match_type"), std::vector<std::string>{"pairs"});
     EXPECT_EQ(colmap.ValuesOf("--SiftMatching.guided_matching"),
-              std::vector<std::string>{guided.empty() ? "1" : guided});
+              guided.empty() ? std::vector<std::string>{} : std::vector<std::string>{guided});
     EXPECT_EQ(colmap.ValuesOf("--SiftMatching.max_ratio"), std::vector<std::string>{"0.75"});
     EXPECT_EQ(colmap.ValuesOf("--SiftMatching.use_gpu"), std::vector<std::string>{"0"});
-    EXPECT_EQ(s.guided_matching, guided != "0");
-    EXPECT_NE(FormatFvMstSummary(s).find(guided == "0" ? "guided matching:      off" : "guided matching:      on"),
+    EXPECT_EQ(s.guided_matching, guided == "1");
+    EXPECT_NE(FormatFvMstSummary(s).find(guided == "1" ? "guided matching:      on" : "guided matching:      off"),
               std::string::npos);
     // Our matcher still matched every pair; COLMAP only verifies (and re-matches guided).
     EXPECT_EQ(s.descriptor_matcher.rfind("salientgs", 0), 0u) << s.descriptor_matcher;
     Database db(path, false);
     EXPECT_EQ(static_cast<int64_t>(db.NumMatchedPairs()), s.num_pairs);
   }
-}
-
-TEST(FvMstMatching, SiftMatchingDefaultsFillOnlyWhatIsNotGiven) {
-  EXPECT_EQ(WithFvMstSiftMatchingDefaults({}),
-            (std::vector<std::string>{"--SiftMatching.guided_matching", "1"}));
-  EXPECT_EQ(WithFvMstSiftMatchingDefaults({"--SiftMatching.num_threads", "2", "--SiftMatching.guided_matching", "0"}),
-            (std::vector<std::string>{"--SiftMatching.num_threads", "2", "--SiftMatching.guided_matching", "0"}));
-  EXPECT_THROW(WithFvMstSiftMatchingDefaults({"--Mapper.num_threads", "2"}), Error);
 }
 
 TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
@@ -232,8 +226,8 @@ TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
     EXPECT_EQ(static_cast<int64_t>(db.NumMatchedPairs()), s.num_pairs);
     EXPECT_EQ(static_cast<int64_t>(db.ReadTwoViewGeometryNumInliers().size()), s.num_pairs);
   }
-  // Guided matching is on by default and keeps our matcher; COLMAP's matcher on request.
-  EXPECT_TRUE(s.guided_matching);
+  // Guided matching keeps our matcher; COLMAP's matcher on request.
+  EXPECT_FALSE(s.guided_matching);
   for (const std::string matcher : {"salientgs", "colmap"}) {
     for (const bool guided : {false, true}) {
       const std::string path = dir.File(matcher + (guided ? "_guided.db" : ".db"));
