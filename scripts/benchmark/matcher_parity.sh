@@ -14,7 +14,8 @@
 #   LEGO_MAX_IMAGE_SIZE / MIXED_MAX_IMAGE_SIZE / MIXED_MAX_NUM_FEATURES as in end_to_end.sh.
 # Per stage: wall and CPU seconds (user+sys with children); the report adds pairs matched / verified
 # (>= 15 inliers), images registered and the pose accuracy against gt/ (`colmap evaluate_poses`;
-# for mixed40 per Strecha sub-scene, in the model holding most of its photos).
+# for mixed40 per Strecha sub-scene, fountain-P11; Herz-Jesus-P8; entry-P10, in the model holding
+# most of its photos).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 export OUT_DIR="${OUT_DIR:-$ROOT/bench_out/matcher_parity}"
@@ -84,16 +85,21 @@ def measure(scene, ws):
             v[k + s] = ev.get(k, float("nan"))
     return v
 
-def cell(runs, key, fmt):
-    """Mean over the runs, with [min-max] where they differ."""
+def cell(runs, key, fmt, spread=True):
+    """Mean over the runs, with [min-max] where they differ (if `spread`)."""
     xs = [r[key] for r in runs]
     mean, lo, hi = fmt % (sum(xs) / len(xs)), fmt % min(xs), fmt % max(xs)
-    return mean if lo == hi else "%s [%s-%s]" % (mean, lo, hi)
+    return mean if lo == hi or not spread else "%s [%s-%s]" % (mean, lo, hi)
+
+def aucs(runs, suffix=""):
+    """AUC@1 with its spread, AUC@3 and @5 as means."""
+    return " / ".join(cell(runs, k + suffix, "%.1f", k == "auc1") for k in ("auc1", "auc3", "auc5"))
 
 print("Machine:", machine)
-print("| scene | extra edges / guided | runs | pairs matched / verified | matcher wall / CPU s | mapper wall / CPU s "
-      "| SfM wall / CPU s | load (1 min) | registered | AUC@1 / @3 / @5 deg | rot. err. (median deg) |")
+print("| scene | extra edges / guided | runs | pairs matched / verified | matcher CPU s (wall) | mapper CPU s (wall) "
+      "| SfM CPU s (wall) | load (1 min) | registered | AUC@1 / @3 / @5 deg | rot. err. (median deg) |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+lego_label = "lego %s px" % os.environ.get("LEGO_MAX_IMAGE_SIZE", "400")
 for scene in ("lego", "mixed40"):
     configs = {}
     for ws in sorted(glob.glob(os.path.join(out_dir, scene, "e*_g*_r*"))):
@@ -102,23 +108,21 @@ for scene in ("lego", "mixed40"):
         if m and os.path.isfile(stages) and any(l.startswith("mapper ") for l in open(stages)):
             configs.setdefault((int(m.group(1)), int(m.group(2))), []).append(measure(scene, ws))
     for (extra, guided), runs in sorted(configs.items()):
-        t = lambda k: "%s / %s" % (cell(runs, k + "_wall", "%.1f"), cell(runs, k + "_cpu", "%.1f"))
+        t = lambda k: "%s (%s)" % (cell(runs, k + "_cpu", "%.1f"), cell(runs, k + "_wall", "%.0f", False))
         loads = [x for r in runs for x in r["loads"]]
         if scene == "lego":
             reg = "%s / %d" % (cell(runs, "registered_largest", "%d"), runs[0]["images"])
-            auc = " / ".join(cell(runs, k, "%.1f") for k in ("auc1", "auc3", "auc5"))
-            rot = cell(runs, "median_rotation_error_deg", "%.3f")
+            auc = aucs(runs)
+            rot = cell(runs, "median_rotation_error_deg", "%.3f", False)
         else:
+            # registered: all models, then the most of each sub-scene in one model
             reg = "%s / %d in %s models (%s)" % (
                 cell(runs, "registered", "%d"), runs[0]["images"], cell(runs, "models", "%d"),
-                ", ".join("%s %s" % (s.split("-")[0], cell(runs, "registered_" + s, "%d"))
-                          for s in strecha + ("sceaux-castle",)))
-            auc = "; ".join("%s %s" % (s.split("-")[0], " / ".join(cell(runs, k + s, "%.1f")
-                                                                   for k in ("auc1", "auc3", "auc5")))
-                            for s in strecha)
-            rot = " / ".join(cell(runs, "median_rotation_error_deg" + s, "%.3f") for s in strecha)
+                " + ".join(cell(runs, "registered_" + s, "%d") for s in strecha + ("sceaux-castle",)))
+            auc = "; ".join(aucs(runs, s) for s in strecha)
+            rot = " / ".join(cell(runs, "median_rotation_error_deg" + s, "%.3f", False) for s in strecha)
         print("| %s | %d / %s | %d | %s / %s | %s | %s | **%s** | %.1f-%.1f | %s | %s | %s |" % (
-            scene, extra, "on" if guided else "off", len(runs), cell(runs, "pairs", "%d"),
+            lego_label if scene == "lego" else scene, extra, "on" if guided else "off", len(runs), cell(runs, "pairs", "%d"),
             cell(runs, "verified", "%d"), t("matcher"), t("mapper"), t("sfm"), min(loads), max(loads), reg, auc, rot))
 EOF
 }
