@@ -66,17 +66,17 @@ TEST_F(FvMstCollection, SmallKSelectsSameScenePairs) {
   ASSERT_EQ(c.NumImages(), 40u);
   const RetrievalResult r = RetrieveImagePairs(c.descriptors, c.names, options);
   EXPECT_EQ(r.stats.components_after, 1);
-  int knn_pairs = 0, same_scene = 0, tree_only = 0;
+  int knn_pairs = 0, same_scene = 0, beyond_knn = 0;
   for (const auto& p : r.pairs) {
     if (!(p.sources & kPairFromKnn)) {
-      ++tree_only;
+      ++beyond_knn;
       continue;
     }
     ++knn_pairs;
     same_scene += SceneOf(c.names[p.image1]) == SceneOf(c.names[p.image2]);
   }
-  LOG(INFO) << same_scene << " of " << knn_pairs << " k-NN pairs are same-scene; " << tree_only
-            << " spanning-tree-only pairs";
+  LOG(INFO) << same_scene << " of " << knn_pairs << " k-NN pairs are same-scene; " << beyond_knn
+            << " spanning-tree-only or extra-edge pairs";
   EXPECT_GE(same_scene, 0.95 * knn_pairs) << same_scene << " of " << knn_pairs;
   // Four unrelated scenes: the spanning tree needs at least three cross-scene edges.
   int cross = 0;
