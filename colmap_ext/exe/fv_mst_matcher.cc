@@ -1,7 +1,7 @@
 // `colmap fv_mst_matcher`: a drop-in for exhaustive_matcher / vocab_tree_matcher
 // (run after feature_extractor, before a mapper). Pairs come from Fisher-vector
-// retrieval plus a maximum spanning tree (colmap_ext/retrieval); COLMAP's
-// matches_importer matches and verifies exactly those pairs.
+// retrieval plus a maximum spanning tree (colmap_ext/retrieval); our matcher
+// (or COLMAP's) matches them and COLMAP's matches_importer verifies them.
 #include <iostream>
 
 #include "colmap_ext/controllers/colmap_runner.h"

@@ -33,6 +33,7 @@ struct FvMstMatchingSummary {
   double matching_s = 0;
   double verification_s = 0;  // COLMAP matches_importer on our raw matches
   std::string descriptor_matcher;  // who matched: "salientgs" (+ " (AVX2)") or "colmap"
+  bool guided_matching = false;    // COLMAP's verification re-matched the verified pairs
   bool matched = false;
   int min_num_inliers = 15;
   int64_t num_verified_pairs = 0;  // selected pairs with >= min_num_inliers inliers
@@ -43,7 +44,8 @@ struct FvMstMatchingSummary {
 // "<database folder>/fv_mst_pairs.txt").
 std::string FvMstPairListPath(const std::string& database_path, const FvMstMatchingOptions& options);
 
-// `sift_matching_args`: ["--SiftMatching.key", "value", ...] forwarded to COLMAP.
+// `sift_matching_args`: ["--SiftMatching.key", "value", ...] forwarded to COLMAP
+// (guided_matching acts in COLMAP's verification, whoever matched).
 // Throws salientgs::Error on bad input or a COLMAP failure. The database gains
 // rows only: raw matches (ours, in batched transactions, or COLMAP's) and
 // COLMAP's verified geometries.
