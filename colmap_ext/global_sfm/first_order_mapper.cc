@@ -89,9 +89,9 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
               << ts.num_refused_matches << " conflicting matches refused, " << ts.num_dropped_tracks
               << " conflicting tracks dropped";
   }
+  RelativeTranslationSummary rt;
   {
     StageTimer t("relative translations", s);
-    RelativeTranslationSummary rt;
     EstimateRelativeTranslations(relative_translation, bearings, &graph, &rt);
     LOG(INFO) << rt.num_valid_pairs << " pairs with a valid translation (" << rt.num_fallback_pairs
               << " estimated for images with few valid pairs among their strongest)";
@@ -102,8 +102,17 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
   {
     StageTimer t("translation averaging", s);
     TranslationAveragingSummary ta;
-    THROW_CHECK_MSG(AverageTranslations(options.translation_averaging, &graph, &ta),
-                    "no image pair has a usable relative translation (pure rotation or too little parallax?)");
+    if (!AverageTranslations(options.translation_averaging, &graph, &ta)) {
+      if (rt.num_supported_pairs > 0) {
+        THROW_ERROR(rt.num_supported_pairs << " image pair(s) have a usable relative translation, but every image "
+                    "in them belongs to fewer than " << relative_translation.min_degree << ": translation averaging "
+                    "from directions alone cannot place an image seen in one pair only (a two-view scene, or "
+                    "the ends of a chain); add views that overlap at least two others");
+      }
+      THROW_ERROR("no image pair has a usable relative translation: no pair has " << relative_translation.min_num_inliers
+                  << " matches with at least " << relative_translation.min_ray_angle
+                  << " deg of parallax (pure rotation, or views too close together?)");
+    }
     LOG(INFO) << "Translation averaging: best of " << options.translation_averaging.num_random_starts
               << " starts = " << ta.best_start << ", " << ta.num_pairs_used << " pairs (" << ta.num_pairs_dropped
               << " dropped as inconsistent), " << ta.num_iterations << " LM iterations";

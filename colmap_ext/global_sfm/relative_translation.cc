@@ -114,6 +114,7 @@ void EstimateRelativeTranslations(const RelativeTranslationOptions& options,
     s.num_fallback_pairs = static_cast<int>(rest.size());
   }
   // Degree pruning, then the largest connected component.
+  for (const ImagePair& pair : graph->pairs) s.num_supported_pairs += pair.valid_translation ? 1 : 0;
   const int before = graph->NumRegistered();
   for (bool changed = true; changed;) {
     changed = false;

@@ -41,6 +41,7 @@ struct RelativeTranslationOptions {
 };
 
 struct RelativeTranslationSummary {
+  int num_supported_pairs = 0;  // with enough supporting matches, before the degree pruning
   int num_valid_pairs = 0;
   int num_images_dropped = 0;
   int num_fallback_pairs = 0;  // estimated for images with too few valid strongest pairs

@@ -217,7 +217,9 @@ TEST(SalientGs, InterruptStopsTheColmapChildAndCleansUp) {
     for (pid_t c : ChildrenOf(pid)) {
       std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
       const std::string args((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
-      if (args.find("feature_extractor") != std::string::npos) child = c;
+      // The extraction itself, not the `feature_extractor -h` of the option check before it.
+      if (args.find("feature_extractor") != std::string::npos && args.find("--database_path") != std::string::npos)
+        child = c;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }

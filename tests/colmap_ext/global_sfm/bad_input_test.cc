@@ -108,6 +108,25 @@ TEST(FirstOrderMapperBadInput, MultipleAndPlanarConfigsAreUsedNotFatal) {
   EXPECT_EQ(model.NumImages(), 24u);
 }
 
+// Two views with plenty of parallax: the message says why direction-only translation averaging
+// cannot place them, not "pure rotation or too little parallax".
+TEST(FirstOrderMapperBadInput, TwoViewsSayWhyTheyCannotBePlaced) {
+  testing::TempDir dir;
+  SyntheticDatabaseOptions options;
+  options.num_images = 2;
+  options.num_points = 2000;
+  options.keep_probability = 0.6;
+  SynthesizeDatabaseFiles(options, dir.File("db.db"), "");
+  try {
+    RunFirstOrderMapping(dir.File("db.db"), FirstOrderMapperOptions());
+    ADD_FAILURE() << "a two-view scene was reconstructed (then this test should check the model)";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("cannot place an image seen in one pair only"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("pure rotation"), std::string::npos) << msg;
+  }
+}
+
 TEST(FirstOrderMapperBadInput, DisconnectedGraphKeepsLargestComponent) {
   testing::TempDir dir;
   SyntheticDatabaseOptions options;
