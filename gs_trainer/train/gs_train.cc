@@ -200,6 +200,7 @@ TrainingReport RunGsTrainImpl(const std::string& image_path, const std::string& 
               << k.cx_before << ", " << k.cy_before << ") -> (" << k.cx_after << ", " << k.cy_after << ")";
   WriteRefinedModel(JoinPaths(work, "sparse"), reconstruction, scene, trainer, report.intrinsics);
   WriteTrainingLogCsv(JoinPaths(work, "training_log.csv"), trainer.training_log());
+  if (!trainer.eval_log().empty()) WriteEvalLogCsv(JoinPaths(work, "eval_log.csv"), trainer.eval_log());
   WriteMetricsJson(JoinPaths(work, "metrics.json"), report);  // last: its presence marks a finished run
   MoveDirIntoPlace(work, output_path);
   LOG(INFO) << "gs_train done in " << total.ElapsedSeconds() << " s: " << report.num_gaussians << " Gaussians, "

@@ -113,6 +113,7 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_GE(test_pose_lr, 0.0);
   CHECK_OPTION_GE(checkpoint_every, 0);
   CHECK_OPTION_GE(log_every, 1);
+  CHECK_OPTION_GE(eval_every, 0);
   return true;
 }
 
@@ -195,6 +196,8 @@ void GsTrainOptions::Register(OptionManager* om) {
   om->AddDefaultOption("GsTrain.resume", &resume, "resume from <output_path>/checkpoint");
   om->AddDefaultOption("GsTrain.save_renders", &save_renders, "write held-out renders beside ground truth");
   om->AddDefaultOption("GsTrain.log_every", &log_every, "iterations between progress lines / NaN checks");
+  om->AddDefaultOption("GsTrain.eval_every", &eval_every,
+                       "iterations between held-out PSNR evaluations written to eval_log.csv (0: none)");
 }
 
 }  // namespace salientgs

@@ -102,6 +102,7 @@ struct GsTrainOptions {
   bool resume = false;            // continue from <output_path>/checkpoint
   bool save_renders = true;       // held-out renders beside ground truth as PNG
   int log_every = 100;            // progress / NaN-guard interval
+  int eval_every = 0;             // iterations between held-out PSNR evaluations (eval_log.csv; 0: none)
 
   bool Check() const;
   // The background colour parsed from `background` (Check() validates it).

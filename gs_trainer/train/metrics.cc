@@ -194,4 +194,14 @@ void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogR
   });
 }
 
+void WriteEvalLogCsv(const std::string& path, const std::vector<HeldOutEvalRow>& rows) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp);
+    f << "iteration,num_gaussians,seconds,mean_psnr\n";
+    f.precision(7);
+    for (const auto& r : rows) f << r.iteration << "," << r.num_gaussians << "," << r.seconds << "," << r.mean_psnr << "\n";
+    if (!f) THROW_ERROR("Cannot write " << path);
+  });
+}
+
 }  // namespace salientgs

@@ -72,6 +72,14 @@ struct TrainingLogRow {
   ImportanceDiagnostics importance;  // the latest importance pass (iteration -1: none yet)
 };
 
+// Held-out PSNR during training, every --GsTrain.eval_every iterations.
+struct HeldOutEvalRow {
+  int iteration = 0;
+  int64_t num_gaussians = 0;
+  double seconds = 0;    // training time so far (evaluations not counted)
+  double mean_psnr = 0;  // over the held-out views at their current poses
+};
+
 // metrics.json, written atomically.
 void WriteMetricsJson(const std::string& path, const TrainingReport& report);
 // Its reader (the report's): what WriteMetricsJson wrote (absent or null fields stay at their
@@ -84,5 +92,7 @@ TrainingReport ParseMetricsJson(const std::string& text, const std::string& sour
 // imp_p50, imp_p90, imp_p99, imp_max, imp_above_tau, red_above_tau, ess_birth, ess_relocation,
 // ess_opacity, tv_birth; empty before the first pass).
 void WriteTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& rows);
+// eval_log.csv, written atomically: iteration, num_gaussians, seconds, mean_psnr.
+void WriteEvalLogCsv(const std::string& path, const std::vector<HeldOutEvalRow>& rows);
 
 }  // namespace salientgs

@@ -382,7 +382,7 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
   ProgressBar progress("training", until);
   progress.Update(iteration_);
   Timer timer;
-  double checkpoint_seconds = 0;
+  double checkpoint_seconds = 0;  // checkpoint writes and held-out evaluations: not training time
   const int start = iteration_;
   while (iteration_ < until) {
     const int it = iteration_;
@@ -444,6 +444,17 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
       if (const ImportanceDiagnostics* d = strategy_.sampler()->Diagnostics()) row.importance = *d;
       training_log_.push_back(row);
     }
+    if (options_.eval_every > 0 && !scene_->test.empty() &&
+        (iteration_ % options_.eval_every == 0 || iteration_ == options_.iterations)) {
+      Timer eval_timer;
+      HeldOutEvalRow row;
+      row.iteration = iteration_;
+      row.num_gaussians = static_cast<int64_t>(backend_->Count());
+      row.seconds = train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds;
+      row.mean_psnr = HeldOutPsnrNow();
+      eval_log_.push_back(row);
+      checkpoint_seconds += eval_timer.ElapsedSeconds();
+    }
     // After every epoch (and the last, partial one), as the released reference.
     const int n_train = static_cast<int>(scene_->train.size());
     if (held_out_fit_ && PoseLrScale(it) > 0 && (iteration_ % n_train == 0 || iteration_ == options_.iterations))
@@ -467,6 +478,18 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
               << " s more)";
   }
   if (!checkpoint_path.empty() && iteration_ == options_.iterations) WriteGoodCheckpoint(checkpoint_path);
+}
+
+double GsTrainer::HeldOutPsnrNow() const {
+  const std::array<float, 3> bg = options_.BackgroundColor();
+  const int sh_degree = std::min(iteration_ / options_.sh_degree_interval, options_.sh_degree);
+  double sum = 0;
+  for (size_t k = 0; k < scene_->test.size(); ++k) {
+    RenderOutput r;
+    backend_->Render(HeldOutCamera(static_cast<int>(k)), sh_degree, bg, &r);
+    sum += ComputePsnr(r.rgb, scene_->test[k].rgb);
+  }
+  return sum / std::max<size_t>(1, scene_->test.size());
 }
 
 std::vector<ViewMetrics> GsTrainer::Evaluate(const std::vector<TrainingView>& views, const std::string& render_dir) {

@@ -79,6 +79,8 @@ class GsTrainer {
   int iterations_trained() const { return iterations_trained_; }
   Backend* backend() { return backend_.get(); }
   const std::vector<TrainingLogRow>& training_log() const { return training_log_; }
+  // Held-out PSNR every --GsTrain.eval_every iterations (empty without held-out views).
+  const std::vector<HeldOutEvalRow>& eval_log() const { return eval_log_; }
   // Means learning rate (extent included) at an iteration.
   double MeansLr(int iteration) const;
 
@@ -101,6 +103,8 @@ class GsTrainer {
   void SetReprojectionTerm(int iteration, TrainStepConfig* step) const;
   // Track points' learning rate at an iteration (extent included).
   double TrackPointLr(int iteration) const;
+  // Mean PSNR of the held-out views at their current poses, at the active SH degree.
+  double HeldOutPsnrNow() const;
   // One photometric + BA pose step of every held-out view on the frozen Gaussians.
   void HeldOutPoseSteps(int iteration);
   // Pushes the refined poses of `views` into the live training cameras.
@@ -121,6 +125,7 @@ class GsTrainer {
   McmcStrategy strategy_;
   std::mt19937_64 rng_;
   std::vector<TrainingLogRow> training_log_;
+  std::vector<HeldOutEvalRow> eval_log_;
   std::vector<int> order_;
   int order_position_ = 0;
   int iteration_ = 0;

@@ -16,6 +16,7 @@
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
 #include "colmap_ext/util/subprocess.h"
 #include "gs_trainer/io/ply_io.h"
 #include "gs_trainer/train/gs_train.h"
@@ -70,6 +71,24 @@ TEST(Training, RaisesHeldOutPsnr) {
   EXPECT_GT(after, before + 6.0);
   EXPECT_GT(count, 120);  // births happened
   EXPECT_LE(count, 3000);
+}
+
+TEST(Training, EvalLogFollowsTheHeldOutPsnr) {
+  const testing::TinyScene tiny = testing::MakeTinyScene();
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
+  GsTrainOptions options = TinyOptions(300);
+  options.eval_every = 100;
+  options.pose_opt = false;  // held-out views stay at their SfM poses, as Evaluate renders them
+  options.sh_degree = 0;     // and at Evaluate's SH degree
+  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  trainer.Initialize();
+  trainer.TrainUntil(300);
+  const std::vector<HeldOutEvalRow>& log = trainer.eval_log();
+  ASSERT_EQ(log.size(), 3u);
+  for (size_t i = 0; i < log.size(); ++i) EXPECT_EQ(log[i].iteration, 100 * static_cast<int>(i + 1));
+  EXPECT_GT(log.back().mean_psnr, log.front().mean_psnr);
+  EXPECT_NEAR(log.back().mean_psnr, MeanPsnr(trainer.Evaluate(scene.test, "")), 1e-6);
+  EXPECT_EQ(log.back().num_gaussians, static_cast<int64_t>(trainer.backend()->Count()));
 }
 
 TEST(Training, ResumeReproducesTheUninterruptedRun) {
@@ -268,6 +287,7 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
   GsTrainOptions options = TinyOptions(60);
   options.eval = true;
   options.checkpoint_every = 30;
+  options.eval_every = 30;
   const std::string out = dir.File("gs");
   const TrainingReport report =
       RunGsTrainImpl(dir.File("images"), dir.File("sparse"), out, options);
@@ -276,6 +296,10 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
   EXPECT_TRUE(ExistsFile(JoinPaths(out, "point_cloud.ply")));
   EXPECT_TRUE(ExistsFile(JoinPaths(out, "checkpoint")));
   EXPECT_TRUE(ExistsFile(JoinPaths(out, "metrics.json")));
+  const std::vector<std::string> eval_log = Split(Trim(ReadTextFile(JoinPaths(out, "eval_log.csv"))), "\n");
+  ASSERT_EQ(eval_log.size(), 3u);  // the header, iterations 30 and 60
+  EXPECT_EQ(eval_log[0], "iteration,num_gaussians,seconds,mean_psnr");
+  EXPECT_EQ(eval_log[2].substr(0, 3), "60,");
   const Bitmap side = ReadBitmap(JoinPaths(out, "renders/view_00.png"));
   EXPECT_EQ(side.width, 96);
   EXPECT_EQ(side.height, 32);
