@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs, builds, renders a synthetic scene with known cameras and runs the
 # whole pipeline (`colmap salientgs`) on it, then compares the recovered poses
-# with the ground truth. With a folder argument, runs on that folder instead.
+# with the ground truth, and checks the report's splat viewer in headless Chromium.
+# With a folder argument, runs on that folder instead.
 #   scripts/demo.sh [IMAGE_FOLDER]      (output in demo_out/, override with DEMO_OUT)
 # DEMO_ITERATIONS sets the training iterations (default 1000; CPU training is slow, the GPU is used when present).
 set -euo pipefail
@@ -29,12 +30,18 @@ echo "images: $IMAGES ($(ls "$IMAGES" | wc -l) files)"
 
 step "the whole pipeline: colmap salientgs (feature_extractor, fv_mst_matcher, first_order_mapper, gs_train)"
 "$COLMAP" salientgs --image_path "$IMAGES" --workspace_path "$OUT/workspace" \
-  --SiftExtraction.num_threads 2 --GsTrain.iterations "${DEMO_ITERATIONS:-1000}" --GsTrain.downscale 2
+  --SiftExtraction.num_threads 2 --GsTrain.iterations "${DEMO_ITERATIONS:-1000}" --GsTrain.downscale 2 \
+  ${GT:+--gt_path "$GT"}
 
 if [ -n "$GT" ]; then
   step "recovered poses vs the ground truth (colmap evaluate_poses: Sim3 alignment, errors in degrees)"
   "$COLMAP" evaluate_poses --model_path "$OUT/workspace/sparse/0" --gt_path "$GT"
 fi
 
+step "report.html in headless Chromium (file://, software WebGL): the viewer shows the scene, turns on a drag"
+SALIENTGS_VIEWER_NODE_MODULES="$ROOT/colmap_ext/exe/report_viewer/node_modules" \
+  node tests/colmap_ext/exe/report_browser_check.js "$OUT/workspace/report.html" "$OUT/report.png"
+echo "screenshot: $OUT/report.png"
+
 step "done"
-echo "workspace: $OUT/workspace (database.db, sparse/0, gs/point_cloud.ply, report.html)"
+echo "workspace: $OUT/workspace (database.db, sparse/0, gs/point_cloud.ply, report.html, report_files/)"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every build, test and runtime dependency from Debian 12's packages.
+# Installs every build, test and runtime dependency: Debian 12's packages, and
+# the npm packages of report.html's splat viewer (pinned, integrity-checked).
 set -euo pipefail
 
 PACKAGES=(
@@ -25,4 +26,16 @@ echo "== install_deps: apt-get update"
 $SUDO apt-get update -qq
 echo "== install_deps: apt-get install ${#PACKAGES[@]} packages"
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${PACKAGES[@]}" >/dev/null
+
+# The report's splat viewer (colmap_ext/exe/report_viewer): Spark and three.js, bundled at build
+# time by esbuild, and playwright-core, which drives Debian's chromium in the viewer's test.
+# `npm ci` installs exactly package-lock.json's versions and checks each tarball against its
+# sha512 integrity there; no package's install script runs.
+if ! command -v npm >/dev/null; then
+  echo "== install_deps: apt-get install nodejs npm"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+VIEWER_DIR="$(cd "$(dirname "$0")/.." && pwd)/colmap_ext/exe/report_viewer"
+echo "== install_deps: npm ci ($VIEWER_DIR)"
+npm ci --prefix "$VIEWER_DIR" --ignore-scripts --no-audit --no-fund --loglevel=error
 echo "== install_deps: done"

@@ -1,9 +1,12 @@
 # The `colmap` front-end: our commands in-process, every other one forwarded to COLMAP.
 salientgs_add_library(colmap_ext_exe
   SRCS command_registry.cc fv_mst_matcher.cc first_order_mapper.cc gs_train.cc salientgs.cc
-       pipeline_photos.cc pipeline_report.cc pipeline_stages.cc
+       pipeline_photos.cc pipeline_report.cc pipeline_stages.cc report_html.cc report_options.cc report_sections.cc
+       report_viewer.cc
        synthesize_scene.cc evaluate_poses.cc
   PUBLIC_LINK colmap_ext_controllers colmap_ext_io colmap_ext_global_sfm_evaluation)
+# report.html's splat viewer, bundled from npm packages (report_viewer/).
+add_subdirectory(report_viewer)
 # Module libraries join as they are built (each folder defines one umbrella target).
 foreach(lib colmap_ext_synthetic colmap_ext_retrieval colmap_ext_global_sfm gs_trainer)
   if(TARGET ${lib})

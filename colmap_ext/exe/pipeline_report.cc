@@ -8,6 +8,9 @@
 #include <iomanip>
 #include <sstream>
 
+#include "colmap_ext/exe/report_html.h"
+#include "colmap_ext/exe/report_sections.h"
+#include "colmap_ext/exe/report_viewer.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
@@ -20,46 +23,6 @@ namespace fs = std::filesystem;
 
 namespace salientgs {
 namespace {
-
-std::string Base64(const std::string& bytes) {
-  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = (uint8_t(bytes[i]) << 16) | (uint8_t(bytes[i + 1]) << 8) | uint8_t(bytes[i + 2]);
-    for (int s = 18; s >= 0; s -= 6) out.push_back(kTable[(v >> s) & 63]);
-  }
-  if (i < bytes.size()) {
-    uint32_t v = uint8_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) v |= uint8_t(bytes[i + 1]) << 8;
-    out.push_back(kTable[(v >> 18) & 63]);
-    out.push_back(kTable[(v >> 12) & 63]);
-    out.push_back(i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=');
-    out.push_back('=');
-  }
-  return out;
-}
-
-std::string HtmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-std::string InlineImage(const std::string& path, const std::string& alt) {
-  const std::string mime = EndsWith(ToLower(path), ".png") ? "image/png" : "image/jpeg";
-  return "<img alt=\"" + HtmlEscape(alt) + "\" src=\"data:" + mime + ";base64," + Base64(ReadTextFile(path)) +
-         "\">";
-}
 
 // Top view (x-z plane, COLMAP's y points down) of points and camera centres, as SVG.
 std::string LayoutSvg(const Reconstruction& rec) {
@@ -106,49 +69,6 @@ std::string LayoutSvg(const Reconstruction& rec) {
   }
   svg << "</svg>";
   return svg.str();
-}
-
-// Polyline plot of (x, y) series as SVG.
-std::string CurveSvg(const std::vector<std::pair<double, double>>& xy, const std::string& label) {
-  if (xy.size() < 2) return "";
-  double x0 = xy.front().first, x1 = xy.back().first, y0 = xy[0].second, y1 = xy[0].second;
-  for (const auto& [x, y] : xy) {
-    y0 = std::min(y0, y);
-    y1 = std::max(y1, y);
-  }
-  if (y1 - y0 < 1e-12) y1 = y0 + 1;
-  if (x1 - x0 < 1e-12) x1 = x0 + 1;
-  std::ostringstream svg;
-  svg << std::fixed << std::setprecision(2)
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"420\" height=\"220\"><rect width=\"420\" height=\"220\" "
-         "fill=\"#fff\" stroke=\"#ccc\"/><polyline fill=\"none\" stroke=\"#36c\" stroke-width=\"1.5\" points=\"";
-  for (const auto& [x, y] : xy) svg << 40 + (x - x0) / (x1 - x0) * 370 << "," << 200 - (y - y0) / (y1 - y0) * 180 << " ";
-  svg << "\"/><text x=\"45\" y=\"15\" font-size=\"12\">" << HtmlEscape(label) << " (" << std::setprecision(4) << y0
-      << " .. " << y1 << ")</text></svg>";
-  return svg.str();
-}
-
-// Reads a CSV with a header line; returns the (x_column, y_column) series.
-std::vector<std::pair<double, double>> ReadCsvSeries(const std::string& path, const std::string& x_name,
-                                                     const std::string& y_name) {
-  std::vector<std::pair<double, double>> out;
-  if (!ExistsFile(path)) return out;
-  std::istringstream in(ReadTextFile(path));
-  std::string line;
-  if (!std::getline(in, line)) return out;
-  const auto header = Split(Trim(line), ",");
-  const auto xi = std::find(header.begin(), header.end(), x_name) - header.begin();
-  const auto yi = std::find(header.begin(), header.end(), y_name) - header.begin();
-  if (xi >= static_cast<long>(header.size()) || yi >= static_cast<long>(header.size())) return out;
-  while (std::getline(in, line)) {
-    const auto f = Split(Trim(line), ",");
-    if (static_cast<long>(f.size()) <= std::max(xi, yi)) continue;
-    try {
-      out.emplace_back(std::stod(f[xi]), std::stod(f[yi]));
-    } catch (...) {
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -216,7 +136,7 @@ void WritePipelineReport(const PipelineOptions& options, const std::vector<Stage
   html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>SalientGS report</title><style>"
           "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}"
           "td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}img{max-width:360px;margin:4px}"
-          ".pair{display:inline-block;margin:6px;vertical-align:top}</style></head><body>"
+          ".pair{display:inline-block;margin:6px;vertical-align:top}" << kAnalysisCss << "</style></head><body>"
        << "<h1>SalientGS report</h1><p>Images: " << HtmlEscape(options.image_path)
        << "<br>Workspace: " << HtmlEscape(ws) << "</p><h2>Stages</h2><table id=\"stages\"><tr><th>stage</th>"
        << "<th>time</th><th>result</th></tr>";
@@ -234,12 +154,7 @@ void WritePipelineReport(const PipelineOptions& options, const std::vector<Stage
     }
   }
   const std::string gs = JoinPaths(ws, "gs");
-  const auto loss = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "loss");
-  const auto ssim = ReadCsvSeries(JoinPaths(gs, "training_log.csv"), "iteration", "ssim");
-  if (!loss.empty() || !ssim.empty()) {
-    html << "<h2>Training (per logged iteration)</h2>" << CurveSvg(loss, "loss") << " "
-         << CurveSvg(ssim, "training-view SSIM");
-  }
+  AppendAnalysisSections(options, records, &html);
   // gs_train writes each held-out view as one PNG: render (left) | ground truth (right).
   const std::string renders = JoinPaths(gs, "renders");
   if (ExistsDir(renders)) {
@@ -255,7 +170,7 @@ void WritePipelineReport(const PipelineOptions& options, const std::vector<Stage
           "document.querySelectorAll('img').forEach(function(i){(i.complete&&i.naturalWidth>0)?ok++:bad++;});"
           "document.body.setAttribute('data-images-ok',ok);document.body.setAttribute('data-images-broken',bad);"
           "});</script>";
-  html << "</body></html>\n";
+  html << SortableTablesScript() << "</body></html>\n";
   const std::string path = JoinPaths(ws, "report.html");
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::ofstream f(tmp);

@@ -1,5 +1,6 @@
-// One-line summaries of each stage's outputs and the self-contained HTML
-// report of `colmap salientgs` (no network: images inline, plots as SVG).
+// One-line summaries of each stage's outputs and the HTML report of
+// `colmap salientgs` (no network: images inline or in report_files/, plots as
+// SVG, the splat viewer as classic scripts; see report_sections.h).
 #pragma once
 
 #include <string>
@@ -17,7 +18,7 @@ std::string SummarizeModel(const std::string& model_path);
 std::string SummarizeModels(const std::string& sparse_path, int num_images);
 std::string SummarizeTraining(const std::string& gs_path);
 
-// Writes <workspace>/report.html (atomically).
+// Writes <workspace>/report.html and <workspace>/report_files/ (atomically).
 void WritePipelineReport(const PipelineOptions& options, const std::vector<StageRecord>& records);
 
 }  // namespace salientgs

@@ -33,7 +33,7 @@ bool PipelineOptions::Check() const {
   CHECK_OPTION_IMPL(!ListInputPhotos(image_path, workspace_path).empty(), "--image_path",
                     image_path << " holds no image files (jpg, png, tif, bmp, ...)");
   CHECK_OPTION_IMPL(single_camera >= -1 && single_camera <= 1, "--single_camera", "must be -1, 0 or 1");
-  return true;
+  return report.Check();
 }
 
 std::vector<std::string> PipelineOptions::Forwarded(const std::vector<std::string>& sections) const {

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "colmap_ext/exe/report_options.h"
+
 namespace salientgs {
 
 struct PipelineOptions {
@@ -18,6 +20,8 @@ struct PipelineOptions {
   bool use_gpu = false;
   // Stop after the SfM stages.
   bool skip_training = false;
+  // report.html's ground truth, comparison and viewer.
+  ReportOptions report;
 
   // Pass-through sections and the stage each goes to.
   static const std::vector<std::string> kForwardedSections;

@@ -4,7 +4,9 @@
 // Each stage's options are accepted as --Section.option and forwarded to it;
 // all of them are saved to <workspace>/project.ini. A stage whose outputs
 // exist and whose inputs and options are unchanged is skipped.
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -20,6 +22,7 @@
 #include "colmap_ext/util/string.h"
 #include "colmap_ext/util/subprocess.h"
 #include "colmap_ext/util/timer.h"
+#include "gs_trainer/train/gs_train_options.h"
 
 namespace salientgs {
 
@@ -34,6 +37,7 @@ int RunSalientGs(int argc, char** argv) {
                            "-1: one camera when all images have the same size; 0/1 force it off/on");
   manager.AddDefaultOption("use_gpu", &options.use_gpu, "GPU SIFT in COLMAP (needs a display in Debian's build)");
   manager.AddDefaultOption("skip_training", &options.skip_training, "stop after the SfM stages");
+  options.report.Register(&manager);
   for (const auto& section : PipelineOptions::kForwardedSections) {
     manager.AddPassThroughSection(section, "forwarded to the stage that owns it (see colmap <stage> -h)");
   }
@@ -46,6 +50,15 @@ int RunSalientGs(int argc, char** argv) {
   // The report shows held-out views: hold out every 8th image unless told otherwise.
   if (!manager.IsSet("GsTrain.eval")) {
     options.forwarded["GsTrain"].insert(options.forwarded["GsTrain"].end(), {"--GsTrain.eval", "1"});
+  }
+  // And its held-out PSNR curve: 20 cheap evaluations over the run.
+  if (!manager.IsSet("GsTrain.eval_every")) {
+    const auto given = manager.PassThroughValues("GsTrain");
+    const auto it = given.find("iterations");
+    const int iterations = it != given.end() ? std::atoi(it->second.c_str()) : GsTrainOptions().iterations;
+    const int every = std::max(1, iterations / 20);
+    options.forwarded["GsTrain"].insert(options.forwarded["GsTrain"].end(),
+                                        {"--GsTrain.eval_every", std::to_string(every)});
   }
   // Every stage's options, before the first stage starts: a typo in the last stage's
   // section must not wait for the SfM stages to finish.

@@ -31,6 +31,14 @@ double ComputePsnr(const std::vector<float>& render, const std::vector<float>& t
   return 10.0 * std::log10(1.0 / std::max(mse, 1e-20));
 }
 
+std::string RenderFileName(const std::string& image_name) {
+  std::string stem = image_name;
+  const size_t dot = stem.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) stem = stem.substr(0, dot);
+  std::replace(stem.begin(), stem.end(), '/', '_');
+  return stem + ".png";
+}
+
 double ComputeSsim(const std::vector<float>& render, const std::vector<float>& target, int width, int height) {
   const std::vector<double> r = Clamped(render), t = Clamped(target);
   return cpu::Ssim<double>(r.data(), t.data(), width, height, nullptr);

@@ -13,6 +13,9 @@
 
 namespace salientgs {
 
+// The file of a view in renders/: "dir/a.jpg" -> "dir_a.png".
+std::string RenderFileName(const std::string& image_name);
+
 double ComputePsnr(const std::vector<float>& render, const std::vector<float>& target);
 double ComputeSsim(const std::vector<float>& render, const std::vector<float>& target, int width, int height);
 

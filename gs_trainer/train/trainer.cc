@@ -37,15 +37,6 @@ std::unique_ptr<GaussianSampler> DefaultSampler(std::unique_ptr<GaussianSampler>
 
 uint8_t ToByte(float v) { return static_cast<uint8_t>(std::lround(std::min(1.f, std::max(0.f, v)) * 255.f)); }
 
-// "dir/a.jpg" -> "dir_a.png"
-std::string RenderFileName(const std::string& name) {
-  std::string stem = name;
-  const size_t dot = stem.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) stem = stem.substr(0, dot);
-  std::replace(stem.begin(), stem.end(), '/', '_');
-  return stem + ".png";
-}
-
 }  // namespace
 
 GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, std::unique_ptr<Backend> backend,

@@ -1,12 +1,15 @@
 // `colmap salientgs` end to end on a small rendered scene, through the built
-// front-end: outputs, resumability, the HTML report in a real browser, bad input.
+// front-end: outputs, resumability, the HTML report and its splat viewer in a
+// real browser, bad input.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -17,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "colmap_ext/io/model_io.h"
+#include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/subprocess.h"
 #include "tests/testing/testing.h"
@@ -52,11 +56,14 @@ class SalientGsPipeline : public ::testing::Test {
     first_run_ = new FrontEndRun(RunFrontEnd(
         {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
          "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu",
-         "--GsTrain.log_every", "10"},
+         "--GsTrain.log_every", "10", "--gt_path", dir_->File("scene/gt"), "--compare_model", dir_->File("scene/gt"),
+         "--compare_seconds", "12"},
         dir_->File("first.log")));
+    if (first_run_->exit_code == 0) first_report_ = new std::string(ReadTextFile(Ws("report.html")));
   }
   static void TearDownTestSuite() {
     delete first_run_;
+    delete first_report_;
     delete dir_;
   }
   void SetUp() override {
@@ -68,10 +75,12 @@ class SalientGsPipeline : public ::testing::Test {
 
   static testing::TempDir* dir_;
   static FrontEndRun* first_run_;
+  static std::string* first_report_;  // later tests rewrite report.html
 };
 
 testing::TempDir* SalientGsPipeline::dir_ = nullptr;
 FrontEndRun* SalientGsPipeline::first_run_ = nullptr;
+std::string* SalientGsPipeline::first_report_ = nullptr;
 
 TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
   for (const char* f : {"database.db", "project.ini", "report.html", "sparse/0/cameras.bin", "sparse/0/images.bin",
@@ -83,6 +92,9 @@ TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
   EXPECT_GT(rec.NumPoints3D(), 500u);
   const std::string ini = ReadTextFile(Ws("project.ini"));
   EXPECT_NE(ini.find("[GsTrain]\niterations=60"), std::string::npos) << ini;
+  // The report's held-out PSNR curve: salientgs asks for 20 evaluations over the run.
+  const std::string eval_log = ReadTextFile(Ws("gs/eval_log.csv"));
+  EXPECT_EQ(std::count(eval_log.begin(), eval_log.end(), '\n'), 21) << eval_log;
   EXPECT_NE(first_run_->output.find("salientgs summary"), std::string::npos);
   EXPECT_NE(first_run_->output.find("9 images registered"), std::string::npos) << first_run_->output;
 }
@@ -132,7 +144,52 @@ TEST_F(SalientGsPipeline, ReportRendersInChromium) {
   EXPECT_EQ(std::stoi(m[2]), 0);
   EXPECT_NE(dom.find("<svg"), std::string::npos) << "camera layout plot";
   EXPECT_NE(dom.find("first_order_mapper"), std::string::npos);
-  EXPECT_NE(dom.find("Training (per logged iteration)"), std::string::npos) << "loss curves from training_log.csv";
+  EXPECT_NE(dom.find("Training curves"), std::string::npos) << "curves from training_log.csv";
+}
+
+TEST_F(SalientGsPipeline, ReportAnswersIsThisGood) {
+  const std::string& html = *first_report_;
+  for (const char* id : {"viewer", "pose-change", "per-view", "curves", "comparison"}) {
+    EXPECT_NE(html.find(std::string("<section id=\"") + id + "\">"), std::string::npos) << id;
+  }
+  // Every held-out view has a row, and the worst one its render, photo and error map.
+  EXPECT_NE(html.find("<td>view_000.png</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>view_008.png</td>"), std::string::npos);
+  for (const char* f : {"worst_view_render.png", "worst_view_photo.png", "worst_view_error.png", "scene.js",
+                        "report_viewer.js", "photos/0.jpg", "photos/8.jpg"}) {
+    EXPECT_TRUE(ExistsFile(Ws(std::string("report_files/") + f))) << f;
+  }
+  // Against the ground truth: error columns; the ground truth compared with itself scores 100 %.
+  EXPECT_NE(html.find("rotation error refined"), std::string::npos);
+  EXPECT_NE(html.find("<td>100.0 / 100.0 / 100.0</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>12.0s</td>"), std::string::npos) << "the compared model's time";
+  EXPECT_NE(html.find("held-out PSNR (dB)"), std::string::npos);
+  EXPECT_NE(html.find("importance score (0-100)"), std::string::npos);
+}
+
+// As a person who double-clicks report.html: file://, no relaxed file access,
+// WebGL in software. The browser check (report_browser_check.js, driven by
+// playwright-core from the viewer's npm packages) must run: scripts/install_deps.sh installs both.
+TEST_F(SalientGsPipeline, ViewerShowsTheTrainedSceneInChromium) {
+  const char* source = std::getenv("SALIENTGS_SOURCE_DIR");
+  ASSERT_NE(source, nullptr);
+  const auto node = FindOnPath("node");
+  ASSERT_FALSE(node.empty()) << "node is missing: run scripts/install_deps.sh";
+  const std::string modules = JoinPaths(source, "colmap_ext/exe/report_viewer/node_modules");
+  ASSERT_TRUE(ExistsDir(JoinPaths(modules, "playwright-core"))) << "run scripts/install_deps.sh";
+  SubprocessOptions options;
+  options.log_path = dir_->File("browser.log");
+  const std::string screenshot = dir_->File("report.png");
+  const auto result = RunSubprocess({"env", "SALIENTGS_VIEWER_NODE_MODULES=" + modules, node[0],
+                                     JoinPaths(source, "tests/colmap_ext/exe/report_browser_check.js"),
+                                     Ws("report.html"), screenshot},
+                                    options);
+  const std::string findings = ReadTextFile(dir_->File("browser.log"));
+  std::cout << findings << std::endl;
+  EXPECT_EQ(result.exit_code, 0) << findings;
+  EXPECT_NE(findings.find("\"ok\":true"), std::string::npos) << findings;
+  EXPECT_NE(findings.find("\"errors\":[]"), std::string::npos) << "console errors: " << findings;
+  EXPECT_GT(ReadBitmap(screenshot).width, 0);
 }
 
 // A workspace that is the image folder itself: a second run must not take the renders,
