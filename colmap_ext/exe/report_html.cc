@@ -91,7 +91,7 @@ PlotSeries CsvSeries(const CsvColumns& csv, const std::string& x, const std::str
 namespace {
 std::string FormatTick(double v) {
   std::ostringstream s;
-  s << std::setprecision(4) << v;
+  s << std::setprecision(3) << v;
   return s.str();
 }
 }  // namespace
@@ -111,13 +111,13 @@ std::string LinePlotSvg(const std::string& title, const std::string& x_label, co
   if (!any) return "";
   if (y1 - y0 < 1e-12 * std::max(1.0, std::abs(y1))) y0 -= 0.5, y1 += 0.5;
   if (x1 - x0 < 1e-12) x1 = x0 + 1;
-  const double left = 56, right = 410, top = 24, bottom = 190;
+  const double left = 60, right = 410, top = 24, bottom = 190;
   auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * (right - left); };
   auto py = [&](double y) { return bottom - (y - y0) / (y1 - y0) * (bottom - top); };
   std::ostringstream svg;
   svg << std::fixed << std::setprecision(1)
-      << "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"420\" height=\"230\">"
-      << "<rect width=\"420\" height=\"230\" fill=\"#fff\" stroke=\"#ccc\"/>"
+      << "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"420\" height=\"240\">"
+      << "<rect width=\"420\" height=\"240\" fill=\"#fff\" stroke=\"#ccc\"/>"
       << "<text x=\"" << left << "\" y=\"15\" font-size=\"12\" font-weight=\"bold\">" << HtmlEscape(title) << "</text>"
       << "<line x1=\"" << left << "\" y1=\"" << bottom << "\" x2=\"" << right << "\" y2=\"" << bottom
       << "\" stroke=\"#999\"/><line x1=\"" << left << "\" y1=\"" << top << "\" x2=\"" << left << "\" y2=\"" << bottom
@@ -129,7 +129,7 @@ std::string LinePlotSvg(const std::string& title, const std::string& x_label, co
       << "<text x=\"" << right << "\" y=\"" << bottom + 13 << "\" font-size=\"10\" text-anchor=\"end\">"
       << FormatTick(x1) << "</text><text x=\"" << (left + right) / 2 << "\" y=\"" << bottom + 13
       << "\" font-size=\"10\" text-anchor=\"middle\">" << HtmlEscape(x_label) << "</text>";
-  double legend_x = left;
+  double legend_x = left, legend_y = 212;
   for (size_t i = 0; i < series.size(); ++i) {
     const auto& s = series[i];
     if (s.xy.size() < 2) continue;
@@ -138,9 +138,12 @@ std::string LinePlotSvg(const std::string& title, const std::string& x_label, co
     for (const auto& [x, y] : s.xy) svg << px(x) << "," << py(y) << " ";
     svg << "\"/>";
     if (series.size() > 1) {
-      svg << "<rect x=\"" << legend_x << "\" y=\"213\" width=\"10\" height=\"3\" fill=\"" << color << "\"/>"
-          << "<text x=\"" << legend_x + 13 << "\" y=\"218\" font-size=\"10\">" << HtmlEscape(s.label) << "</text>";
-      legend_x += 20 + 6.0 * s.label.size();
+      const double width = 20 + 5.5 * s.label.size();  // the label at about 5.5 px a character
+      if (legend_x + width > 415 && legend_x > left) legend_x = left, legend_y += 13;
+      svg << "<rect x=\"" << legend_x << "\" y=\"" << legend_y - 4 << "\" width=\"10\" height=\"3\" fill=\"" << color
+          << "\"/><text x=\"" << legend_x + 13 << "\" y=\"" << legend_y << "\" font-size=\"10\">"
+          << HtmlEscape(s.label) << "</text>";
+      legend_x += width;
     }
   }
   svg << "</svg>";

@@ -116,7 +116,7 @@ std::string PoseChangeSvg(const std::vector<Rigid3d>& before, const std::vector<
   auto map = [&](const Eigen::Vector2d& p) { return Eigen::Vector2d(size / 2 + p.x() * scale, size / 2 - p.y() * scale); };
   std::ostringstream svg;
   svg << std::fixed << std::setprecision(1) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size
-      << "\" height=\"" << size + 20 << "\"><rect width=\"" << size << "\" height=\"" << size
+      << "\" height=\"" << size + 34 << "\"><rect width=\"" << size << "\" height=\"" << size
       << "\" fill=\"#fafafa\" stroke=\"#ccc\"/>";
   auto camera = [&](const Eigen::Vector3d& center, const Eigen::Vector3d& dir, const char* color,
                     const std::string& title) {
@@ -135,8 +135,9 @@ std::string PoseChangeSvg(const std::vector<Rigid3d>& before, const std::vector<
     camera(c0, ViewingDirection(before[i]), "#888", names[i] + " (SfM)");
     camera(c1, ViewingDirection(after[i]), "#36c", names[i] + " (refined)");
   }
-  svg << "<text x=\"6\" y=\"" << size + 15 << "\" font-size=\"11\">grey: SfM, blue: refined, red: centre change x"
-      << std::setprecision(magnify < 10 ? 1 : 0) << magnify << "; lines point along the viewing direction</text>";
+  svg << "<text x=\"6\" y=\"" << size + 14 << "\" font-size=\"11\">grey: SfM, blue: refined, red: centre change"
+      << " magnified x" << std::setprecision(magnify < 10 ? 1 : 0) << magnify << "</text><text x=\"6\" y=\"" << size + 28
+      << "\" font-size=\"11\">(the plane of the cameras' two main axes; lines point along the viewing direction)</text>";
   svg << "</svg>";
   return svg.str();
 }

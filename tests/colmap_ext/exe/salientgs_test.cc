@@ -156,15 +156,17 @@ TEST_F(SalientGsPipeline, ReportAnswersIsThisGood) {
   EXPECT_NE(html.find("<td>view_000.png</td>"), std::string::npos);
   EXPECT_NE(html.find("<td>view_008.png</td>"), std::string::npos);
   for (const char* f : {"worst_view_render.png", "worst_view_photo.png", "worst_view_error.png", "scene.js",
-                        "report_viewer.js", "photos/0.jpg", "photos/8.jpg"}) {
+                        "report_viewer.js"}) {
     EXPECT_TRUE(ExistsFile(Ws(std::string("report_files/") + f))) << f;
   }
+  // A photo per camera of the model the Gaussians were trained with.
+  EXPECT_EQ(ListFileNames(Ws("report_files/photos")).size(), ReadModel(Ws("gs/sparse/0")).NumImages());
   // Against the ground truth: error columns; the ground truth compared with itself scores 100 %.
   EXPECT_NE(html.find("rotation error refined"), std::string::npos);
   EXPECT_NE(html.find("<td>100.0 / 100.0 / 100.0</td>"), std::string::npos);
   EXPECT_NE(html.find("<td>12.0s</td>"), std::string::npos) << "the compared model's time";
   EXPECT_NE(html.find("held-out PSNR (dB)"), std::string::npos);
-  EXPECT_NE(html.find("importance score (0-100)"), std::string::npos);
+  EXPECT_NE(html.find("Gaussians</text>"), std::string::npos);
 }
 
 // As a person who double-clicks report.html: file://, no relaxed file access,
