@@ -10,7 +10,6 @@
 
 #include "colmap_ext/exe/report_html.h"
 #include "colmap_ext/exe/report_sections.h"
-#include "colmap_ext/exe/report_viewer.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
