@@ -17,6 +17,9 @@ endforeach()
 add_executable(colmap_frontend colmap.cc)
 target_link_libraries(colmap_frontend PRIVATE colmap_ext_exe)
 set_target_properties(colmap_frontend PROPERTIES OUTPUT_NAME colmap)
+if(TARGET report_viewer_js)
+  add_dependencies(colmap_frontend report_viewer_js)  # salientgs copies it into each report
+endif()
 # A marker beside the binary so another copy of the front-end never mistakes it for the real COLMAP.
 add_custom_command(TARGET colmap_frontend POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E touch $<TARGET_FILE:colmap_frontend>.salientgs)

@@ -8,10 +8,15 @@ set(viewer_js ${CMAKE_BINARY_DIR}/share/salientgs/report_viewer.js)
 find_program(SALIENTGS_NODE node)
 if(SALIENTGS_NODE AND EXISTS ${SALIENTGS_VIEWER_MODULES}/esbuild/package.json
    AND EXISTS ${SALIENTGS_VIEWER_MODULES}/@sparkjsdev/spark/package.json)
+  # A fresh `npm ci` rewrites node_modules/.package-lock.json: bundle again then.
+  set(viewer_deps bundle.js viewer.js package-lock.json)
+  if(EXISTS ${SALIENTGS_VIEWER_MODULES}/.package-lock.json)
+    list(APPEND viewer_deps ${SALIENTGS_VIEWER_MODULES}/.package-lock.json)
+  endif()
   add_custom_command(OUTPUT ${viewer_js}
     COMMAND ${SALIENTGS_NODE} bundle.js ${viewer_js}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-    DEPENDS bundle.js viewer.js package-lock.json ${SALIENTGS_VIEWER_MODULES}/.package-lock.json
+    DEPENDS ${viewer_deps}
     COMMENT "Bundling report.html's splat viewer")
   add_custom_target(report_viewer_js ALL DEPENDS ${viewer_js})
   install(FILES ${viewer_js} DESTINATION share/salientgs)
