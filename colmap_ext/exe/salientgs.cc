@@ -31,7 +31,7 @@ int RunSalientGs(int argc, char** argv) {
   OptionManager manager("salientgs");
   manager.AddRequiredOption("image_path", &options.image_path, "folder of input photos");
   manager.AddRequiredOption("workspace_path", &options.workspace_path,
-                            "output folder: database.db, sparse/0, gs/, project.ini, report.html");
+                            "output folder: database.db, sparse/0, gs/, project.ini, report.html, report_files/");
   manager.AddDefaultOption("overwrite", &options.overwrite, "redo every stage even when its outputs are current");
   manager.AddDefaultOption("single_camera", &options.single_camera,
                            "-1: one camera when all images have the same size; 0/1 force it off/on");
