@@ -9,8 +9,6 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
-#include <nlohmann/json.hpp>
-
 #include "colmap_ext/exe/pipeline_stages.h"
 #include "colmap_ext/exe/report_html.h"
 #include "colmap_ext/exe/report_viewer.h"
@@ -19,6 +17,7 @@
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/util/json.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
 #include "gs_trainer/train/metrics.h"
@@ -238,23 +237,14 @@ void WriteWorstViewImages(const std::string& side_path, const std::string& files
   WriteBitmap(JoinPaths(files_dir, "worst_view_error.png"), error);
 }
 
-double JsonDouble(const nlohmann::json& j, const char* key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
-}
 
 }  // namespace
 
 std::string PerViewSection(const std::string& gs_path, const std::string& files_dir, const std::string& files_url) {
   const std::string metrics_path = JoinPaths(gs_path, "metrics.json");
   if (!ExistsFile(metrics_path)) return "";
-  nlohmann::json metrics;
-  try {
-    metrics = nlohmann::json::parse(ReadTextFile(metrics_path));
-  } catch (const nlohmann::json::exception& e) {
-    THROW_ERROR(metrics_path << " is not valid JSON: " << e.what());
-  }
-  const nlohmann::json views = metrics.value("views", nlohmann::json::array());
+  const Json metrics = ReadJsonFile(metrics_path);
+  const Json views = metrics.value("views", Json::array());
   if (!views.is_array() || views.empty()) return "";
   const bool held_out = metrics.value("split", "") == "test";
   std::ostringstream html;
@@ -267,18 +257,18 @@ std::string PerViewSection(const std::string& gs_path, const std::string& files_
   int worst = -1;
   double worst_psnr = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < views.size(); ++i) {
-    const nlohmann::json& v = views[i];
-    const double psnr = JsonDouble(v, "psnr"), fitted = JsonDouble(v, "psnr_pose_fit");
+    const Json& v = views[i];
+    const double psnr = JsonNumberOr(v, "psnr"), fitted = JsonNumberOr(v, "psnr_pose_fit");
     const double score = std::isfinite(fitted) ? fitted : psnr;  // the renders show the fitted pose
     if (score < worst_psnr) worst_psnr = score, worst = static_cast<int>(i);
     html << "<tr><td>" << HtmlEscape(v.value("name", "")) << "</td>" << NumberCell(psnr, 2)
-         << NumberCell(JsonDouble(v, "ssim"), 4) << NumberCell(fitted, 2) << NumberCell(JsonDouble(v, "ssim_pose_fit"), 4)
-         << NumberCell(JsonDouble(v, "pose_fit_rotation_deg"), 4)
-         << NumberCell(JsonDouble(v, "pose_fit_center_change"), 5) << "</tr>";
+         << NumberCell(JsonNumberOr(v, "ssim"), 4) << NumberCell(fitted, 2) << NumberCell(JsonNumberOr(v, "ssim_pose_fit"), 4)
+         << NumberCell(JsonNumberOr(v, "pose_fit_rotation_deg"), 4)
+         << NumberCell(JsonNumberOr(v, "pose_fit_center_change"), 5) << "</tr>";
   }
-  html << "</tbody><tfoot><tr><th>mean</th><td>" << Fixed(JsonDouble(metrics, "mean_psnr"), 2) << "</td><td>"
-       << Fixed(JsonDouble(metrics, "mean_ssim"), 4) << "</td><td>" << Fixed(JsonDouble(metrics, "mean_psnr_pose_fit"), 2)
-       << "</td><td>" << Fixed(JsonDouble(metrics, "mean_ssim_pose_fit"), 4) << "</td><td></td><td></td></tr></tfoot>"
+  html << "</tbody><tfoot><tr><th>mean</th><td>" << Fixed(JsonNumberOr(metrics, "mean_psnr"), 2) << "</td><td>"
+       << Fixed(JsonNumberOr(metrics, "mean_ssim"), 4) << "</td><td>" << Fixed(JsonNumberOr(metrics, "mean_psnr_pose_fit"), 2)
+       << "</td><td>" << Fixed(JsonNumberOr(metrics, "mean_ssim_pose_fit"), 4) << "</td><td></td><td></td></tr></tfoot>"
        << "</table>";
   const std::string worst_name = worst >= 0 ? views[worst].value("name", "") : "";
   const std::string side = JoinPaths(JoinPaths(gs_path, "renders"), RenderFileName(worst_name));

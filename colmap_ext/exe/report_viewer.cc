@@ -11,12 +11,11 @@
 #include <set>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "colmap_ext/exe/report_html.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/util/json.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/subprocess.h"
 #include "gs_trainer/io/ply_io.h"
@@ -102,10 +101,9 @@ std::string EncodeSelected(const GaussianParams& p, const std::vector<size_t>& k
 std::set<std::string> HeldOutNames(const std::string& metrics_path) {
   std::set<std::string> names;
   if (!ExistsFile(metrics_path)) return names;
-  const nlohmann::json metrics = nlohmann::json::parse(ReadTextFile(metrics_path), nullptr, /*allow_exceptions=*/false);
-  if (metrics.is_discarded()) THROW_ERROR(metrics_path << " is not valid JSON");
+  const Json metrics = ReadJsonFile(metrics_path);
   if (metrics.value("split", "") != "test") return names;
-  for (const auto& v : metrics.value("views", nlohmann::json::array())) names.insert(v.value("name", ""));
+  for (const auto& v : metrics.value("views", Json::array())) names.insert(v.value("name", ""));
   return names;
 }
 
@@ -150,7 +148,7 @@ std::string SplatViewerSection(const ViewerInputs& in, const std::string& files_
   CreateDirIfNotExists(JoinPaths(files_dir, "photos"));
   fs::copy_file(script, JoinPaths(files_dir, "report_viewer.js"), fs::copy_options::overwrite_existing);
 
-  nlohmann::json scene;
+  Json scene;
   scene["num_splats"] = keep.size();
   scene["total_splats"] = params.Size();
   double center[3], radius;
@@ -161,7 +159,7 @@ std::string SplatViewerSection(const ViewerInputs& in, const std::string& files_
   for (const auto& [id, im] : model.Images()) images.push_back(&im);
   std::sort(images.begin(), images.end(), [](const Image* a, const Image* b) { return a->name < b->name; });
   std::ostringstream buttons;
-  nlohmann::json cameras = nlohmann::json::array();
+  Json cameras = Json::array();
   for (const Image* im : images) {
     const std::string source = JoinPaths(in.photo_path, im->name);
     if (!ExistsFile(source)) continue;
@@ -171,7 +169,7 @@ std::string SplatViewerSection(const ViewerInputs& in, const std::string& files_
     const Eigen::Matrix3d R = im->cam_from_world.rotation.toRotationMatrix();
     const Eigen::Vector3d& t = im->cam_from_world.translation;
     const bool is_held_out = held_out.count(im->name) > 0;
-    nlohmann::json c;
+    Json c;
     c["name"] = im->name;
     c["held_out"] = is_held_out;
     c["R"] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
