@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 namespace salientgs {
 
-const std::vector<std::string> kWorkspaceOutputFolders = {"sparse", "undistorted", "gs", "gs.partial"};
+const std::vector<std::string> kWorkspaceOutputFolders = {"sparse", "undistorted", "gs", "gs.partial", "report_files"};
 
 namespace {
 

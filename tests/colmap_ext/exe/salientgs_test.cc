@@ -212,6 +212,7 @@ TEST(SalientGs, WorkspaceInsideTheImageFolderNeverEatsItsOutputs) {
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_NE(first.output.find("not taken as photos"), std::string::npos) << first.output;
   ASSERT_TRUE(ExistsDir(JoinPaths(x, "gs/renders")));
+  ASSERT_TRUE(ExistsDir(JoinPaths(x, "report_files/photos")));  // the report's JPEGs are no photos either
   // Nothing changed among the photos: every stage is current.
   const FrontEndRun second = RunFrontEnd(run_args, dir.File("second.log"));
   ASSERT_EQ(second.exit_code, 0) << second.output;
