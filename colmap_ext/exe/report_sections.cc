@@ -17,7 +17,6 @@
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
-#include "colmap_ext/util/json.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
 #include "gs_trainer/train/metrics.h"
@@ -243,10 +242,9 @@ void WriteWorstViewImages(const std::string& side_path, const std::string& files
 std::string PerViewSection(const std::string& gs_path, const std::string& files_dir, const std::string& files_url) {
   const std::string metrics_path = JoinPaths(gs_path, "metrics.json");
   if (!ExistsFile(metrics_path)) return "";
-  const Json metrics = ReadJsonFile(metrics_path);
-  const Json views = metrics.value("views", Json::array());
-  if (!views.is_array() || views.empty()) return "";
-  const bool held_out = metrics.value("split", "") == "test";
+  const TrainingReport metrics = ReadMetricsJson(metrics_path);
+  if (metrics.views.empty()) return "";
+  const bool held_out = metrics.split == "test";
   std::ostringstream html;
   html << "<section id=\"per-view\"><h2>" << (held_out ? "Held-out views" : "Training views (nothing held out)")
        << ": PSNR and SSIM per view</h2><p>At the SfM pose, and after the held-out pose fit (the view's pose "
@@ -254,23 +252,19 @@ std::string PerViewSection(const std::string& gs_path, const std::string& files_
        << "<table class=\"sortable\"><thead><tr><th>image</th><th>PSNR (dB)</th><th>SSIM</th>"
        << "<th>PSNR after fit</th><th>SSIM after fit</th><th>fit rotation (&deg;)</th><th>fit centre change</th>"
        << "</tr></thead><tbody>";
-  int worst = -1;
+  const ViewMetrics* worst = nullptr;
   double worst_psnr = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < views.size(); ++i) {
-    const Json& v = views[i];
-    const double psnr = JsonNumberOr(v, "psnr"), fitted = JsonNumberOr(v, "psnr_pose_fit");
-    const double score = std::isfinite(fitted) ? fitted : psnr;  // the renders show the fitted pose
-    if (score < worst_psnr) worst_psnr = score, worst = static_cast<int>(i);
-    html << "<tr><td>" << HtmlEscape(v.value("name", "")) << "</td>" << NumberCell(psnr, 2)
-         << NumberCell(JsonNumberOr(v, "ssim"), 4) << NumberCell(fitted, 2) << NumberCell(JsonNumberOr(v, "ssim_pose_fit"), 4)
-         << NumberCell(JsonNumberOr(v, "pose_fit_rotation_deg"), 4)
-         << NumberCell(JsonNumberOr(v, "pose_fit_center_change"), 5) << "</tr>";
+  for (const ViewMetrics& v : metrics.views) {
+    const double score = std::isfinite(v.psnr_pose_fit) ? v.psnr_pose_fit : v.psnr;  // renders show the fitted pose
+    if (score < worst_psnr) worst_psnr = score, worst = &v;
+    html << "<tr><td>" << HtmlEscape(v.name) << "</td>" << NumberCell(v.psnr, 2) << NumberCell(v.ssim, 4)
+         << NumberCell(v.psnr_pose_fit, 2) << NumberCell(v.ssim_pose_fit, 4) << NumberCell(v.pose_fit_rotation_deg, 4)
+         << NumberCell(v.pose_fit_center_change, 5) << "</tr>";
   }
-  html << "</tbody><tfoot><tr><th>mean</th><td>" << Fixed(JsonNumberOr(metrics, "mean_psnr"), 2) << "</td><td>"
-       << Fixed(JsonNumberOr(metrics, "mean_ssim"), 4) << "</td><td>" << Fixed(JsonNumberOr(metrics, "mean_psnr_pose_fit"), 2)
-       << "</td><td>" << Fixed(JsonNumberOr(metrics, "mean_ssim_pose_fit"), 4) << "</td><td></td><td></td></tr></tfoot>"
-       << "</table>";
-  const std::string worst_name = worst >= 0 ? views[worst].value("name", "") : "";
+  html << "</tbody><tfoot><tr><th>mean</th><td>" << Fixed(metrics.MeanPsnr(), 2) << "</td><td>"
+       << Fixed(metrics.MeanSsim(), 4) << "</td><td>" << Fixed(metrics.MeanPsnrPoseFit(), 2) << "</td><td>"
+       << Fixed(metrics.MeanSsimPoseFit(), 4) << "</td><td></td><td></td></tr></tfoot></table>";
+  const std::string worst_name = worst ? worst->name : "";
   const std::string side = JoinPaths(JoinPaths(gs_path, "renders"), RenderFileName(worst_name));
   if (held_out && ExistsFile(side)) {
     WriteWorstViewImages(side, files_dir);

@@ -19,6 +19,7 @@
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/subprocess.h"
 #include "gs_trainer/io/ply_io.h"
+#include "gs_trainer/train/metrics.h"
 
 namespace fs = std::filesystem;
 
@@ -101,9 +102,9 @@ std::string EncodeSelected(const GaussianParams& p, const std::vector<size_t>& k
 std::set<std::string> HeldOutNames(const std::string& metrics_path) {
   std::set<std::string> names;
   if (!ExistsFile(metrics_path)) return names;
-  const Json metrics = ReadJsonFile(metrics_path);
-  if (metrics.value("split", "") != "test") return names;
-  for (const auto& v : metrics.value("views", Json::array())) names.insert(v.value("name", ""));
+  const TrainingReport metrics = ReadMetricsJson(metrics_path);
+  if (metrics.split != "test") return names;
+  for (const ViewMetrics& v : metrics.views) names.insert(v.name);
   return names;
 }
 
