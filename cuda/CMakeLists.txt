@@ -3,7 +3,7 @@
 if(SALIENTGS_CUDA_ENABLED)
   salientgs_add_library(gs_cuda_common
     SRCS common/device.cu
-    PUBLIC_LINK colmap_ext_util CUDA::cudart)
+    PUBLIC_LINK salientgs_base CUDA::cudart)
 
   # --use_fast_math is NOT used: __expf is opted into where the design allows it (rasterizer),
   # everything else keeps IEEE division/sqrt so the CPU-vs-GPU parity tolerances hold.
@@ -32,7 +32,7 @@ if(SALIENTGS_CUDA_ENABLED)
 else()
   salientgs_add_library(gs_cuda_common
     SRCS common/device_stub.cc
-    PUBLIC_LINK colmap_ext_util)
+    PUBLIC_LINK salientgs_base)
 endif()
 
 # Per-pair reductions of the first-order mapper (colmap_ext/global_sfm/pair_reductions.h);
@@ -45,5 +45,5 @@ if(SALIENTGS_CUDA_ENABLED)
 else()
   salientgs_add_library(gs_cuda_sfm
     SRCS sfm/sfm_stub.cc
-    PUBLIC_LINK colmap_ext_util)
+    PUBLIC_LINK salientgs_base)
 endif()

@@ -1,4 +1,9 @@
+# The bottom of the house: salientgs::Error, the THROW_* / CHECK_OPTION* macros and logging.
+# Everything links it; cuda/ links nothing else of ours.
+salientgs_add_library(salientgs_base
+  SRCS logging.cc
+  PUBLIC_LINK glog::glog)
 salientgs_add_library(colmap_ext_util
-  SRCS bitmap.cc file.cc json.cc logging.cc progress.cc string.cc subprocess.cc
-  PUBLIC_LINK glog::glog Threads::Threads nlohmann_json::nlohmann_json
+  SRCS bitmap.cc file.cc json.cc progress.cc string.cc subprocess.cc
+  PUBLIC_LINK salientgs_base Threads::Threads nlohmann_json::nlohmann_json
   PRIVATE_LINK salientgs_stb)

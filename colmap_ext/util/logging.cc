@@ -16,5 +16,10 @@ void ThrowError(const char* file, int line, const std::string& message) {
   throw Error(message);
 }
 
+void ThrowCheckError(const char* file, int line, const char* expression, const std::string& message) {
+  VLOG(1) << "Check failed at " << Basename(file) << ":" << line << ": " << expression;
+  throw Error(message.empty() ? std::string("internal check failed: ") + expression : message);
+}
+
 }  // namespace internal
 }  // namespace salientgs

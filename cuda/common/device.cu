@@ -1,6 +1,6 @@
 #include "cuda/include/gs_cuda/device.h"
 
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 
 namespace salientgs {
 namespace cuda {

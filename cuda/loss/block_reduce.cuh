@@ -10,6 +10,7 @@ namespace salientgs {
 namespace cuda {
 
 // Every thread of the block must call it; blockDim total must be a multiple of 32 and <= 1024.
+// It ends on a barrier, so a kernel may call it again straight away (the scratch is reused).
 __device__ __forceinline__ void BlockSumAtomicAdd(float value, double* dst) {
   __shared__ float s_warp[32];
   const int tid = threadIdx.x + blockDim.x * (threadIdx.y + blockDim.y * threadIdx.z);
@@ -22,6 +23,7 @@ __device__ __forceinline__ void BlockSumAtomicAdd(float value, double* dst) {
     v = WarpSum(v);
     if (tid == 0) atomicAdd(dst, static_cast<double>(v));
   }
+  __syncthreads();
 }
 
 }  // namespace cuda

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // L1 photometric term and the MCMC opacity/scale regularisers (design doc section 7).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/include/gs_cuda/loss.h"
 #include "cuda/loss/block_reduce.cuh"
 

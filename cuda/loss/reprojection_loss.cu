@@ -3,7 +3,7 @@
 // current camera, and its gradient w.r.t. the view matrix, the intrinsics and (free track points)
 // the points, added to the photometric camera gradient. One thread per observation; the CPU twin
 // (the specification, with the formulas) is gs_trainer/render/cpu/reprojection.h.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/loss.h"
 #include "cuda/loss/block_reduce.cuh"
@@ -76,7 +76,6 @@ __global__ void __launch_bounds__(kThreads)
   WarpSumAtomicAdd<12>(v_view, v_camera);
   WarpSumAtomicAdd<4>(v_k, v_camera + kViewMatrixGradientSize);
   BlockSumAtomicAdd(distance, sums);
-  __syncthreads();  // BlockSumAtomicAdd's shared scratch is reused
   BlockSumAtomicAdd(penalty, sums + 1);
 }
 

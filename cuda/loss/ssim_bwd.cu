@@ -2,7 +2,7 @@
 // Fused SSIM backward: dL/dx(p) = G*g_mu + 2 x(p) G*g_xx + y(p) G*g_xy, the three separable
 // 11-tap convolutions of SsimForward's partial maps over a 26x26 halo tile (design doc section 7).
 // The window is symmetric, so correlation and convolution agree.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/loss/ssim_common.cuh"
 

@@ -2,7 +2,7 @@
 // Fused SSIM forward ("valid" windows): one 16x16 block of window centres per tile, the 26x26
 // input halo staged in shared memory, a horizontal then a vertical 11-tap pass for the five
 // moments, then S and its partial derivatives per centre (design doc section 7; fused-ssim's scheme).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/loss/block_reduce.cuh"
 #include "cuda/loss/ssim_common.cuh"

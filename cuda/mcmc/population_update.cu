@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Population-update kernels of 3DGS-MCMC relocation and birth (design doc section 9): the host
 // decides (dead set, multinomial draws, eq. 9); these apply the index lists on the device.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/mcmc.h"
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SGLD position noise of 3DGS-MCMC (design doc section 9.3) with the counter-based normal
 // generator of docs/design/backend.md, so the CPU and GPU backends draw identical noise.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/gaussian_math.cuh"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/mcmc.h"

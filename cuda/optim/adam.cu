@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Fused Adam: one pass reads (param, grad, m, v) and writes (param, m, v), one thread per element
 // (memory bound; coalesced 4-byte accesses).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/adam.h"
 

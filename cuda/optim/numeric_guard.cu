@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Counts non-finite parameters (one atomic per block).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/numeric_guard.h"
 

@@ -2,7 +2,7 @@
 // Fused EWA projection backward: one thread per Gaussian, recomputing the forward quantities
 // (design doc section 5.2), plus the per-view camera gradient (view matrix, section 5.3, and
 // the intrinsics) reduced per warp and added with one atomic per entry and warp.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/projection.h"
 #include "cuda/raster/projection_math.cuh"

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Fused EWA projection forward: one thread per Gaussian (design doc section 2).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/projection.h"
 #include "cuda/raster/projection_math.cuh"

@@ -2,7 +2,7 @@
 // Rasterization backward: per pixel back to front from the saved final transmittance, each
 // Gaussian's gradient summed over the warp (32 pixels) before one atomic per value
 // (design doc section 5.1; gsplat's reduction, gsplat's zeroing of clamped-alpha geometry grads).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/rasterize.h"

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Rasterization forward: one block per 16x16 tile, one thread per pixel; the block walks the
 // tile's sorted list in batches of 256 staged through shared memory (design doc section 4).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/rasterize.h"

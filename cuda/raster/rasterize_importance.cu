@@ -4,7 +4,7 @@
 // w = 1 per hit or its blend weight T * alpha. The CPU twin is gs_trainer/render/cpu/importance.h.
 // Runs for K views every few hundred iterations, so it re-walks the lists rather than burdening
 // the training forward pass; per-Gaussian sums are warp-reduced before one atomic per value.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/rasterize.h"

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SH colour backward: coefficients, view direction -> mean, camera centre -> view matrix
 // (design doc sections 5.3, 5.4 and 6). One thread per visible Gaussian.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/sh.h"

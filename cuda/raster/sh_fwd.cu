@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SH colour forward: one thread per visible Gaussian (design doc section 6).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/sh.h"

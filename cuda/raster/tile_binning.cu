@@ -3,7 +3,7 @@
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
 
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/tile_binning.h"

@@ -2,7 +2,7 @@
 // Epipolar adjustment's per-pair reductions (first_order_sfm.md section 9):
 // the IRLS-weighted 9x9 forms W = sum w a a^T and the pruning masks. One block
 // per pair; double precision as the CPU twin (colmap_ext/global_sfm/pair_reductions.cc).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/include/gs_cuda/sfm_math.h"
 #include "cuda/sfm/block_sum.cuh"
 #include "cuda/sfm/pair_reducer.cuh"

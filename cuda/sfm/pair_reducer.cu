@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SfmPairReducer: uploads the matches once; the reductions live in
 // epipolar_forms.cu and translation_forms.cu.
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/include/gs_cuda/device.h"
 #include "cuda/sfm/pair_reducer.cuh"
 

@@ -3,7 +3,7 @@
 // (first_order_sfm.md section 7): the IRLS 3x3 forms sum w m m^T, the
 // cheirality sign vote and the inlier masks with their support. One block per
 // pair; double precision as the CPU twin (colmap_ext/global_sfm/pair_reductions.cc).
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 #include "cuda/include/gs_cuda/sfm_math.h"
 #include "cuda/sfm/block_sum.cuh"
 #include "cuda/sfm/pair_reducer.cuh"

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "cuda/common/cuda_check.cuh"
+#include "cuda/include/gs_cuda/cuda_check.h"
 
 namespace salientgs {
 namespace cuda {

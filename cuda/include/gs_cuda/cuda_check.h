@@ -1,7 +1,9 @@
-// CUDA error checks that throw salientgs::Error with file and line (never abort).
+// SPDX-License-Identifier: BSD-3-Clause
+// CUDA error checks that throw salientgs::Error with file and line (never abort). Compiles without
+// nvcc (the runtime API header only), so the nvcc-free public headers may use it.
 #pragma once
 
-#include <cuda_runtime.h>
+#include <cuda_runtime_api.h>
 
 #include <sstream>
 #include <stdexcept>
