@@ -1,5 +1,6 @@
 #include "gs_trainer/io/checkpoint.h"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -10,8 +11,10 @@ namespace salientgs {
 namespace {
 
 // Version 2 added the pose state, version 3 the intrinsics state, version 4 the held-out poses,
-// the track points and the sampler state (older files still read, without what they lack).
-constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '4'};
+// the track points and the sampler state, version 5 the logs and timings (older files still
+// read, without what they lack).
+constexpr char kMagic[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '5'};
+constexpr char kMagicVersion4[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '4'};
 constexpr char kMagicVersion3[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '3'};
 constexpr char kMagicVersion2[8] = {'S', 'G', 'S', 'C', 'K', 'P', 'T', '2'};
 
@@ -89,7 +92,8 @@ TrainingCheckpoint ParseCheckpointStream(std::istream* in, uint64_t size, const 
   if (size < sizeof(magic) || !in->read(magic, sizeof(magic)))
     THROW_ERROR(path << " is not a gs_train checkpoint (or one of another version)");
   const std::string m(magic, 8);
-  const int version = m == std::string(kMagic, 8)         ? 4
+  const int version = m == std::string(kMagic, 8)         ? 5
+                      : m == std::string(kMagicVersion4, 8) ? 4
                       : m == std::string(kMagicVersion3, 8) ? 3
                       : m == std::string(kMagicVersion2, 8) ? 2
                                                             : 0;
@@ -118,6 +122,18 @@ TrainingCheckpoint ParseCheckpointStream(std::istream* in, uint64_t size, const 
     c.sampler_state.rng = r.String();
     if (c.track_points.m.size() != c.track_points.xyz.size() || c.track_points.v.size() != c.track_points.xyz.size())
       THROW_ERROR("Checkpoint " << path << " is inconsistent (track point moments)");
+  }
+  if (version >= 5) {
+    c.train_seconds = r.Pod<double>();
+    c.iterations_trained = r.Pod<int64_t>();
+    for (CheckpointRecords* records : {&c.training_log, &c.eval_log}) {
+      records->record_size = r.Pod<uint32_t>();
+      records->bytes = r.Vector<char>();
+      if (records->record_size == 0 ? !records->bytes.empty() : records->bytes.size() % records->record_size != 0)
+        THROW_ERROR("Checkpoint " << path << " is inconsistent (log records)");
+    }
+    if (!std::isfinite(c.train_seconds) || c.train_seconds < 0 || c.iterations_trained < 0)
+      THROW_ERROR("Checkpoint " << path << " is corrupt (training time)");
   }
   r.ExpectEnd();
   if (c.optimizer.m.Size() != c.params.Size() || c.optimizer.v.Size() != c.params.Size() ||
@@ -155,6 +171,12 @@ void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& c) {
     w.Pod<int64_t>(c.track_points.steps);
     w.Vector(c.sampler_state.values);
     w.String(c.sampler_state.rng);
+    w.Pod<double>(c.train_seconds);
+    w.Pod<int64_t>(c.iterations_trained);
+    for (const CheckpointRecords* records : {&c.training_log, &c.eval_log}) {
+      w.Pod<uint32_t>(records->record_size);
+      w.Vector(records->bytes);
+    }
     out.flush();
     if (!out) THROW_ERROR("Failed writing checkpoint " << path << " (disk full?)");
   });

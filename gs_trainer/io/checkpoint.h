@@ -12,6 +12,14 @@
 
 namespace salientgs {
 
+// Fixed-size records of the trainer's own (the training and held-out logs), kept as bytes: the
+// checkpoint does not know their layout, only that a reader built with another layout
+// (record_size) must not use them.
+struct CheckpointRecords {
+  uint32_t record_size = 0;
+  std::vector<char> bytes;
+};
+
 struct TrainingCheckpoint {
   int iteration = 0;            // completed iterations
   int num_train_views = 0;      // guards against resuming on other data
@@ -26,6 +34,11 @@ struct TrainingCheckpoint {
   std::vector<double> held_out_pose_state;  // the held-out views' PoseRefiner::State() (fit during training)
   TrackPointState track_points;         // the BA term's track points and their Adam state
   SamplerState sampler_state;           // GaussianSampler::State() (the importance scores)
+  // Version 5: what the run's outputs report besides the model, so a resumed run's logs and
+  // timings are the whole run's.
+  double train_seconds = 0;
+  int64_t iterations_trained = 0;
+  CheckpointRecords training_log, eval_log;
 };
 
 void WriteCheckpoint(const std::string& path, const TrainingCheckpoint& checkpoint);

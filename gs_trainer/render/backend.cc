@@ -1,5 +1,7 @@
 #include "gs_trainer/render/backend.h"
 
+#include <algorithm>
+
 #include "colmap_ext/util/logging.h"
 #include "cuda/include/gs_cuda/device.h"
 
@@ -27,6 +29,23 @@ void GaussianParams::CheckShapes() const {
   THROW_CHECK_MSG(means.size() == n * 3 && log_scales.size() == n * 3 && quats.size() == n * 4 &&
                       sh.size() == n * static_cast<size_t>(K()) * 3,
                   "Gaussian parameter blocks disagree in size (N = " << n << ")");
+}
+
+int64_t CheckObservedPoints(const std::vector<std::vector<ReprojectionObservation>>& observations,
+                            int64_t num_points) {
+  int64_t needed = 0;
+  for (const auto& view : observations)
+    for (const ReprojectionObservation& o : view) {
+      THROW_CHECK_MSG(o.point >= 0 && o.point < num_points,
+                      "observation of track point " << o.point << ", only " << num_points << " were set");
+      needed = std::max<int64_t>(needed, o.point + 1);
+    }
+  return needed;
+}
+
+void CheckTrackPointsCoverObservations(int64_t num_points, int64_t points_observed) {
+  THROW_CHECK_MSG(num_points >= points_observed, "the observations uploaded refer to " << points_observed
+                                                     << " track points, only " << num_points << " are set now");
 }
 
 std::unique_ptr<Backend> CreateBackend(const std::string& device) {

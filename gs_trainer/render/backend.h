@@ -86,6 +86,12 @@ struct ReprojectionObservation {
   float x = 0, y = 0;
   int32_t point = 0;
 };
+// Checks every observation's point index against the `num_points` track points set and returns
+// the number of points they need (the largest index + 1; 0 without observations).
+int64_t CheckObservedPoints(const std::vector<std::vector<ReprojectionObservation>>& observations,
+                            int64_t num_points);
+// A new set of track points must still cover the observations already uploaded.
+void CheckTrackPointsCoverObservations(int64_t num_points, int64_t points_observed);
 // d = sqrt(|r|^2 + eps^2) keeps the distance differentiable at 0 (pixels).
 constexpr float kReprojectionEpsilon = 1e-2f;
 

@@ -51,16 +51,13 @@ class CpuBackend final : public Backend {
 
   void SetTrainingObservations(const std::vector<std::vector<ReprojectionObservation>>& observations) override {
     THROW_CHECK_EQ(observations.size(), cameras_.size());
-    const int64_t num_points = static_cast<int64_t>(track_points_.size() / 3);
-    for (const auto& view : observations)
-      for (const ReprojectionObservation& o : view)
-        THROW_CHECK_MSG(o.point >= 0 && o.point < num_points,
-                        "observation of track point " << o.point << ", only " << num_points << " were set");
+    points_observed_ = CheckObservedPoints(observations, static_cast<int64_t>(track_points_.size() / 3));
     observations_ = observations;
   }
 
   void SetTrackPoints(const std::vector<float>& xyz) override {
     THROW_CHECK_MSG(xyz.size() % 3 == 0, "track points [P*3], got " << xyz.size() << " values");
+    CheckTrackPointsCoverObservations(static_cast<int64_t>(xyz.size() / 3), points_observed_);
     track_points_.assign(xyz.begin(), xyz.end());
     track_grad_.assign(xyz.size(), T(0));
     track_m_.assign(xyz.size(), T(0));
@@ -332,6 +329,7 @@ class CpuBackend final : public Backend {
   std::vector<std::vector<ReprojectionObservation>> observations_;
   std::vector<T> track_points_, track_grad_, track_m_, track_v_;  // [P*3]
   int64_t track_steps_ = 0;
+  int64_t points_observed_ = 0;  // the track points the observations refer to
   StepStats stats_;
 };
 

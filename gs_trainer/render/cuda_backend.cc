@@ -171,13 +171,10 @@ void CudaBackend::SetTrainingObservations(const std::vector<std::vector<Reprojec
   static_assert(sizeof(ReprojectionObservation) == sizeof(cuda::ReprojectionObservation) &&
                     offsetof(ReprojectionObservation, point) == offsetof(cuda::ReprojectionObservation, point),
                 "observations are uploaded as cuda::ReprojectionObservation");
-  const int64_t num_points = static_cast<int64_t>(track_points_.size() / 3);
+  points_observed_ = CheckObservedPoints(observations, static_cast<int64_t>(track_points_.size() / 3));
   observations_.resize(observations.size());
   observation_counts_.resize(observations.size());
   for (size_t i = 0; i < observations.size(); ++i) {
-    for (const ReprojectionObservation& o : observations[i])
-      THROW_CHECK_MSG(o.point >= 0 && o.point < num_points,
-                      "observation of track point " << o.point << ", only " << num_points << " were set");
     observation_counts_[i] = static_cast<int>(observations[i].size());
     observations_[i].CopyFromHost(reinterpret_cast<const cuda::ReprojectionObservation*>(observations[i].data()),
                                   observations[i].size(), stream_);
@@ -187,6 +184,7 @@ void CudaBackend::SetTrainingObservations(const std::vector<std::vector<Reprojec
 
 void CudaBackend::SetTrackPoints(const std::vector<float>& xyz) {
   THROW_CHECK_MSG(xyz.size() % 3 == 0, "track points [P*3], got " << xyz.size() << " values");
+  CheckTrackPointsCoverObservations(static_cast<int64_t>(xyz.size() / 3), points_observed_);
   track_points_.CopyFromHost(xyz.data(), xyz.size(), stream_);
   for (auto* b : {&track_grad_, &track_m_, &track_v_}) {
     b->Resize(xyz.size());

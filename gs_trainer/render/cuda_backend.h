@@ -110,6 +110,7 @@ class CudaBackend final : public Backend {
   std::vector<cuda::DeviceBuffer<cuda::ReprojectionObservation>> observations_;  // per training image [M]
   cuda::DeviceBuffer<float> track_points_, track_grad_, track_m_, track_v_;      // [P, 3]
   int64_t track_steps_ = 0;
+  int64_t points_observed_ = 0;  // the track points the observations refer to
   std::vector<int> observation_counts_;
   int last_observations_ = 0;
 

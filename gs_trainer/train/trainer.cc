@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <sstream>
+#include <type_traits>
 
 #include "colmap_ext/util/bitmap.h"
 #include "colmap_ext/util/file.h"
@@ -210,7 +212,12 @@ void GsTrainer::HeldOutPoseSteps(int iteration) {
   step.ssim_lambda = static_cast<float>(options_.ssim_lambda);
   step.opacity_reg = step.scale_reg = 0.f;  // only the camera (and track point) gradients are used
   SetReprojectionTerm(iteration, &step);
-  const int pass = (iteration + n_train - 1) / n_train - 1;  // passes before this one (one per epoch)
+  // Passes before this one: one per epoch end since the first with pose refinement on (the
+  // reference's scheduler counts only the updates it made).
+  const int first_pass_epoch = (std::max(options_.pose_opt_start, 1) + n_train - 1) / n_train;
+  const int pass = std::max(0, (iteration + n_train - 1) / n_train - first_pass_epoch);
+  // The intrinsics may have moved since the last pass (ApplyIntrinsics updates training views only).
+  for (int k = 0; k < n_test; ++k) backend_->SetTrainingCamera(n_train + k, HeldOutCamera(k));
   for (int k = 0; k < n_test; ++k) {
     step.image_index = n_train + k;
     backend_->TrainStep(step);
@@ -246,6 +253,35 @@ void GsTrainer::Initialize() {
   order_position_ = 0;
   LOG(INFO) << "Initialised " << params.Size() << " Gaussians on " << backend_->Name();
 }
+
+namespace {
+
+template <typename Row>
+CheckpointRecords PackRecords(const std::vector<Row>& rows) {
+  static_assert(std::is_trivially_copyable<Row>::value, "log rows are checkpointed as bytes");
+  CheckpointRecords records;
+  records.record_size = sizeof(Row);
+  records.bytes.resize(rows.size() * sizeof(Row));
+  if (!rows.empty()) std::memcpy(records.bytes.data(), rows.data(), records.bytes.size());
+  return records;
+}
+
+// Rows of another layout (a checkpoint of another build) are dropped with a warning: the log
+// then starts at the resume.
+template <typename Row>
+std::vector<Row> UnpackRecords(const CheckpointRecords& records, const char* what) {
+  std::vector<Row> rows;
+  if (records.bytes.empty()) return rows;
+  if (records.record_size != sizeof(Row) || records.bytes.size() % sizeof(Row) != 0) {
+    LOG(WARNING) << "The checkpoint's " << what << " was written by another build; the log starts at the resume";
+    return rows;
+  }
+  rows.resize(records.bytes.size() / sizeof(Row));
+  std::memcpy(rows.data(), records.bytes.data(), records.bytes.size());
+  return rows;
+}
+
+}  // namespace
 
 void GsTrainer::Restore(const TrainingCheckpoint& c) {
   if (!c.scene_fingerprint.empty() && c.scene_fingerprint != SceneFingerprint(*scene_)) {
@@ -296,13 +332,24 @@ void GsTrainer::Restore(const TrainingCheckpoint& c) {
   THROW_CHECK_MSG(!rs.fail(), "the checkpoint's random state is corrupt");
   order_ = c.image_order;
   order_position_ = c.order_position;
+  train_seconds_ = c.train_seconds;
+  iterations_trained_ = static_cast<int>(c.iterations_trained);
+  training_log_ = UnpackRecords<TrainingLogRow>(c.training_log, "training log");
+  eval_log_ = UnpackRecords<HeldOutEvalRow>(c.eval_log, "held-out log");
   iteration_ = c.iteration;
   last_good_checkpoint_ = c.iteration;
   LOG(INFO) << "Resumed at iteration " << c.iteration << " with " << c.params.Size() << " Gaussians";
 }
 
-TrainingCheckpoint GsTrainer::MakeCheckpoint() const {
+
+TrainingCheckpoint GsTrainer::MakeCheckpoint() const { return MakeCheckpointWith(train_seconds_, iterations_trained_); }
+
+TrainingCheckpoint GsTrainer::MakeCheckpointWith(double train_seconds, int iterations_trained) const {
   TrainingCheckpoint c;
+  c.train_seconds = train_seconds;
+  c.iterations_trained = iterations_trained;
+  c.training_log = PackRecords(training_log_);
+  c.eval_log = PackRecords(eval_log_);
   c.iteration = iteration_;
   c.num_train_views = static_cast<int>(scene_->train.size());
   c.scene_fingerprint = SceneFingerprint(*scene_);
@@ -358,9 +405,9 @@ void GsTrainer::GuardFinite(double loss) const {
                                     << ". Try lower learning rates, or resume with --GsTrain.resume 1.");
 }
 
-void GsTrainer::WriteGoodCheckpoint(const std::string& path) {
+void GsTrainer::WriteGoodCheckpoint(const std::string& path, double train_seconds, int iterations_trained) {
   GuardFinite(backend_->LastStepStats().loss);
-  WriteCheckpoint(path, MakeCheckpoint());
+  WriteCheckpoint(path, MakeCheckpointWith(train_seconds, iterations_trained));
   last_good_checkpoint_ = iteration_;
   last_good_checkpoint_path_ = path;
 }
@@ -433,6 +480,8 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
                          train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds};
       row.reprojection_error = stats.reprojection_error;
       if (const ImportanceDiagnostics* d = strategy_.sampler()->Diagnostics()) row.importance = *d;
+      // Resumed before this run's first pass: the latest pass is the one logged before.
+      if (row.importance.iteration < 0 && !training_log_.empty()) row.importance = training_log_.back().importance;
       training_log_.push_back(row);
     }
     if (options_.eval_every > 0 && !scene_->test.empty() &&
@@ -448,12 +497,15 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
     }
     // After every epoch (and the last, partial one), as the released reference.
     const int n_train = static_cast<int>(scene_->train.size());
-    if (held_out_fit_ && PoseLrScale(it) > 0 && (iteration_ % n_train == 0 || iteration_ == options_.iterations))
+    // Gated as the reference's pose_opt_active(step) with step = the iterations done.
+    if (held_out_fit_ && PoseLrScale(iteration_) > 0 &&
+        (iteration_ % n_train == 0 || iteration_ == options_.iterations))
       HeldOutPoseSteps(iteration_);
     if (!checkpoint_path.empty() && options_.checkpoint_every > 0 && iteration_ % options_.checkpoint_every == 0 &&
         iteration_ < options_.iterations) {
       Timer write_timer;
-      WriteGoodCheckpoint(checkpoint_path);
+      WriteGoodCheckpoint(checkpoint_path, train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds,
+                          iterations_trained_ + iteration_ - start);
       checkpoint_seconds += write_timer.ElapsedSeconds();  // not training time
     }
   }
@@ -468,7 +520,8 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
               << (iteration_ - start) / std::max(1e-9, seconds) << " it/s; checkpoints took " << checkpoint_seconds
               << " s more)";
   }
-  if (!checkpoint_path.empty() && iteration_ == options_.iterations) WriteGoodCheckpoint(checkpoint_path);
+  if (!checkpoint_path.empty() && iteration_ == options_.iterations)
+    WriteGoodCheckpoint(checkpoint_path, train_seconds_, iterations_trained_);
 }
 
 double GsTrainer::HeldOutPsnrNow() const {
@@ -537,7 +590,8 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
     }
     return out;
   }
-  const int steps = options_.test_pose_steps;
+  // `during` without pose refinement: the reference fits no held-out pose then, and neither do we.
+  const int steps = options_.HeldOutPosesDuringTraining() ? 0 : options_.test_pose_steps;
   std::vector<ViewMetrics> out = Evaluate(test, steps > 0 ? "" : render_dir);
   if (steps == 0 || test.empty()) return out;
   Timer timer;
@@ -559,7 +613,8 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
     step.image_index = n_train + static_cast<int>(k);
     RenderCamera camera = InputPoseCamera(test[k]);  // from the SfM pose, with its camera's refined intrinsics
     backend_->SetTrainingCamera(step.image_index, camera);
-    for (int s = 0; s < steps; ++s) {
+    const bool gauge = po.fixed_view == static_cast<int>(k);  // fixed: its steps would change nothing
+    for (int s = 0; s < (gauge ? 0 : steps); ++s) {
       backend_->TrainStep(step);
       if (!fit.Step(static_cast<int>(k), backend_->ReadViewMatrixGradient(), ExponentialDecayLr(1.0, 0.01, s, steps))
                .empty()) {

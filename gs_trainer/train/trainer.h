@@ -35,6 +35,7 @@ class GsTrainer {
   void Initialize();
   // Continue from a checkpoint (instead of Initialize).
   void Restore(const TrainingCheckpoint& checkpoint);
+  // The run's state now (between TrainUntil calls: its timings are complete).
   TrainingCheckpoint MakeCheckpoint() const;
 
   // Runs iterations up to (excluding) `until` (<= options.iterations). When
@@ -88,7 +89,9 @@ class GsTrainer {
   int NextImage();
   // Throws (naming the last good checkpoint) when the loss or a parameter is not finite.
   void GuardFinite(double loss) const;
-  void WriteGoodCheckpoint(const std::string& path);
+  // Inside TrainUntil the timings so far are passed in (the members add them up at its end).
+  void WriteGoodCheckpoint(const std::string& path, double train_seconds, int iterations_trained);
+  TrainingCheckpoint MakeCheckpointWith(double train_seconds, int iterations_trained) const;
   // Uploads the training and held-out images (held-out view k at index
   // train.size() + k, for the test-time pose fit) and the BA observations.
   void UploadViews();

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "colmap_ext/util/logging.h"
 #include "cuda/include/gs_cuda/device.h"
@@ -333,10 +334,12 @@ TEST(CudaBackendParity, EmptyModelRendersBackground) {
   EXPECT_EQ(out.num_visible, 0);
 }
 
-// The BA term with each penalty, with and without the track points' gradient.
-class ReprojectionParity : public ::testing::TestWithParam<ReprojectionLossType> {};
+// The BA term with each penalty, with free track points (their gradient) and fixed ones (none).
+class ReprojectionParity : public ::testing::TestWithParam<std::tuple<ReprojectionLossType, bool>> {};
 
 TEST_P(ReprojectionParity, CameraAndTrackPointGradientsMatchCpu) {
+  const ReprojectionLossType penalty = std::get<0>(GetParam());
+  const bool free_points = std::get<1>(GetParam());
   SKIP_WITHOUT_GPU();
   BackendPair b;
   // Every Gaussian behind the camera: nothing is rendered, so the photometric
@@ -383,16 +386,22 @@ TEST_P(ReprojectionParity, CameraAndTrackPointGradientsMatchCpu) {
     cfg.sh_degree = 1;
     be->TrainStep(cfg);
     photometric[k] = be->ReadCameraGradient();
-    cfg.reprojection_weight = 0.5f;
-    cfg.reprojection_loss = GetParam();
+    cfg.reprojection_loss = penalty;
     cfg.huber_delta = 1.f;
-    cfg.track_point_gradients = true;
+    cfg.track_point_gradients = free_points;
+    TrackPointAdamConfig adam;
+    adam.lr = 1e-3f;
+    // Two BA steps of different weights, each followed by a track-point step: the second
+    // gradient must be the second step's alone (zeroed in between), and the second Adam move
+    // is no longer lr * sign(g) but depends on the two gradients' ratio.
+    cfg.reprojection_weight = 0.25f;
+    be->TrainStep(cfg);
+    be->TrackPointAdamStep(adam);
+    cfg.reprojection_weight = 0.5f;
     be->TrainStep(cfg);
     with_ba[k] = be->ReadCameraGradient();
     stats[k] = be->LastStepStats();
-    TrackPointAdamConfig adam;
-    adam.lr = 1e-3f;
-    be->TrackPointAdamStep(adam);  // first moments = 0.1 * the gradient
+    be->TrackPointAdamStep(adam);
     be->ReadTrackPointState(&tracks[k]);
     ++k;
   }
@@ -417,8 +426,15 @@ TEST_P(ReprojectionParity, CameraAndTrackPointGradientsMatchCpu) {
   const std::vector<float> k_cpu(ba_cpu.begin() + 12, ba_cpu.end()), k_gpu(ba_gpu.begin() + 12, ba_gpu.end());
   EXPECT_GT(std::abs(k_cpu[2]) + std::abs(k_cpu[3]), 0.f);
   EXPECT_LE(RelL2(k_gpu, k_cpu), 1e-4) << "BA term's intrinsics gradient";
-  // Track points: the gradient (through the first moments) and the moved points.
   ASSERT_EQ(tracks[1].m.size(), points.size());
+  if (!free_points) {
+    // Fixed points: no gradient reached them, so Adam left them (and its moments) untouched.
+    EXPECT_EQ(tracks[0].m, std::vector<float>(points.size(), 0.f));
+    EXPECT_EQ(tracks[1].m, std::vector<float>(points.size(), 0.f));
+    EXPECT_EQ(tracks[1].xyz, points);
+    return;
+  }
+  // Track points: the gradients (through the first moments) and the moved points.
   EXPECT_GT(MaxAbsDiff(tracks[0].m, std::vector<float>(points.size(), 0.f)), 0.f);
   EXPECT_LE(RelL2(tracks[1].m, tracks[0].m), 1e-4) << "track point gradient";
   for (int c = 0; c < 3; ++c) {
@@ -427,11 +443,14 @@ TEST_P(ReprojectionParity, CameraAndTrackPointGradientsMatchCpu) {
     EXPECT_EQ(tracks[1].xyz[3 * 200 + c], points[3 * 200 + c]);
   }
   EXPECT_LE(MaxAbsDiff(tracks[1].xyz, tracks[0].xyz), 1e-5);
-  EXPECT_EQ(tracks[1].steps, 1);
+  EXPECT_GT(MaxAbsDiff(tracks[0].xyz, points), 1.5e-3);  // two steps of up to lr = 1e-3 each
+  EXPECT_EQ(tracks[1].steps, 2);
 }
 
-INSTANTIATE_TEST_SUITE_P(Penalties, ReprojectionParity,
-                         ::testing::Values(ReprojectionLossType::kL2, ReprojectionLossType::kHuber));
+INSTANTIATE_TEST_SUITE_P(PenaltiesAndPoints, ReprojectionParity,
+                         ::testing::Combine(::testing::Values(ReprojectionLossType::kL2,
+                                                              ReprojectionLossType::kHuber),
+                                            ::testing::Bool()));
 
 class ImportanceParity : public ::testing::TestWithParam<ImportanceAttribution> {};
 
@@ -455,8 +474,9 @@ TEST_P(ImportanceParity, AccumulationMatchesCpu) {
   auto as_float = [](const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); };
   double total_w = 0;
   for (double w : ref.sum_weight) total_w += w;
-  // The scene covers a good part of the view (hits count every composited Gaussian of a pixel).
-  ASSERT_GT(total_w, 0.2 * np);
+  // The scene covers a good part of the view: blend weights sum to at most 1 per pixel; hits
+  // count every composited Gaussian of a pixel, so several per covered pixel.
+  ASSERT_GT(total_w, (GetParam() == ImportanceAttribution::kHits ? 2.0 : 0.2) * np);
   // fp32 atomics vs fp64 sums; a Gaussian on the 1/255 skip may flip for a few pixels.
   EXPECT_LE(RelL2(as_float(out.sum_weight), as_float(ref.sum_weight)), 1e-3);
   EXPECT_LE(RelL2(as_float(out.sum_phi_hi), as_float(ref.sum_phi_hi)), 1e-3);

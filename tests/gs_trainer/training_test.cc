@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include "colmap_ext/util/string.h"
 #include "colmap_ext/util/subprocess.h"
 #include "gs_trainer/io/ply_io.h"
+#include "gs_trainer/scene/gaussian_init.h"
 #include "gs_trainer/train/gs_train.h"
 #include "gs_trainer/train/trainer.h"
 #include "tests/gs_trainer/tiny_scene.h"
@@ -89,6 +91,32 @@ TEST(Training, EvalLogFollowsTheHeldOutPsnr) {
   EXPECT_GT(log.back().mean_psnr, log.front().mean_psnr);
   EXPECT_NEAR(log.back().mean_psnr, MeanPsnr(trainer.Evaluate(scene.test, "")), 1e-6);
   EXPECT_EQ(log.back().num_gaussians, static_cast<int64_t>(trainer.backend()->Count()));
+}
+
+// Without pose refinement the released protocol fits no held-out pose: `during` then means
+// no fit at all (not a silent switch to the fit after training).
+TEST(Training, NoHeldOutFitWithoutPoseRefinementDuring) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(9, 48, 32, 12, 3);
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
+  GsTrainOptions options = TinyOptions(30);
+  options.pose_opt = false;
+  ASSERT_EQ(options.test_pose_fit, "during");
+  ASSERT_GT(options.test_pose_steps, 0);
+  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  trainer.Initialize();
+  trainer.TrainUntil(30);
+  const std::vector<ViewMetrics> m = trainer.EvaluateHeldOut("");
+  ASSERT_EQ(m.size(), 2u);
+  for (const ViewMetrics& v : m) EXPECT_TRUE(std::isnan(v.psnr_pose_fit)) << v.name;
+  // The fit after training does run when asked for, and leaves the gauge (view 0) where it was.
+  options.test_pose_fit = "after";
+  GsTrainer after(options, &scene, CreateBackend("cpu"));
+  after.Initialize();
+  after.TrainUntil(30);
+  const std::vector<ViewMetrics> fitted = after.EvaluateHeldOut("");
+  for (const ViewMetrics& v : fitted) EXPECT_TRUE(std::isfinite(v.psnr_pose_fit)) << v.name;
+  EXPECT_EQ(fitted[0].pose_fit_rotation_deg, 0.0);
+  EXPECT_GT(fitted[1].pose_fit_rotation_deg, 0.0);
 }
 
 TEST(Training, ResumeReproducesTheUninterruptedRun) {
@@ -195,8 +223,10 @@ class PoisoningBackend : public Backend {
 };
 
 // The released protocol's state: held-out poses fitted during training, free track points
-// and importance scores reused between passes all survive a checkpoint bit for bit.
-TEST(Training, ResumeReproducesHeldOutFitTrackPointsAndScores) {
+// and importance scores reused between passes all survive a checkpoint bit for bit, with the
+// intrinsics fixed or refined (the held-out fit must then see the current intrinsics, not the
+// ones of its last upload, or a resumed run, which uploads them all afresh, differs).
+void ExpectResumeReproducesHeldOutFit(bool intrinsics_opt) {
   const testing::TinyScene tiny = testing::MakeTinyScene(9, 48, 32, 12, 3);
   const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
   ASSERT_EQ(scene.test.size(), 2u);
@@ -207,6 +237,7 @@ TEST(Training, ResumeReproducesHeldOutFitTrackPointsAndScores) {
   options.pose_warmup = 20;  // importance passes at 20, 40, ...
   options.importance_interval = 20;
   options.importance_views = 2;
+  options.intrinsics_opt = intrinsics_opt;
   ASSERT_EQ(options.test_pose_fit, "during");
   ASSERT_EQ(options.ba_points, "free");
   ASSERT_EQ(options.pose_optimizer, "shared");
@@ -254,6 +285,64 @@ TEST(Training, ResumeReproducesHeldOutFitTrackPointsAndScores) {
   EXPECT_GT(d.ess_birth, 0.0);
   EXPECT_LE(d.ess_birth, 1.0);
   EXPECT_EQ(b.training_log().back().importance.iteration, d.iteration);
+  // The resumed run's log and counters are the whole run's.
+  ASSERT_EQ(b.training_log().size(), a.training_log().size());
+  for (size_t i = 0; i < a.training_log().size(); ++i) {
+    EXPECT_EQ(b.training_log()[i].iteration, a.training_log()[i].iteration) << i;
+    EXPECT_EQ(b.training_log()[i].loss, a.training_log()[i].loss) << i;
+    EXPECT_EQ(b.training_log()[i].importance.iteration, a.training_log()[i].importance.iteration) << i;
+  }
+  EXPECT_EQ(b.iterations_trained(), a.iterations_trained());
+}
+
+TEST(Training, ResumeReproducesHeldOutFitTrackPointsAndScores) { ExpectResumeReproducesHeldOutFit(false); }
+TEST(Training, ResumeReproducesHeldOutFitWithRefinedIntrinsics) { ExpectResumeReproducesHeldOutFit(true); }
+
+// The backend's track-point gradient is the last TrainStep's alone (zeroed per step, as the
+// parameter gradients), and the observations and track points must keep agreeing on the points.
+TEST(ReprojectionLoss, TrackPointGradientIsPerStepAndPointsCoverObservations) {
+  const testing::TinyScene tiny = testing::MakeTinyScene(4, 48, 32, 12, 3);
+  const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/false);
+  const TrainingView& view = scene.train[0];
+  ASSERT_GT(view.observations.size(), 5u);
+  std::vector<float> points;
+  for (const Eigen::Vector3d& p : scene.points)
+    for (int c = 0; c < 3; ++c) points.push_back(static_cast<float>(p(c)) + 0.01f * c);  // off the truth
+  GaussianInitOptions init;
+  init.random_count = 0;
+  const GaussianParams gaussians = InitializeGaussians(scene, init);
+  auto moments = [&](bool extra_step) {
+    std::unique_ptr<Backend> be = CreateBackend("cpu");
+    be->Initialize(gaussians, gaussians.Size());
+    be->SetTrainingImages({view.camera}, {view.rgb.data()});
+    be->SetTrackPoints(points);
+    be->SetTrainingObservations({view.observations});
+    TrainStepConfig step;
+    step.reprojection_weight = 0.25f;
+    step.track_point_gradients = true;
+    if (extra_step) be->TrainStep(step);
+    step.reprojection_weight = 0.5f;
+    be->TrainStep(step);
+    be->TrackPointAdamStep(TrackPointAdamConfig());
+    TrackPointState state;
+    be->ReadTrackPointState(&state);
+    return state.m;
+  };
+  const std::vector<float> once = moments(false);
+  EXPECT_GT(*std::max_element(once.begin(), once.end()), 0.f);
+  EXPECT_EQ(moments(true), once);
+
+  std::unique_ptr<Backend> be = CreateBackend("cpu");
+  be->Initialize(gaussians, gaussians.Size());
+  be->SetTrainingImages({view.camera}, {view.rgb.data()});
+  be->SetTrackPoints(points);
+  be->SetTrainingObservations({view.observations});
+  int32_t largest = 0;
+  for (const ReprojectionObservation& o : view.observations) largest = std::max(largest, o.point);
+  EXPECT_THROW(be->SetTrackPoints(std::vector<float>(points.begin(), points.begin() + 3 * largest)), Error);
+  std::vector<ReprojectionObservation> beyond = view.observations;
+  beyond[0].point = static_cast<int32_t>(points.size() / 3);
+  EXPECT_THROW(be->SetTrainingObservations({beyond}), Error);
 }
 
 TEST(Training, NonFiniteParametersStopWithTheLastGoodCheckpoint) {
@@ -344,6 +433,12 @@ TEST(GsTrainCommand, WritesOutputsAndMetrics) {
   options.resume = true;
   const TrainingReport resumed = RunGsTrainImpl(dir.File("images"), dir.File("sparse"), out, options);
   EXPECT_EQ(resumed.iterations, 90);
+  // The logs are the whole run's, not only what followed the resume.
+  const std::vector<std::string> resumed_eval = Split(Trim(ReadTextFile(JoinPaths(out, "eval_log.csv"))), "\n");
+  ASSERT_EQ(resumed_eval.size(), 4u);  // the header, iterations 30, 60 and 90
+  EXPECT_EQ(resumed_eval[1].substr(0, 3), "30,");
+  EXPECT_EQ(resumed_eval[3].substr(0, 3), "90,");
+  EXPECT_GT(resumed.train_seconds, report.train_seconds);
 }
 
 // Starts `colmap gs_train ARGS` in the background (output to `log`); returns its pid.
