@@ -8,7 +8,8 @@
 #                column ours, and without it, ours_first_order, 768x512) when STRECHA=1;
 # and the runs files for scripts/benchmark/gs_runs_device.sh (PARALLEL=4), each at most one call:
 #   runs_synth.txt  full vs vanilla MCMC (importance off, poses as in full) on chair and ship at
-#                   0.5M, seeds 0 and 1, then the ablations at 0.5M, seed 0;
+#                   0.5M, seeds 0 and 1;
+#   runs_ablate.txt the ablations at 0.5M, seed 0;
 #   runs_synth2.txt the same at 1.5M (seed 0), the ablations' seed 1, the blend-weight attribution;
 #   runs_real.txt   the Strecha first-order models: full, vanilla, frozen poses, no BA loss, and the
 #                   reference protocol's alternatives (fixed points, l2, per-view Adam, fit after);
@@ -57,7 +58,7 @@ b="$root/.device_bundle"
 sched="--GsTrain.eval 1 --GsTrain.iterations 30000"
 white="--GsTrain.background white"
 vanilla="--GsTrain.importance_guidance 0"
-limit=330
+limit=290
 line() {  # NAME SCENE MODEL_DIR FLAGS...
   local name=$1 scene=$2 model=$3
   shift 3
@@ -71,13 +72,15 @@ synth_scenes=(chair ship)
       line "${s}__vanilla__cap500k__s$seed" "$s" sparse $white --GsTrain.cap_max 500000 --GsTrain.seed $seed $vanilla
     done
   done
+} >"$b/runs_synth.txt"
+{
   for s in "${synth_scenes[@]}"; do
     for ab in "no_guided_birth:--GsTrain.guided_birth 0" "no_guided_relocation:--GsTrain.guided_relocation 0" \
               "no_footprint_norm:--GsTrain.footprint_normalization 0" "frozen_poses:--GsTrain.pose_opt 0"; do
       line "${s}__${ab%%:*}__cap500k__s0" "$s" sparse $white --GsTrain.cap_max 500000 --GsTrain.seed 0 ${ab#*:}
     done
   done
-} >"$b/runs_synth.txt"
+} >"$b/runs_ablate.txt"
 {
   for s in "${synth_scenes[@]}"; do
     line "${s}__full__cap1500k__s0" "$s" sparse $white --GsTrain.cap_max 1500000 --GsTrain.seed 0
