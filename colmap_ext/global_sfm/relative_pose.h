@@ -1,6 +1,8 @@
 // Stage 3: relative rotations by decomposing the calibrated E (or H) of each
 // pair, choosing the candidate with most supporting inliers (cheirality and a
-// small unit-sphere epipolar error; first_order_sfm.md section 4).
+// small unit-sphere epipolar error; first_order_sfm.md section 4). An epipolar pair whose
+// essential matrix leaves too few supporters (the F of a near-planar scene is poorly determined)
+// is decided by a homography of its matches instead.
 #pragma once
 
 #include <vector>

@@ -36,3 +36,5 @@ salientgs_add_test(NAME global_sfm/reprojection_cost_test SRCS reprojection_cost
 add_executable(bundle_adjustment_driver bundle_adjustment_driver.cc)
 set_target_properties(bundle_adjustment_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_link_libraries(bundle_adjustment_driver PRIVATE colmap_ext_global_sfm)
+salientgs_add_test(NAME global_sfm/relative_pose_test SRCS relative_pose_test.cc
+  LINK colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_geometry TIMEOUT 60)
