@@ -1,5 +1,4 @@
 # Gaussian-splatting trainer (host side; device code lives in cuda/).
-#   data/     image loading (the product's one loader), resizing, PNG output
 #   scene/    training scene from a COLMAP model, Gaussian initialisation
 #   render/   the Backend interface, its CPU reference (render/cpu/*.h math) and the CUDA backend
 #   strategy/ 3DGS-MCMC population management behind a GaussianSampler

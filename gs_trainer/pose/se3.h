@@ -1,4 +1,4 @@
-// Tangent-space pose corrections of joint pose refinement (issue 6). A pose
+// Tangent-space pose corrections of joint pose refinement. A pose
 // W = cam_from_world is corrected on the left, W' = exp(xi^) W, with
 // xi = (rho, omega): the camera-frame perturbation x_c' = x_c + rho + omega x x_c
 // to first order, so d x_c / d xi = [I | -[x_c]x] (gaussian_splatting.md section 10).

@@ -1,7 +1,7 @@
 // Where MCMC "chooses": which Gaussians are dead, and the weights from which
 // relocation targets and birth parents are drawn. The default follows
 // 3DGS-MCMC (dead: opacity <= min_opacity; weights proportional to opacity);
-// the importance-guided sampler of issue 6 replaces it through this interface.
+// the importance-guided sampler (importance_sampler.h) replaces it through this interface.
 #pragma once
 
 #include <cstdint>

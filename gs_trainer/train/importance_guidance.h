@@ -1,5 +1,5 @@
-// Builds the importance-guided sampler of a training run from its options
-// (issue 6): an ImportanceSampler whose scores are refreshed by an
+// Builds the importance-guided sampler of a training run from its options:
+// an ImportanceSampler whose scores are refreshed by an
 // importance pass over K sampled training views every importance_interval
 // iterations from pose_warmup on. Pass the result to GsTrainer.
 #pragma once
