@@ -32,14 +32,9 @@ if(SALIENTGS_CUDA_ENABLED AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/cuda_bac
 endif()
 salientgs_add_library(gs_trainer
   SRCS ${GS_TRAINER_SRCS}
-  PUBLIC_LINK colmap_ext_controllers gs_cuda_common Eigen3::Eigen OpenMP::OpenMP_CXX
+  PUBLIC_LINK colmap_ext_controllers colmap_ext_io gs_cuda_common Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE_LINK salientgs_stb PNG::PNG)
 if(SALIENTGS_CUDA_ENABLED)
   target_compile_definitions(gs_trainer PUBLIC SALIENTGS_CUDA_ENABLED)
-  if(TARGET gs_cuda)
-    target_link_libraries(gs_trainer PUBLIC gs_cuda)
-  endif()
-endif()
-if(TARGET colmap_ext_io)
-  target_link_libraries(gs_trainer PUBLIC colmap_ext_io)
+  target_link_libraries(gs_trainer PUBLIC gs_cuda)
 endif()

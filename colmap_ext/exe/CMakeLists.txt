@@ -4,15 +4,10 @@ salientgs_add_library(colmap_ext_exe
        pipeline_photos.cc pipeline_report.cc pipeline_stages.cc report_html.cc report_options.cc report_sections.cc
        report_viewer.cc
        synthesize_scene.cc evaluate_poses.cc
-  PUBLIC_LINK colmap_ext_controllers colmap_ext_io colmap_ext_global_sfm_evaluation)
+  PUBLIC_LINK colmap_ext_controllers colmap_ext_io colmap_ext_global_sfm_evaluation
+              colmap_ext_synthetic colmap_ext_retrieval colmap_ext_global_sfm gs_trainer)
 # report.html's splat viewer, bundled from npm packages (report_viewer/).
 add_subdirectory(report_viewer)
-# Module libraries join as they are built (each folder defines one umbrella target).
-foreach(lib colmap_ext_synthetic colmap_ext_retrieval colmap_ext_global_sfm gs_trainer)
-  if(TARGET ${lib})
-    target_link_libraries(colmap_ext_exe PUBLIC ${lib})
-  endif()
-endforeach()
 
 add_executable(colmap_frontend colmap.cc)
 target_link_libraries(colmap_frontend PRIVATE colmap_ext_exe)

@@ -217,13 +217,14 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   FirstOrderMapperSummary local;
   FirstOrderMapperSummary& s = summary ? *summary : local;
   s = FirstOrderMapperSummary();
+  // The thread count is the caller's again when the mapper returns (or throws).
+  struct OmpThreadsRestorer {
+    int saved = omp_get_max_threads();
+    ~OmpThreadsRestorer() { omp_set_num_threads(saved); }
+  } restore_threads;
   if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
   Timer total;
-  std::string device = options.device;
-  if (const char* env = std::getenv("SALIENTGS_SFM_DEVICE")) {
-    device = env;
-    THROW_CHECK_MSG(CheckSfmDevice(device), "SALIENTGS_SFM_DEVICE='" << device << "' is not one of auto, cpu, cuda");
-  }
+  const std::string& device = options.device;
   const bool use_cuda = UseCudaForSfm(device);
   LOG(INFO) << "Per-pair reductions on " << (use_cuda ? "CUDA (" + cuda::DeviceDescription() + ")" : std::string("the CPU"))
             << " (device " << device << ")";

@@ -52,8 +52,7 @@ struct FirstOrderMapperOptions {
   int num_threads = -1;  // -1 = all cores (OpenMP default)
   // Where the per-pair reductions of relative translations and epipolar
   // adjustment run: "auto" (CUDA when built with it and a GPU is present),
-  // "cpu" or "cuda"; overrides the stages' own device fields. The environment
-  // variable SALIENTGS_SFM_DEVICE (same values) overrides this, for benchmarks.
+  // "cpu" or "cuda"; overrides the stages' own device fields.
   std::string device = "auto";
 
   bool Check() const;

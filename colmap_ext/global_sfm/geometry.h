@@ -23,12 +23,6 @@ Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& M);
 Eigen::Vector3d RotationLog(const Eigen::Matrix3d& R);
 Eigen::Matrix3d RotationExp(const Eigen::Vector3d& w);
 
-// Unit-sphere epipolar error |x2^T M x1| for unit bearings.
-inline double EpipolarError(const Eigen::Matrix3d& M, const Eigen::Vector3d& x1,
-                            const Eigen::Vector3d& x2) {
-  return std::abs(x2.dot(M * x1));
-}
-
 // Ray cheirality without triangulation (first_order_sfm.md section 4): do the
 // rays R x1 (from centre 1) and x2 meet in front of both cameras, with
 // translation t = centre 1 seen from camera 2?

@@ -97,8 +97,6 @@ class Database {
   void WriteMatches(image_t image_id1, image_t image_id2, const FeatureMatches& matches);
   void WriteTwoViewGeometry(image_t image_id1, image_t image_id2, const TwoViewGeometry& geometry);
 
-  void DeleteKeypoints(image_t image_id);
-  void DeleteDescriptors(image_t image_id);
   void DeleteMatches(image_t image_id1, image_t image_id2);
   void DeleteTwoViewGeometry(image_t image_id1, image_t image_id2);
   void ClearMatches();

@@ -361,20 +361,6 @@ void Database::WriteTwoViewGeometry(image_t image_id1, image_t image_id2, const 
   stmt.Run();
 }
 
-void Database::DeleteKeypoints(image_t image_id) {
-  SALIENTGS_DB_LOCK();
-  Statement stmt(db_, impl_.get(), path_, "DELETE FROM keypoints WHERE image_id = ?;");
-  stmt.BindInt64(1, image_id);
-  stmt.Run();
-}
-
-void Database::DeleteDescriptors(image_t image_id) {
-  SALIENTGS_DB_LOCK();
-  Statement stmt(db_, impl_.get(), path_, "DELETE FROM descriptors WHERE image_id = ?;");
-  stmt.BindInt64(1, image_id);
-  stmt.Run();
-}
-
 void Database::DeleteMatches(image_t image_id1, image_t image_id2) {
   SALIENTGS_DB_LOCK();
   Statement stmt(db_, impl_.get(), path_, "DELETE FROM matches WHERE pair_id = ?;");

@@ -10,7 +10,7 @@
 #   device: scripts/benchmark/first_order_mapper_device.sh run [BUNDLE (default build-sfm-cuda/sfm_device_bundle)] [SCENE]
 #           (from the repo root, the bundle carried) generates SCENE (synth300 default, or synth80 /
 #           synth1000) with `colmap synthesize_scene --scene_type database`, runs the parity test,
-#           then the mapper with SALIENTGS_SFM_DEVICE=cpu and =cuda (THREADS, default 16, CPU
+#           then the mapper with --FirstOrderMapper.device cpu and cuda (THREADS, default 16, CPU
 #           threads for both), and writes $OUT/summary.tsv (wall and CPU seconds, the stage times of
 #           relative translations and epipolar adjustment, pose accuracy) and the logs.
 set -uo pipefail
@@ -77,7 +77,7 @@ for device in cpu cuda cpu cuda; do  # twice each: the first run also warms the 
   t0=$(date +%s.%N)
   timer=()
   [[ -x /usr/bin/time ]] && timer=(/usr/bin/time -o "$log.cpu" -f "%U %S")  # CPU seconds where available
-  SALIENTGS_SFM_DEVICE=$device "${timer[@]}" "$colmap" first_order_mapper \
+  "${timer[@]}" "$colmap" first_order_mapper --FirstOrderMapper.device "$device" \
     --database_path "$work/database.db" --output_path "$model" --FirstOrderMapper.num_threads "$threads" > "$log" 2>&1
   rc=$?
   t1=$(date +%s.%N)

@@ -41,18 +41,6 @@ class DeviceBuffer {
     }
     size_ = size;
   }
-  // Resize() keeping the first min(old, new) elements (one device-to-device copy on growth).
-  void ResizePreserving(size_t size, cudaStream_t stream) {
-    if (size <= capacity_) {
-      size_ = size;
-      return;
-    }
-    DeviceBuffer<T> grown(size);
-    if (size_ > 0) {
-      CUDA_CHECK(cudaMemcpyAsync(grown.data_, data_, size_ * sizeof(T), cudaMemcpyDeviceToDevice, stream));
-    }
-    *this = std::move(grown);
-  }
   void Release() {
     if (data_ != nullptr) cudaFree(data_);  // never throw from a destructor path
     data_ = nullptr;

@@ -3,6 +3,7 @@
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <fstream>
 
@@ -52,6 +53,18 @@ TEST(FirstOrderMapper, ExactSceneRegistersEverythingAccurately) {
   EXPECT_NEAR(camera.params[3], -0.047, 0.01);
   EXPECT_GE(run.model.NumPoints3D(), 0.9 * run.scene.ground_truth.NumPoints3D());
   EXPECT_LT(run.model.ComputeMeanReprojectionError(), 1.0);
+}
+
+TEST(FirstOrderMapper, ThreadCountIsTheCallersAgainAfterwards) {
+  SyntheticDatabaseOptions options;
+  options.num_images = 12;
+  options.num_points = 800;
+  FirstOrderMapperOptions mapper;
+  mapper.num_threads = 1;
+  omp_set_num_threads(2);
+  const MapperRun run = RunOnSyntheticScene(options, mapper);
+  EXPECT_EQ(run.eval.num_registered, options.num_images);
+  EXPECT_EQ(omp_get_max_threads(), 2);
 }
 
 class FirstOrderMapperOutliers : public ::testing::TestWithParam<double> {};
