@@ -29,6 +29,12 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "max_alpha", &o->intrinsics.max_alpha, "distortion search range");
   om->AddDefaultOption(s + "distortion_num_levels", &o->intrinsics.distortion_num_levels, "hierarchical search levels");
   om->AddDefaultOption(s + "distortion_num_samples", &o->intrinsics.distortion_num_samples, "candidates per level");
+  om->AddDefaultOption(s + "distortion_min_gain", &o->intrinsics.distortion_min_gain,
+                       "alpha must lower the epipolar residuals of alpha = 0 by this fraction");
+  om->AddDefaultOption(s + "distortion_min_pair_fraction", &o->intrinsics.distortion_min_pair_fraction,
+                       "alpha must lower the residuals of this fraction of the search pairs");
+  om->AddDefaultOption(s + "distortion_bound_margin", &o->intrinsics.distortion_bound_margin,
+                       "alpha this close to a bound (fraction of the range) is rejected");
   om->AddDefaultOption(s + "refine_distortion", &o->intrinsics.refine_distortion, "golden-section refinement of the distortion");
   om->AddDefaultOption(s + "distortion_irls_iterations", &o->intrinsics.distortion_irls_iterations, "robust F fits per candidate (0 = reference)");
   om->AddDefaultOption(s + "max_num_search_pairs", &o->intrinsics.max_num_search_pairs, "pairs per camera group in the distortion/focal searches");
@@ -44,6 +50,10 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "refine_focal_vote", &o->intrinsics.refine_focal_vote, "golden-section refinement of the vote");
   om->AddDefaultOption(s + "pose_max_epipolar_error", &o->relative_pose.max_epipolar_error, "unit-sphere error of a decomposition supporter");
   om->AddDefaultOption(s + "pose_min_num_inliers", &o->relative_pose.min_num_inliers, "supporters for a usable relative rotation");
+  om->AddDefaultOption(s + "pose_refine", &o->relative_pose.refine,
+                       "refine each relative pose with the intrinsics (5 dof) and keep it when better supported");
+  om->AddDefaultOption(s + "pose_replace_min_support_fraction", &o->relative_pose.replace_min_support_fraction,
+                       "below this supported fraction a pair also tries the other two-view model's poses");
   om->AddDefaultOption(s + "rotation_max_inlier_threshold", &o->rotation_averaging.max_inlier_threshold, "first inlier threshold of the rotation graph");
   om->AddDefaultOption(s + "rotation_min_inlier_threshold", &o->rotation_averaging.min_inlier_threshold, "last inlier threshold");
   om->AddDefaultOption(s + "rotation_max_angle_gate", &o->rotation_averaging.max_angle_gate, "degrees");
@@ -81,6 +91,23 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "resection_min_inlier_ratio", &o->resection.min_inlier_ratio, "inlier ratio of an accepted pose");
   om->AddDefaultOption(s + "resection_max_error", &o->resection.max_error, "RANSAC threshold, pixels (COLMAP's abs_pose_max_error)");
   om->AddDefaultOption(s + "min_num_registered_images", &o->min_num_registered_images, "a model with fewer is discarded");
+  om->AddDefaultOption(s + "max_num_intrinsics_passes", &o->max_num_intrinsics_passes,
+                       "passes of the global stages: again with the bundle-adjusted focal when it moved");
+  om->AddDefaultOption(s + "rerun_min_focal_change", &o->rerun_min_focal_change,
+                       "a focal change by bundle adjustment above this fraction runs the global stages again");
+  om->AddDefaultOption(s + "strict", &o->strict, "a suspect model is an error (exit 1) instead of a warning");
+  om->AddDefaultOption(s + "suspect_max_prior_focal_change", &o->suspect_max_prior_focal_change,
+                       "suspect: focal this fraction from its prior");
+  om->AddDefaultOption(s + "suspect_min_fov", &o->suspect_min_fov, "suspect: horizontal FOV below (deg)");
+  om->AddDefaultOption(s + "suspect_max_fov", &o->suspect_max_fov, "suspect: horizontal FOV above (deg)");
+  om->AddDefaultOption(s + "suspect_pair_rotation_error", &o->suspect_pair_rotation_error,
+                       "a verified pair farther from the final poses (deg) disagrees");
+  om->AddDefaultOption(s + "suspect_min_pair_inliers", &o->suspect_min_pair_inliers,
+                       "only pairs with this many supporters enter the rotation consistency check");
+  om->AddDefaultOption(s + "suspect_max_disagreeing_fraction", &o->suspect_max_disagreeing_fraction,
+                       "suspect: more pairs of the largest model disagree");
+  om->AddDefaultOption(s + "suspect_min_registered_fraction", &o->suspect_min_registered_fraction,
+                       "suspect: fewer images registered (in all, or in the largest model)");
   om->AddDefaultOption(s + "min_model_size", &o->min_model_size, "smaller view-graph components are not reconstructed (except the largest)");
   om->AddDefaultOption(s + "max_num_models", &o->max_num_models, "models written at most (largest components first)");
   om->AddChoiceOption(s + "device", &o->device, {"auto", "cpu", "cuda"},

@@ -4,11 +4,14 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <sstream>
 
+#include "colmap_ext/global_sfm/geometry.h"
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
@@ -29,6 +32,18 @@ bool FirstOrderMapperOptions::Check() const {
   CHECK_OPTION_GE(max_num_models, 1);
   if (!CheckSfmDevice(device)) return false;
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
+  CHECK_OPTION_GE(max_num_intrinsics_passes, 1);
+  CHECK_OPTION_GT(rerun_min_focal_change, 0.0);
+  CHECK_OPTION_GT(suspect_max_prior_focal_change, 0.0);
+  CHECK_OPTION_GT(suspect_min_fov, 0.0);
+  CHECK_OPTION_LT(suspect_min_fov, suspect_max_fov);
+  CHECK_OPTION_LT(suspect_max_fov, 180.0);
+  CHECK_OPTION_GT(suspect_pair_rotation_error, 0.0);
+  CHECK_OPTION_GE(suspect_min_pair_inliers, 0);
+  CHECK_OPTION_GE(suspect_max_disagreeing_fraction, 0.0);
+  CHECK_OPTION_LE(suspect_max_disagreeing_fraction, 1.0);
+  CHECK_OPTION_GE(suspect_min_registered_fraction, 0.0);
+  CHECK_OPTION_LE(suspect_min_registered_fraction, 1.0);
   return true;
 }
 
@@ -210,14 +225,18 @@ std::vector<image_t> AttachLeftOverImages(const ViewGraph& graph, int min_num_ma
 
 }  // namespace
 
-std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
-                                                           const FirstOrderMapperOptions& options,
-                                                           FirstOrderMapperSummary* summary) {
-  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
-  FirstOrderMapperSummary local;
-  FirstOrderMapperSummary& s = summary ? *summary : local;
-  s = FirstOrderMapperSummary();
-  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
+namespace {
+
+// A verified pair's relative rotation (stage 3), for the consistency check of the final poses.
+struct PairRotation {
+  image_t image_id1, image_id2;
+  Eigen::Matrix3d rotation;  // cam2_from_cam1
+  int num_inliers;
+};
+
+// Stages 1-10 once with the given intrinsics options.
+std::vector<Reconstruction> MapOnePass(const std::string& database_path, const FirstOrderMapperOptions& options,
+                                       FirstOrderMapperSummary& s, std::vector<PairRotation>* pair_rotations) {
   Timer total;
   std::string device = options.device;
   if (const char* env = std::getenv("SALIENTGS_SFM_DEVICE")) {
@@ -253,16 +272,39 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   }
   {
     StageTimer t("focal length", &s);
-    EstimateFocalLengths(options.intrinsics, &graph);
+    const std::vector<FocalEstimate> focal = EstimateFocalLengths(options.intrinsics, &graph);
+    s.camera_groups.clear();
+    for (size_t g = 0; g < graph.groups.size(); ++g) {
+      const CameraGroup& group = graph.groups[g];
+      CameraGroupSummary c;
+      c.camera_id = group.camera_id;
+      c.num_images = static_cast<int>(group.image_idxs.size());
+      c.db_focal_length = group.db_focal_length;
+      c.has_prior_focal_length = group.has_prior_focal_length;
+      c.initial_focal_length = group.focal_length;
+      c.focal = focal[g];
+      c.alpha = group.alpha;
+      c.distortion_rejected = group.distortion_rejected;
+      s.camera_groups.push_back(c);
+    }
   }
   std::vector<std::vector<Eigen::Vector3d>> bearings;
   {
     StageTimer t("relative rotations", &s);
     bearings = ComputeBearings(graph);
-    EstimateRelativePoses(options.relative_pose, bearings, &graph);
-    int valid = 0;
-    for (const ImagePair& pair : graph.pairs) valid += pair.valid_rotation ? 1 : 0;
-    LOG(INFO) << valid << " of " << graph.pairs.size() << " pairs have a usable relative rotation";
+    RelativePoseSummary rp;
+    EstimateRelativePoses(options.relative_pose, bearings, &graph, &rp);
+    const int valid = rp.num_valid;
+    pair_rotations->clear();
+    for (const ImagePair& pair : graph.pairs) {
+      if (!pair.valid_rotation) continue;
+      pair_rotations->push_back(
+          {graph.images[pair.image_idx1].image_id, graph.images[pair.image_idx2].image_id, pair.rotation,
+                               pair.num_inliers});
+    }
+    LOG(INFO) << valid << " of " << graph.pairs.size() << " pairs have a usable relative rotation ("
+              << rp.num_refined << " gained supporters in the calibrated refinement, " << rp.num_replaced
+              << " replaced by a better supported start)";
     THROW_CHECK_MSG(valid > 0, "no image pair of " << database_path << " gives a usable relative pose (degenerate input)");
   }
   // Components as rotation averaging sees them at its last inlier threshold
@@ -362,6 +404,10 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   }
   s.mean_reprojection_error = num_observations > 0 ? error_sum / num_observations : 0.0;
   s.total_seconds = total.ElapsedSeconds();
+  for (CameraGroupSummary& c : s.camera_groups) {
+    const auto camera = reconstructions.front().Cameras().find(c.camera_id);
+    c.final_focal_length = camera != reconstructions.front().Cameras().end() ? camera->second.params[0] : 0.0;
+  }
   if (s.num_registered_images < s.num_images) {
     LOG(WARNING) << s.num_images - s.num_registered_images << " of " << s.num_images << " images are not registered";
   }
@@ -369,6 +415,153 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
             << s.num_resected_images << " by resection) in "
             << reconstructions.size() << " model(s), " << s.num_points << " points, in " << s.total_seconds << " s";
   return reconstructions;
+}
+
+double FovDegrees(double width, double focal) { return 2.0 * std::atan(0.5 * width / focal) * 180.0 / M_PI; }
+
+// Fills s->suspect_reasons (and the pair counts) for the returned models.
+void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector<Reconstruction>& models,
+                       const std::vector<PairRotation>& pair_rotations, FirstOrderMapperSummary* s) {
+  std::vector<std::string>& reasons = s->suspect_reasons;
+  reasons.clear();
+  const Reconstruction& model = models.front();
+  for (const CameraGroupSummary& c : s->camera_groups) {
+    const auto it = model.Cameras().find(c.camera_id);
+    if (it == model.Cameras().end()) continue;
+    const Camera& camera = it->second;
+    const double focal = camera.params[0];
+    const double fov = FovDegrees(static_cast<double>(camera.width), focal);
+    std::ostringstream ss;
+    ss.precision(4);
+    if (fov < options.suspect_min_fov || fov > options.suspect_max_fov) {
+      ss << "camera " << c.camera_id << ": focal length " << focal << " px gives an implausible horizontal FOV of "
+         << fov << " deg (plausible: " << options.suspect_min_fov << "-" << options.suspect_max_fov << ")";
+    } else if (c.has_prior_focal_length &&
+               std::abs(focal / c.db_focal_length - 1.0) > options.suspect_max_prior_focal_change) {
+      ss << "camera " << c.camera_id << ": focal length " << focal << " px is "
+         << 100.0 * std::abs(focal / c.db_focal_length - 1.0) << " % from its prior " << c.db_focal_length << " px";
+    } else if (std::abs(focal / c.initial_focal_length - 1.0) > options.rerun_min_focal_change &&
+               s->num_intrinsics_passes >= options.max_num_intrinsics_passes &&
+               options.max_num_intrinsics_passes > 1) {
+      ss << "camera " << c.camera_id << ": the focal length did not settle (" << c.initial_focal_length << " px in the "
+         << "global stages of the last pass, " << focal << " px after its bundle adjustment)";
+    }
+    const double margin = options.intrinsics.distortion_bound_margin *
+                          (options.intrinsics.max_alpha - options.intrinsics.min_alpha);
+    if (c.alpha != 0 && (c.alpha < options.intrinsics.min_alpha + margin ||
+                         c.alpha > options.intrinsics.max_alpha - margin)) {
+      if (!ss.str().empty()) ss << "; ";
+      ss << "camera " << c.camera_id << ": division distortion alpha " << c.alpha << " at a bound of the search range";
+    }
+    if (!ss.str().empty()) reasons.push_back(ss.str());
+  }
+  // Rotation consistency of the verified pairs inside the largest model.
+  s->num_checked_pairs = s->num_disagreeing_pairs = 0;
+  for (const PairRotation& pair : pair_rotations) {
+    if (pair.num_inliers < options.suspect_min_pair_inliers) continue;
+    if (!model.ExistsImage(pair.image_id1) || !model.ExistsImage(pair.image_id2)) continue;
+    const Eigen::Matrix3d R1 = model.GetImage(pair.image_id1).cam_from_world.rotation.toRotationMatrix();
+    const Eigen::Matrix3d R2 = model.GetImage(pair.image_id2).cam_from_world.rotation.toRotationMatrix();
+    const double error = RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI;
+    ++s->num_checked_pairs;
+    s->num_disagreeing_pairs += error > options.suspect_pair_rotation_error ? 1 : 0;
+  }
+  if (s->num_checked_pairs > 0 &&
+      s->num_disagreeing_pairs > options.suspect_max_disagreeing_fraction * s->num_checked_pairs) {
+    std::ostringstream ss;
+    ss << s->num_disagreeing_pairs << " of " << s->num_checked_pairs
+       << " verified pairs of the largest model (with >= " << options.suspect_min_pair_inliers
+       << " supporters) have a relative rotation more than "
+       << options.suspect_pair_rotation_error << " deg from the final poses'";
+    reasons.push_back(ss.str());
+  }
+  const int largest = static_cast<int>(model.NumImages());
+  const double min_registered = options.suspect_min_registered_fraction * s->num_images;
+  if (s->num_registered_images < min_registered || largest < min_registered) {
+    std::ostringstream ss;
+    ss << "few views registered: " << s->num_registered_images << " of " << s->num_images << " in "
+       << models.size() << " model(s), " << largest << " in the largest";
+    reasons.push_back(ss.str());
+  }
+}
+
+}  // namespace
+
+std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
+                                                           const FirstOrderMapperOptions& options,
+                                                           FirstOrderMapperSummary* summary) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
+  FirstOrderMapperSummary local;
+  FirstOrderMapperSummary& s = summary ? *summary : local;
+  s = FirstOrderMapperSummary();
+  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
+  Timer total;
+  FirstOrderMapperOptions pass_options = options;
+  std::vector<Reconstruction> models;
+  std::vector<PairRotation> pair_rotations;
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  std::vector<char> distortion_rejected;
+  for (int pass = 1;; ++pass) {
+    if (pass > 1) LOG(INFO) << "Intrinsics pass " << pass << " of at most " << options.max_num_intrinsics_passes;
+    FirstOrderMapperSummary pass_summary;
+    std::vector<PairRotation> pass_rotations;
+    try {
+      models = MapOnePass(database_path, pass_options, pass_summary, &pass_rotations);
+    } catch (const Error& e) {
+      if (pass == 1) throw;
+      // The previous pass's models stand.
+      LOG(WARNING) << "Intrinsics pass " << pass << " failed (" << e.what() << "): keeping the models of pass "
+                   << pass - 1;
+      break;
+    }
+    pair_rotations = std::move(pass_rotations);
+    for (const auto& stage : pass_summary.stage_seconds) {
+      stage_seconds.emplace_back(pass > 1 ? "pass " + std::to_string(pass) + ": " + stage.first : stage.first,
+                                 stage.second);
+    }
+    if (pass == 1) {
+      for (const CameraGroupSummary& c : pass_summary.camera_groups) distortion_rejected.push_back(c.distortion_rejected);
+    }
+    s = std::move(pass_summary);
+    s.num_intrinsics_passes = pass;
+    if (pass >= options.max_num_intrinsics_passes) break;
+    // Groups whose focal the final bundle adjustment moved materially get it for the next pass.
+    bool rerun = false;
+    const size_t num_groups = s.camera_groups.size();
+    pass_options.intrinsics.fixed_group_focal_lengths.assign(num_groups, 0.0);
+    pass_options.intrinsics.fixed_group_alphas.assign(num_groups, std::numeric_limits<double>::quiet_NaN());
+    for (size_t g = 0; g < num_groups; ++g) {
+      const CameraGroupSummary& c = s.camera_groups[g];
+      pass_options.intrinsics.fixed_group_alphas[g] = c.alpha;  // the distortion search is not repeated
+      if (c.final_focal_length <= 0) continue;
+      pass_options.intrinsics.fixed_group_focal_lengths[g] = c.final_focal_length;
+      const double change = c.final_focal_length / c.initial_focal_length - 1.0;
+      if (std::abs(change) > options.rerun_min_focal_change) {
+        LOG(WARNING) << "Camera " << c.camera_id << ": bundle adjustment moved the focal length from "
+                     << c.initial_focal_length << " to " << c.final_focal_length << " px (" << 100.0 * change
+                     << " %); the global stages ran with a wrong one: running them again with the refined focal";
+        rerun = true;
+      }
+    }
+    if (!rerun) break;
+  }
+  for (size_t g = 0; g < s.camera_groups.size() && g < distortion_rejected.size(); ++g) {
+    s.camera_groups[g].distortion_rejected = distortion_rejected[g];
+  }
+  s.stage_seconds = std::move(stage_seconds);
+  s.total_seconds = total.ElapsedSeconds();
+  CheckSuspectModel(options, models, pair_rotations, &s);
+  if (!s.suspect_reasons.empty()) {
+    std::ostringstream all;
+    for (const std::string& reason : s.suspect_reasons) {
+      LOG(WARNING) << "Suspect model: " << reason;
+      all << "\n  " << reason;
+    }
+    if (options.strict) {
+      THROW_ERROR("the model is suspect (--FirstOrderMapper.strict 1 makes that an error):" << all.str());
+    }
+  }
+  return models;
 }
 
 Reconstruction RunFirstOrderMapping(const std::string& database_path, const FirstOrderMapperOptions& options,

@@ -56,7 +56,54 @@ struct FirstOrderMapperOptions {
   // variable SALIENTGS_SFM_DEVICE (same values) overrides this, for benchmarks.
   std::string device = "auto";
 
+  // Second pass (beyond the reference). The relative poses, and all that is
+  // built on them, use the focal of the vote (or of the database); bundle
+  // adjustment refines it, but cannot undo global stages that ran with a wrong
+  // one (every pair's E is then a wrong essential matrix). When the final
+  // bundle adjustment of the largest model moves a group's focal by more than
+  // rerun_min_focal_change (a fraction), stages 2-10 run again with the
+  // refined focal (and the same distortion), at most max_num_intrinsics_passes
+  // passes in all; the last pass's models are returned.
+  int max_num_intrinsics_passes = 3;
+  double rerun_min_focal_change = 0.02;
+
+  // Suspect-model checks, run on the returned models (see SuspectModelChecks).
+  // strict: a suspect model is an error (RunFirstOrderMappingComponents throws
+  // after logging the reasons) instead of a warning.
+  bool strict = false;
+  // The focal is suspect when it differs from the database value (with a
+  // prior) by more than this fraction, or gives a horizontal FOV outside
+  // [suspect_min_fov, suspect_max_fov] degrees.
+  double suspect_max_prior_focal_change = 0.25;
+  double suspect_min_fov = 15.0;
+  double suspect_max_fov = 120.0;
+  // Rotation consistency: a verified pair with at least
+  // suspect_min_pair_inliers supporters disagrees with the final poses when
+  // its relative rotation is more than suspect_pair_rotation_error degrees
+  // from theirs; suspect when more than suspect_max_disagreeing_fraction of
+  // those pairs inside the largest model disagree. Weaker pairs are left out:
+  // their two-view rotations are noisy even under a correct model.
+  double suspect_pair_rotation_error = 5.0;
+  int suspect_min_pair_inliers = 64;
+  double suspect_max_disagreeing_fraction = 0.2;
+  // Suspect when fewer than this fraction of the images is registered (all
+  // models together) or the largest model holds less than it.
+  double suspect_min_registered_fraction = 0.9;
+
   bool Check() const;
+};
+
+// What stages 2a-2c did with one camera group (intrinsics as the global stages used them).
+struct CameraGroupSummary {
+  camera_t camera_id = 0;
+  int num_images = 0;
+  double db_focal_length = 0;
+  bool has_prior_focal_length = false;
+  double initial_focal_length = 0;  // what the relative poses used
+  FocalEstimate focal;
+  double alpha = 0;
+  bool distortion_rejected = false;  // in the first pass
+  double final_focal_length = 0;     // after BA of the largest model (0: not in it)
 };
 
 struct FirstOrderModelSummary {
@@ -84,6 +131,14 @@ struct FirstOrderMapperSummary {
   size_t num_points = 0;
   double mean_reprojection_error = 0;
   double total_seconds = 0;
+  std::vector<CameraGroupSummary> camera_groups;  // of the last pass
+  int num_intrinsics_passes = 0;
+  // Largest model: verified pairs with both images in it, and of them those
+  // whose relative rotation is more than suspect_pair_rotation_error off the final poses.
+  int num_checked_pairs = 0;
+  int num_disagreeing_pairs = 0;
+  // One line per reason the model is suspect (empty: none); also logged as warnings.
+  std::vector<std::string> suspect_reasons;
 };
 
 // One model per connected component (see min_model_size, max_num_models),

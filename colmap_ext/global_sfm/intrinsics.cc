@@ -18,6 +18,12 @@ bool IntrinsicsOptions::Check() const {
   CHECK_OPTION_GE(distortion_irls_iterations, 0);
   CHECK_OPTION_GE(max_num_search_pairs, 1);
   CHECK_OPTION_GE(max_num_search_matches, 8);
+  CHECK_OPTION_GE(distortion_min_gain, 0.0);
+  CHECK_OPTION_LT(distortion_min_gain, 1.0);
+  CHECK_OPTION_GE(distortion_min_pair_fraction, 0.0);
+  CHECK_OPTION_LE(distortion_min_pair_fraction, 1.0);
+  CHECK_OPTION_GE(distortion_bound_margin, 0.0);
+  CHECK_OPTION_LT(distortion_bound_margin, 0.5);
   CHECK_OPTION_GE(refit_num_iterations, 0);
   CHECK_OPTION_GE(refit_max_num_matches, 0);
   CHECK_OPTION_GT(min_fov, 0.0);
@@ -144,10 +150,10 @@ Eigen::Vector3d DivisionUndistortNormalized(const CameraGroup& group, double alp
 
 // Sum of unit-sphere epipolar errors after an (IRLS) F fit per pair, all in
 // each group's normalised division space.
-double DistortionScore(const ViewGraph& graph, const std::vector<int>& pairs, int group, double alpha,
-                       const IntrinsicsOptions& options) {
-  double total = 0;
-#pragma omp parallel for schedule(dynamic, 8) reduction(+ : total)
+std::vector<double> DistortionPairScores(const ViewGraph& graph, const std::vector<int>& pairs, int group,
+                                         double alpha, const IntrinsicsOptions& options) {
+  std::vector<double> scores(pairs.size(), 0.0);
+#pragma omp parallel for schedule(dynamic, 8)
   for (int q = 0; q < static_cast<int>(pairs.size()); ++q) {
     const ImagePair& pair = graph.pairs[pairs[q]];
     const SfmImage& image1 = graph.images[pair.image_idx1];
@@ -174,9 +180,15 @@ double DistortionScore(const ViewGraph& graph, const std::vector<int>& pairs, in
       }
       f = SmallestEigenvector9(rows, scales, it > 0 ? &f : nullptr);
     }
-    total += (rows * f).cwiseAbs().cwiseQuotient(norms).sum();
+    scores[q] = (rows * f).cwiseAbs().cwiseQuotient(norms).sum();
   }
-  return total;
+  return scores;
+}
+
+double DistortionScore(const ViewGraph& graph, const std::vector<int>& pairs, int group, double alpha,
+                       const IntrinsicsOptions& options) {
+  const std::vector<double> scores = DistortionPairScores(graph, pairs, group, alpha, options);
+  return std::accumulate(scores.begin(), scores.end(), 0.0);
 }
 
 double SearchAlpha(const ViewGraph& graph, const std::vector<int>& pairs, int group,
@@ -261,13 +273,46 @@ void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* gra
     for (size_t round = 0; round < graph->groups.size(); ++round) {
       const int g = NextGroup(*graph, done);
       CameraGroup& group = graph->groups[g];
+      if (g < static_cast<int>(options.fixed_group_alphas.size()) && std::isfinite(options.fixed_group_alphas[g])) {
+        group.alpha = options.fixed_group_alphas[g];
+        done[g] = 1;
+        continue;
+      }
       const std::vector<int> pairs =
           PairsForGroup(*graph, g, done, true, options.max_num_search_pairs, PairRanking::kMostParallax);
       if (group.estimate_distortion && !pairs.empty()) {
-        group.alpha = SearchAlpha(*graph, pairs, g, options);
+        const double alpha = SearchAlpha(*graph, pairs, g, options);
+        const std::vector<double> scores = DistortionPairScores(*graph, pairs, g, alpha, options);
+        const std::vector<double> scores_zero = DistortionPairScores(*graph, pairs, g, 0.0, options);
+        const double score = std::accumulate(scores.begin(), scores.end(), 0.0);
+        const double score_zero = std::accumulate(scores_zero.begin(), scores_zero.end(), 0.0);
+        int num_better = 0;
+        for (size_t q = 0; q < scores.size(); ++q) num_better += scores[q] < scores_zero[q] ? 1 : 0;
+        const double better_fraction = scores.empty() ? 0.0 : num_better / static_cast<double>(scores.size());
+        const double gain = score_zero > 0 ? 1.0 - score / score_zero : 0.0;
+        const double margin = options.distortion_bound_margin * (options.max_alpha - options.min_alpha);
+        const bool at_bound = alpha < options.min_alpha + margin || alpha > options.max_alpha - margin;
         LOG(INFO) << "Camera group " << g << " (camera " << group.camera_id << ", " << group.image_idxs.size()
-                  << " images): division distortion alpha = " << group.alpha << " from " << pairs.size()
-                  << " pairs";
+                  << " images): division distortion alpha = " << alpha << " from " << pairs.size()
+                  << " pairs, lowering the epipolar residuals of alpha = 0 by " << 100.0 * gain << " % ("
+                  << num_better << " pairs lower)";
+        const bool supported = gain >= options.distortion_min_gain &&
+                               better_fraction >= options.distortion_min_pair_fraction;
+        if (at_bound || !supported) {
+          group.alpha = 0;
+          group.distortion_rejected = true;
+          LOG(WARNING) << "Camera group " << g << ": distortion alpha = " << alpha << " rejected ("
+                       << (at_bound ? "at a bound of the search range [" + std::to_string(options.min_alpha) + ", " +
+                                          std::to_string(options.max_alpha) + "]"
+                                    : "it lowers the residuals by " + std::to_string(100.0 * gain) + " % in all, in " +
+                                          std::to_string(num_better) + " of " + std::to_string(scores.size()) +
+                                          " pairs (needed: " + std::to_string(100.0 * options.distortion_min_gain) +
+                                          " %, " + std::to_string(100.0 * options.distortion_min_pair_fraction) +
+                                          " % of the pairs)")
+                       << ", the data do not support it): assuming no distortion";
+        } else {
+          group.alpha = alpha;
+        }
       } else if (group.estimate_distortion) {
         LOG(WARNING) << "Camera group " << g << " (camera " << group.camera_id
                      << ") has no epipolar pair for the distortion search: assuming no distortion";
@@ -279,15 +324,21 @@ void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* gra
   RefitTwoViewMatrices(options, graph);
 }
 
-void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
+std::vector<FocalEstimate> EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
   THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper intrinsics options");
   std::vector<char> done(graph->groups.size(), 0);
   std::vector<double> focals(graph->groups.size());
+  std::vector<FocalEstimate> estimates(graph->groups.size());
   for (size_t g = 0; g < graph->groups.size(); ++g) {
     CameraGroup& group = graph->groups[g];
     const bool use_prior = group.has_prior_focal_length && options.use_prior_focal_length;
-    if (use_prior || !options.estimate_focal_length) {
+    if (g < options.fixed_group_focal_lengths.size() && options.fixed_group_focal_lengths[g] > 0) {
+      group.focal_length = options.fixed_group_focal_lengths[g];
+      estimates[g].source = FocalEstimate::Source::kFixed;
+      done[g] = 1;
+    } else if (use_prior || !options.estimate_focal_length) {
       group.focal_length = group.db_focal_length;
+      estimates[g].source = use_prior ? FocalEstimate::Source::kPrior : FocalEstimate::Source::kDatabase;
       done[g] = 1;
     }
     focals[g] = group.focal_length;
@@ -299,6 +350,7 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
     const std::vector<int> pairs =
         PairsForGroup(*graph, g, done, true, options.max_num_search_pairs, PairRanking::kMostMatches);
     done[g] = 1;
+    estimates[g].num_pairs = static_cast<int>(pairs.size());
     if (pairs.empty()) {
       LOG(WARNING) << "Camera group " << g << " (camera " << group.camera_id
                    << ") has no epipolar pair for the focal vote: keeping the database focal "
@@ -319,6 +371,7 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
     for (size_t q = 0; q < pairs.size(); ++q) {
       if (IsFocalInformative(ratios[q], options.focal_min_pair_rise)) informative.push_back(static_cast<int>(q));
     }
+    estimates[g].num_informative_pairs = static_cast<int>(informative.size());
     if (informative.empty() ||
         informative.size() < options.focal_min_informative_fraction * static_cast<double>(pairs.size())) {
       group.focal_length = group.db_focal_length;
@@ -348,6 +401,7 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
     }
     group.focal_length = focal_of_fov(fov);
     focals[g] = group.focal_length;
+    estimates[g].source = FocalEstimate::Source::kVote;
     if (best == 0 || best == n - 1) {
       LOG(WARNING) << "Camera group " << g << ": the focal vote ended on the edge of the FOV range ("
                    << fovs[best] << " deg); the focal length is probably wrong";
@@ -356,6 +410,7 @@ void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph) {
               << group.focal_length << " px (FOV " << fov << " deg) from " << informative.size() << " of "
               << pairs.size() << " pairs";
   }
+  return estimates;
 }
 
 }  // namespace salientgs

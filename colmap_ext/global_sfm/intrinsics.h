@@ -25,6 +25,20 @@ struct IntrinsicsOptions {
   // matches per pair (evenly strided): results barely move, the cost is bounded.
   int max_num_search_pairs = 200;
   int max_num_search_matches = 200;
+  // Support test of the searched alpha (beyond the reference). The score is
+  // a sum of residuals after a free F fit per pair, which an extra parameter
+  // always lowers a little; on near-degenerate pairs (compact objects seen from
+  // afar) alpha trades against the unconstrained F and the minimum runs to a
+  // bound of the search range. Alpha is kept only when it lowers the score at
+  // alpha = 0 by at least distortion_min_gain (a fraction), lowers it in at
+  // least distortion_min_pair_fraction of the pairs (a sign test: a real
+  // distortion bends every pair's matches the same way, a spurious one helps
+  // some degenerate pairs at the others' cost) and lies farther than
+  // distortion_bound_margin (a fraction of the range) from both bounds;
+  // otherwise the group is taken as undistorted.
+  double distortion_min_gain = 0.02;
+  double distortion_min_pair_fraction = 0.9;
+  double distortion_bound_margin = 0.02;
 
   // IRLS iterations of the F and H re-fits, on at most refit_max_num_matches
   // evenly strided inliers per pair (0 = all). Measured, 2 vs 3 iterations:
@@ -53,17 +67,34 @@ struct IntrinsicsOptions {
   // centres, as in object-centred captures, or parallel axes) fit every focal
   // and their noise drags the vote to wide FOVs. With fewer than
   // focal_min_informative_fraction of the pairs informative the group keeps
-  // its DB focal, left to the epipolar adjustment and bundle adjustment.
+  // its DB focal, left to the epipolar adjustment and bundle adjustment (and
+  // to the mapper's second pass with the refined focal). Half: in orbit
+  // captures a minority of pairs passes the gate by noise and votes for a wide
+  // FOV together, while in generic captures nearly every pair is informative.
   double focal_min_pair_rise = 0.01;
-  double focal_min_informative_fraction = 0.25;
+  double focal_min_informative_fraction = 0.5;
+
+  // Library only: per camera group (index into ViewGraph::groups), a focal
+  // length (> 0) and a division alpha (finite) that replace the vote and the
+  // search, e.g. the intrinsics a first bundle adjustment refined. Empty or
+  // 0 / NaN entries: estimated as usual.
+  std::vector<double> fixed_group_focal_lengths;
+  std::vector<double> fixed_group_alphas;
 
   bool Check() const;
 };
 
 // Estimates each group's alpha, undistorts every keypoint, re-fits F / H.
 void EstimateDistortionAndRefit(const IntrinsicsOptions& options, ViewGraph* graph);
-// Sets each group's focal_length (vote or prior).
-void EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph);
+// How each group's focal length was set.
+struct FocalEstimate {
+  enum class Source { kVote, kDatabase, kPrior, kFixed };
+  Source source = Source::kDatabase;
+  int num_pairs = 0;              // pairs of the vote
+  int num_informative_pairs = 0;  // of them, past the degeneracy gate
+};
+// Sets each group's focal_length (vote, prior, database value or fixed).
+std::vector<FocalEstimate> EstimateFocalLengths(const IntrinsicsOptions& options, ViewGraph* graph);
 
 // How much a pair can say about distortion and focal length: sqrt(matches)
 // times its parallax, the median transfer error (pixels) of a homography fit.

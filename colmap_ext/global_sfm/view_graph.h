@@ -28,6 +28,8 @@ struct CameraGroup {
   // p_undistorted = p / (1 + alpha |p|^2).
   double alpha = 0;
   double norm_scale = 1;  // 1 / |(cx, cy)|
+  // The distortion search's alpha was rejected (at a bound or unsupported).
+  bool distortion_rejected = false;
   std::vector<int> image_idxs;
 
   Eigen::Vector2d Undistort(const Eigen::Vector2d& xy) const;

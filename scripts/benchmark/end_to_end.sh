@@ -8,7 +8,7 @@
 # Usage: scripts/benchmark/end_to_end.sh run SCENE [COLUMN ...]   one scene, columns colmap ours (default both);
 #          diagnostics after ours: ours_pairs_colmap_mapper, ours_gt_focal (see below)
 #        scripts/benchmark/end_to_end.sh report                   results.tsv + markdown table from the runs
-#   SCENE: fountain-P11 Herz-Jesus-P8 entry-P10 mixed40 lego
+#   SCENE: fountain-P11 Herz-Jesus-P8 entry-P10 mixed40 lego chair-400 ship-400 lego-400 (orbit_benchmark.sh)
 # Environment:
 #   BUILD_DIR   our build (bin/colmap; default build)      OUT_DIR  default bench_out/end_to_end
 #   LEGO_MAX_IMAGE_SIZE  SIFT resolution for lego (default 400: exhaustive matching of 100 views at the
@@ -52,6 +52,21 @@ scene_setup() {  # sets IMAGES GT SIFT_ARGS for $1
     fountain-P11|Herz-Jesus-P8|entry-P10) IMAGES="$SHARED_DATA/$1/images"; GT="$SHARED_DATA/$1/gt" ;;
     lego) IMAGES="$SHARED_DATA/nerf-synthetic-lego/images"; GT="$SHARED_DATA/nerf-synthetic-lego/gt"
           SIFT_ARGS=(--SiftExtraction.max_image_size "$LEGO_MAX_IMAGE_SIZE") ;;
+    chair-400|ship-400) IMAGES="$SHARED_DATA/nerf-synthetic-$1/images"; GT="$SHARED_DATA/nerf-synthetic-$1/gt" ;;
+    lego-400)
+      # lego's photos downscaled to 400x400 (ImageMagick Lanczos, as shared/data's README prepares its
+      # 400 px scenes) with gt/ scaled to match, in the git-ignored output folder.
+      IMAGES="$OUT_DIR/data/lego-400/images"; GT="$OUT_DIR/data/lego-400/gt"
+      if [[ ! -f "$GT/cameras.txt" ]]; then
+        local f src="$SHARED_DATA/nerf-synthetic-lego"
+        mkdir -p "$IMAGES" "$GT"
+        for f in "$src/images/"*; do
+          "${CONVERT:-$(command -v convert-im6.q16 || command -v convert)}" "$f" -filter Lanczos -resize 400x400! -strip -quality 95 "$IMAGES/$(basename "$f")"
+        done
+        cp "$src/gt/images.txt" "$GT/"; : > "$GT/points3D.txt"
+        awk '/^#/ { print; next } NF { printf "%s %s 400 400 %.10f %.10f %.10f %.10f\n", $1, $2, $5 / 2, $6 / 2, $7 / 2, $8 / 2 }' \
+          "$src/gt/cameras.txt" > "$GT/cameras.txt"
+      fi ;;
     mixed40)
       # One flat, unordered folder of the four scenes' photos (symbolic links named SCENE__NAME: salientgs
       # reads the photos of one folder, not of sub-folders).

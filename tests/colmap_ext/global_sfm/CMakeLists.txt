@@ -9,6 +9,9 @@ salientgs_add_test(NAME global_sfm/pose_evaluation_test SRCS pose_evaluation_tes
   LINK colmap_ext_global_sfm_evaluation TIMEOUT 60)
 salientgs_add_test(NAME global_sfm/first_order_mapper_test SRCS first_order_mapper_test.cc
   LINK colmap_ext_global_sfm colmap_ext_synthetic TIMEOUT 300)
+# Renders an orbit and runs the real COLMAP's SIFT + exhaustive matching on it (skipped without COLMAP).
+salientgs_add_test(NAME global_sfm/orbit_test SRCS orbit_test.cc
+  LINK colmap_ext_global_sfm colmap_ext_synthetic colmap_ext_controllers LABELS integration TIMEOUT 600)
 salientgs_add_test(NAME global_sfm/real_data_test SRCS real_data_test.cc
   LINK colmap_ext_global_sfm colmap_ext_controllers LABELS shared_data TIMEOUT 900)
 salientgs_add_test(NAME global_sfm/resection_test SRCS resection_test.cc
