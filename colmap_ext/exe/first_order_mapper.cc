@@ -194,6 +194,7 @@ int RunFirstOrderMapper(int argc, char** argv) {
       for (Reconstruction& model : models) AssignPointColors(image_path, &model);
     }
     WriteFirstOrderModels(output_path, models);
+    WriteSuspectReasons(output_path, summary.suspect_reasons);
     std::ostringstream stages;
     for (const auto& [name, seconds] : summary.stage_seconds) stages << "\n  " << name << ": " << seconds << " s";
     LOG(INFO) << "first_order_mapper summary: " << summary.num_registered_images << " / " << summary.num_images
@@ -205,6 +206,14 @@ int RunFirstOrderMapper(int argc, char** argv) {
       std::cout << "Wrote " << JoinPaths(output_path, std::to_string(k)) << ": " << m.num_registered_images << " / "
                 << summary.num_images << " images (component of " << m.num_component_images << "), "
                 << m.num_points << " points" << std::endl;
+    }
+    for (const std::string& reason : summary.suspect_reasons) {
+      std::cerr << "first_order_mapper: WARNING: suspect model: " << reason << std::endl;
+    }
+    if (!summary.suspect_reasons.empty()) {
+      std::cerr << "first_order_mapper: the poses may be wrong although the reprojection error is low (reasons in "
+                << JoinPaths(output_path, "suspect.txt") << "; --FirstOrderMapper.strict 1 makes this an error)"
+                << std::endl;
     }
   } catch (const Error& e) {
     std::cerr << "first_order_mapper: " << e.what() << std::endl;

@@ -1,5 +1,6 @@
 #include "colmap_ext/exe/pipeline_report.h"
 
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "colmap_ext/exe/report_html.h"
 #include "colmap_ext/exe/report_sections.h"
+#include "colmap_ext/global_sfm/first_order_mapper.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/bitmap.h"
@@ -103,6 +105,11 @@ std::string SummarizeModels(const std::string& sparse_path, int num_images) {
     sizes.push_back(ReadModel(JoinPaths(sparse_path, std::to_string(k))).NumImages());
   if (sizes.empty()) return "no model was written";
   std::string summary = SummarizeModel(JoinPaths(sparse_path, "0"));
+  const std::vector<std::string> suspect = ReadSuspectReasons(sparse_path);
+  if (!suspect.empty()) {
+    summary += "; SUSPECT MODEL (the poses may be wrong):";
+    for (size_t k = 0; k < suspect.size(); ++k) summary += (k ? "; " : " ") + suspect[k];
+  }
   if (sizes.size() == 1) return summary;
   size_t total = 0;
   std::ostringstream ss;
@@ -144,6 +151,15 @@ void WritePipelineReport(const PipelineOptions& options, const std::vector<Stage
          << "</td><td>" << HtmlEscape(r.summary) << "</td></tr>";
   }
   html << "</table>";
+  const std::vector<std::string> suspect = ReadSuspectReasons(JoinPaths(ws, "sparse"));
+  if (!suspect.empty()) {
+    // Above everything built on the model: a low reprojection error does not mean right poses.
+    html << "<div id=\"suspect\" style=\"border:2px solid #c00;background:#fee;padding:4px 12px;margin:1em 0\">"
+         << "<h2>Suspect SfM model</h2><p>first_order_mapper flagged the model: its poses, and the splat "
+         << "trained on them, may be wrong although the reprojection error is low.</p><ul>";
+    for (const std::string& reason : suspect) html << "<li>" << HtmlEscape(reason) << "</li>";
+    html << "</ul></div>";
+  }
   const std::string model = JoinPaths(JoinPaths(ws, "sparse"), "0");
   if (ExistsDir(model)) {
     try {

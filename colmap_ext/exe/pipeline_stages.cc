@@ -1,5 +1,6 @@
 #include "colmap_ext/exe/pipeline_stages.h"
 
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/exe/pipeline_photos.h"
 #include "colmap_ext/exe/pipeline_report.h"
+#include "colmap_ext/global_sfm/first_order_mapper.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
@@ -303,6 +305,9 @@ bool RunPipeline(const PipelineOptions& options) {
               << (r.skipped ? "skipped" : FormatDuration(r.seconds)) << r.summary << "\n";
   }
   std::cout << std::left << std::setw(20) << "total" << FormatDuration(total.ElapsedSeconds()) << std::endl;
+  for (const std::string& reason : ReadSuspectReasons(JoinPaths(ws, "sparse"))) {
+    std::cout << "WARNING: suspect SfM model: " << reason << std::endl;
+  }
   WritePipelineReport(options, records);
   return true;
 }

@@ -8,6 +8,7 @@
 #include <limits>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -472,7 +473,7 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
     ss << s->num_disagreeing_pairs << " of " << s->num_checked_pairs
        << " verified pairs of the largest model (with >= " << options.suspect_min_pair_inliers
        << " supporters) have a relative rotation more than "
-       << options.suspect_pair_rotation_error << " deg from the final poses'";
+       << options.suspect_pair_rotation_error << " deg from the final poses";
     reasons.push_back(ss.str());
   }
   const int largest = static_cast<int>(model.NumImages());
@@ -590,6 +591,37 @@ void WriteFirstOrderModels(const std::string& output_path, const std::vector<Rec
     }
     if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
   }
+}
+
+namespace {
+const char kSuspectFile[] = "suspect.txt";
+}  // namespace
+
+void WriteSuspectReasons(const std::string& output_path, const std::vector<std::string>& reasons) {
+  const std::string path = JoinPaths(output_path, kSuspectFile);
+  if (reasons.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    return;
+  }
+  std::ostringstream text;
+  for (const std::string& reason : reasons) text << reason << "\n";
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << text.str();
+    THROW_CHECK_MSG(out.good(), "cannot write " << tmp);
+  });
+}
+
+std::vector<std::string> ReadSuspectReasons(const std::string& output_path) {
+  const std::string path = JoinPaths(output_path, kSuspectFile);
+  std::vector<std::string> reasons;
+  if (!ExistsFile(path)) return reasons;
+  std::istringstream text(ReadTextFile(path));
+  for (std::string line; std::getline(text, line);) {
+    if (!line.empty()) reasons.push_back(line);
+  }
+  return reasons;
 }
 
 }  // namespace salientgs

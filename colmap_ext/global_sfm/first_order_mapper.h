@@ -157,4 +157,11 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
 // folders output_path/k (k >= models.size()) that an earlier run left.
 void WriteFirstOrderModels(const std::string& output_path, const std::vector<Reconstruction>& models);
 
+// output_path/suspect.txt: one reason per line why the written models are
+// suspect (FirstOrderMapperSummary::suspect_reasons); no file when there is
+// none (an earlier run's file is removed). Read by salientgs for its summary
+// and report.
+void WriteSuspectReasons(const std::string& output_path, const std::vector<std::string>& reasons);
+std::vector<std::string> ReadSuspectReasons(const std::string& output_path);
+
 }  // namespace salientgs

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/pipeline_report.h"
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/synthetic/synthetic_database.h"
@@ -106,6 +107,41 @@ TEST(FirstOrderMapperBadInput, MultipleAndPlanarConfigsAreUsedNotFatal) {
   }
   const Reconstruction model = RunFirstOrderMapping(dir.File("db.db"), FirstOrderMapperOptions());
   EXPECT_EQ(model.NumImages(), 24u);
+}
+
+int RunMapperCommand(std::vector<std::string> args) {
+  args.insert(args.begin(), "first_order_mapper");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return RunFirstOrderMapper(static_cast<int>(argv.size()), argv.data());
+}
+
+// A suspect model is written with its reasons beside it (salientgs shows them
+// in its summary and report); with strict it is an error and nothing is written.
+TEST(FirstOrderMapperBadInput, SuspectModelWarnsAndStrictFails) {
+  testing::TempDir dir;
+  SyntheticDatabaseOptions options;
+  options.num_images = 24;
+  options.num_points = 2000;
+  SynthesizeDatabaseFiles(options, dir.File("db.db"), "");
+  const std::string sparse = dir.File("sparse");
+  // The scene's true FOV (about 58 deg) is outside this "plausible" range.
+  const std::vector<std::string> suspect = {"--database_path", dir.File("db.db"), "--output_path", sparse,
+                                            "--FirstOrderMapper.suspect_max_fov", "40"};
+  ASSERT_EQ(RunMapperCommand(suspect), 0);
+  const std::vector<std::string> reasons = ReadSuspectReasons(sparse);
+  ASSERT_EQ(reasons.size(), 1u);
+  EXPECT_NE(reasons[0].find("implausible horizontal FOV"), std::string::npos) << reasons[0];
+  EXPECT_NE(SummarizeModels(sparse, 24).find("SUSPECT MODEL"), std::string::npos);
+  // A run that is not suspect removes the earlier warning.
+  ASSERT_EQ(RunMapperCommand({"--database_path", dir.File("db.db"), "--output_path", sparse}), 0);
+  EXPECT_TRUE(ReadSuspectReasons(sparse).empty());
+  EXPECT_EQ(SummarizeModels(sparse, 24).find("SUSPECT"), std::string::npos);
+  std::vector<std::string> strict = suspect;
+  strict[3] = dir.File("strict");
+  strict.insert(strict.end(), {"--FirstOrderMapper.strict", "1"});
+  EXPECT_NE(RunMapperCommand(strict), 0);
+  EXPECT_FALSE(ExistsDir(dir.File("strict")) && ExistsFile(JoinPaths(dir.File("strict"), "0/cameras.bin")));
 }
 
 // Two views with plenty of parallax: the message says why direction-only translation averaging
