@@ -104,6 +104,8 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
                        "a verified pair farther from the final poses (deg) disagrees");
   om->AddDefaultOption(s + "suspect_min_pair_inliers", &o->suspect_min_pair_inliers,
                        "only pairs with this many supporters enter the rotation consistency check");
+  om->AddDefaultOption(s + "suspect_min_view_pairs", &o->suspect_min_view_pairs,
+                       "suspect: a view with this many pairs, none agreeing with its pose");
   om->AddDefaultOption(s + "suspect_max_disagreeing_fraction", &o->suspect_max_disagreeing_fraction,
                        "suspect: more pairs of the largest model disagree");
   om->AddDefaultOption(s + "suspect_min_registered_fraction", &o->suspect_min_registered_fraction,

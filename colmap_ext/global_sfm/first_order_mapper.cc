@@ -41,6 +41,7 @@ bool FirstOrderMapperOptions::Check() const {
   CHECK_OPTION_LT(suspect_max_fov, 180.0);
   CHECK_OPTION_GT(suspect_pair_rotation_error, 0.0);
   CHECK_OPTION_GE(suspect_min_pair_inliers, 0);
+  CHECK_OPTION_GE(suspect_min_view_pairs, 1);
   CHECK_OPTION_GE(suspect_max_disagreeing_fraction, 0.0);
   CHECK_OPTION_LE(suspect_max_disagreeing_fraction, 1.0);
   CHECK_OPTION_GE(suspect_min_registered_fraction, 0.0);
@@ -458,14 +459,20 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
   }
   // Rotation consistency of the verified pairs inside the largest model.
   s->num_checked_pairs = s->num_disagreeing_pairs = 0;
+  std::map<image_t, std::pair<int, int>> view_pairs;  // image -> (pairs, agreeing pairs), every pair
   for (const PairRotation& pair : pair_rotations) {
-    if (pair.num_inliers < options.suspect_min_pair_inliers) continue;
     if (!model.ExistsImage(pair.image_id1) || !model.ExistsImage(pair.image_id2)) continue;
     const Eigen::Matrix3d R1 = model.GetImage(pair.image_id1).cam_from_world.rotation.toRotationMatrix();
     const Eigen::Matrix3d R2 = model.GetImage(pair.image_id2).cam_from_world.rotation.toRotationMatrix();
     const double error = RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI;
+    const bool agrees = error <= options.suspect_pair_rotation_error;
+    for (const image_t id : {pair.image_id1, pair.image_id2}) {
+      ++view_pairs[id].first;
+      view_pairs[id].second += agrees ? 1 : 0;
+    }
+    if (pair.num_inliers < options.suspect_min_pair_inliers) continue;
     ++s->num_checked_pairs;
-    s->num_disagreeing_pairs += error > options.suspect_pair_rotation_error ? 1 : 0;
+    s->num_disagreeing_pairs += agrees ? 0 : 1;
   }
   if (s->num_checked_pairs > 0 &&
       s->num_disagreeing_pairs > options.suspect_max_disagreeing_fraction * s->num_checked_pairs) {
@@ -474,6 +481,20 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
        << " verified pairs of the largest model (with >= " << options.suspect_min_pair_inliers
        << " supporters) have a relative rotation more than "
        << options.suspect_pair_rotation_error << " deg from the final poses";
+    reasons.push_back(ss.str());
+  }
+  // A view that agrees with none of its (several) pairs is placed wrongly, however
+  // consistent the rest of the model: its pairs see it from elsewhere.
+  std::ostringstream views;
+  int num_wrong_views = 0;
+  for (const auto& [id, counts] : view_pairs) {
+    if (counts.first < options.suspect_min_view_pairs || counts.second > 0) continue;
+    views << (num_wrong_views++ ? ", " : "") << model.GetImage(id).name << " (" << counts.first << " pairs)";
+  }
+  if (num_wrong_views > 0) {
+    std::ostringstream ss;
+    ss << num_wrong_views << " view(s) of the largest model agree with none of their verified pairs (within "
+       << options.suspect_pair_rotation_error << " deg), their poses are probably wrong: " << views.str();
     reasons.push_back(ss.str());
   }
   const int largest = static_cast<int>(model.NumImages());

@@ -86,6 +86,10 @@ struct FirstOrderMapperOptions {
   double suspect_pair_rotation_error = 5.0;
   int suspect_min_pair_inliers = 64;
   double suspect_max_disagreeing_fraction = 0.2;
+  // A view with at least this many verified pairs in the largest model, none
+  // of them within suspect_pair_rotation_error of the final poses, is named
+  // as probably wrong.
+  int suspect_min_view_pairs = 4;
   // Suspect when fewer than this fraction of the images is registered (all
   // models together) or the largest model holds less than it.
   double suspect_min_registered_fraction = 0.9;

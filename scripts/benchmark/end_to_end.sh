@@ -8,6 +8,7 @@
 # Usage: scripts/benchmark/end_to_end.sh run SCENE [COLUMN ...]   one scene, columns colmap ours (default both);
 #          diagnostics after ours: ours_pairs_colmap_mapper, ours_gt_focal (see below)
 #        scripts/benchmark/end_to_end.sh report                   results.tsv + markdown table from the runs
+#                                                                 (REPORT_SCENES="a b ...": those scenes)
 #   SCENE: fountain-P11 Herz-Jesus-P8 entry-P10 mixed40 lego chair-400 ship-400 lego-400 (orbit_benchmark.sh)
 # Environment:
 #   BUILD_DIR   our build (bin/colmap; default build)      OUT_DIR  default bench_out/end_to_end
@@ -194,9 +195,9 @@ EOF
 
 report() {
   local results="$OUT_DIR/results.tsv"
-  python3 - "$OUT_DIR" "$OURS" "$SHARED_DATA" "$results" "$ROOT" <<'EOF'
+  python3 - "$OUT_DIR" "$OURS" "$SHARED_DATA" "$results" "$ROOT" "${REPORT_SCENES:-}" <<'EOF'
 import json, os, subprocess, sys, tempfile
-out_dir, ours, data, results, root = sys.argv[1:]
+out_dir, ours, data, results, root = sys.argv[1:6]
 sys.path.insert(0, os.path.join(root, "scripts", "benchmark"))
 import fv_mst_real
 from fv_mst_real import db_stats, read_registered_names
@@ -205,7 +206,16 @@ fv_mst_real.scene_of = scene_of  # db_stats counts cross-scene pairs by the same
 machine = subprocess.run("lscpu | sed -n 's/^Model name: *//p' | head -1", shell=True, capture_output=True,
                          text=True).stdout.strip() + ", %d cores" % os.cpu_count()
 gts = {"fountain-P11": "fountain-P11", "Herz-Jesus-P8": "Herz-Jesus-P8", "entry-P10": "entry-P10",
-       "lego": "nerf-synthetic-lego"}
+       "lego": "nerf-synthetic-lego", "chair-400": "nerf-synthetic-chair-400", "ship-400": "nerf-synthetic-ship-400",
+       "lego-400": os.path.join(os.path.abspath(out_dir), "data", "lego-400")}
+def gt_focal(gt):  # the first camera's mean focal of a text model (PINHOLE fx fy or SIMPLE_* f)
+    for line in open(os.path.join(gt, "cameras.txt")):
+        if line.strip() and not line.startswith("#"):
+            p = line.split()
+            return (float(p[4]) + float(p[5])) / 2 if p[1] == "PINHOLE" else float(p[4])
+def focal_error(ev, gt):  # percent, of the model camera used by most images (the first listed)
+    f = list(ev.get("focal_lengths", {}).values())
+    return "%.2f" % (100.0 * abs(f[0] / gt_focal(gt) - 1.0)) if f else ""
 def stages(ws, column):
     path = os.path.join(ws, "stages.txt")
     if column == "ours":
@@ -225,9 +235,11 @@ prefixed_gt = lambda scene: fv_mst_real.prefixed_gt(os.path.join(data, scene, "g
                                                     os.path.join(out_dir, "mixed40", "gt_" + scene))
 cols = ["scene", "column", "stage", "wall_s", "cpu_s", "load1_before", "load1_after", "images", "pairs_matched",
         "pairs_verified", "models", "registered", "points", "median_rot_deg", "median_rel_center", "auc1", "auc3",
-        "auc5", "registered_per_subscene", "machine"]
+        "auc5", "registered_per_subscene", "machine", "focal_error_pct"]
 rows = []
-for scene in ("fountain-P11", "Herz-Jesus-P8", "entry-P10", "mixed40", "lego"):
+scenes = sys.argv[6].split() if len(sys.argv) > 6 and sys.argv[6] else (
+    "fountain-P11", "Herz-Jesus-P8", "entry-P10", "mixed40", "lego")
+for scene in scenes:
     for column in ("colmap", "ours"):
         ws = os.path.join(out_dir, scene, column)
         if not os.path.isfile(os.path.join(ws, "stages.txt")):
@@ -239,7 +251,8 @@ for scene in ("fountain-P11", "Herz-Jesus-P8", "entry-P10", "mixed40", "lego"):
         db = db_stats(os.path.join(ws, "database.db"), 15)
         ms = models(os.path.join(ws, "sparse"))
         best = ms[0][0] if ms else None
-        ev = evaluate(best, os.path.join(data, gts[scene], "gt")) if best and scene in gts else {}
+        gt_dir = os.path.join(data, gts[scene], "gt") if scene in gts else ""
+        ev = evaluate(best, gt_dir) if best and gt_dir else {}
         per = ""
         if scene == "mixed40":
             parts = []
@@ -257,12 +270,13 @@ for scene in ("fountain-P11", "Herz-Jesus-P8", "entry-P10", "mixed40", "lego"):
             w, c, l0, l1 = st[name]
             if name != "image_undistorter":
                 sfm[0] += w; sfm[1] += c
-            rows.append([scene, column, name, "%.1f" % w, "%.1f" % c, l0, l1] + [""] * 12 + [machine])
+            rows.append([scene, column, name, "%.1f" % w, "%.1f" % c, l0, l1] + [""] * 12 + [machine, ""])
         f = lambda k: ("%.4g" % ev[k]) if k in ev else ""
         rows.append([scene, column, "sfm_total", "%.1f" % sfm[0], "%.1f" % sfm[1], "", "", str(db["images"]),
                      str(db["pairs_tried"]), str(db["pairs_verified"]), str(len(ms)), str(len(ms[0][1]) if ms else 0),
                      str(points(best) if best else 0), f("median_rotation_error_deg"),
-                     f("median_relative_center_error"), f("auc1"), f("auc3"), f("auc5"), per, machine])
+                     f("median_relative_center_error"), f("auc1"), f("auc3"), f("auc5"), per, machine,
+                     focal_error(ev, gt_dir) if ev else ""])
 with open(results, "w") as o:
     o.write("\t".join(cols) + "\n")
     for r in rows:
@@ -270,8 +284,8 @@ with open(results, "w") as o:
 print(open(results).read())
 # The markdown table for docs/benchmarks.md: wall / CPU seconds per stage, then the SfM result.
 md = ["| scene | column | SIFT | matching | mapper | SfM total | load (1 min) | pairs matched / verified | "
-      "registered | points | rot. err. (median deg) | centre err. (median, rel.) | AUC@1/3/5 deg |",
-      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+      "registered | points | rot. err. (median deg) | centre err. (median, rel.) | AUC@1/3/5 deg | focal err. (%) |",
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 by = {}
 for r in rows:
     by.setdefault((r[0], r[1]), {})[r[2]] = r
@@ -283,10 +297,10 @@ for (scene, column), st in by.items():
     if t[18]:
         reg += "; " + t[18]
     auc = "/".join(t[15:18]) if t[15] else "-"
-    md.append("| %s | %s | %s | %s | %s | **%s** | %.1f-%.1f | %s / %s | %s | %s | %s | %s | %s |" % (
+    md.append("| %s | %s | %s | %s | %s | **%s** | %.1f-%.1f | %s / %s | %s | %s | %s | %s | %s | %s |" % (
         scene, "COLMAP" if column == "colmap" else "salientgs", ws("feature_extractor"), ws("matcher"),
         ws("mapper"), ws("sfm_total"), min(loads), max(loads), t[8], t[9], reg, t[12], t[13] or "-",
-        t[14] or "-", auc))
+        t[14] or "-", auc, t[20] or "-"))
 open(os.path.join(out_dir, "table.md"), "w").write("\n".join(md) + "\n")
 print("\n".join(md))
 EOF
