@@ -95,6 +95,8 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
                        "passes of the global stages: again with the bundle-adjusted focal when it moved");
   om->AddDefaultOption(s + "rerun_min_focal_change", &o->rerun_min_focal_change,
                        "a focal change by bundle adjustment above this fraction runs the global stages again");
+  om->AddDefaultOption(s + "reresect_inconsistent_views", &o->reresect_inconsistent_views,
+                       "after BA, resect views that agree with none of their pairs");
   om->AddDefaultOption(s + "strict", &o->strict, "a suspect model is an error (exit 1) instead of a warning");
   om->AddDefaultOption(s + "suspect_max_prior_focal_change", &o->suspect_max_prior_focal_change,
                        "suspect: focal this fraction from its prior");

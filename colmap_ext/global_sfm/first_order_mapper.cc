@@ -79,6 +79,29 @@ class StageTimer {
 
 namespace {
 
+// Indices of the registered images with at least min_pairs usable pairs inside
+// the model, none of whose relative rotations is within max_error_deg of the model's poses.
+std::vector<int> InconsistentViews(const ViewGraph& graph, const Reconstruction& model, double max_error_deg,
+                                   int min_pairs) {
+  std::vector<int> num_pairs(graph.images.size(), 0), num_agreeing(graph.images.size(), 0);
+  for (const ImagePair& pair : graph.pairs) {
+    const image_t id1 = graph.images[pair.image_idx1].image_id, id2 = graph.images[pair.image_idx2].image_id;
+    if (!pair.valid_rotation || !model.ExistsImage(id1) || !model.ExistsImage(id2)) continue;
+    const Eigen::Matrix3d R1 = model.GetImage(id1).cam_from_world.rotation.toRotationMatrix();
+    const Eigen::Matrix3d R2 = model.GetImage(id2).cam_from_world.rotation.toRotationMatrix();
+    const bool agrees = RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI <= max_error_deg;
+    for (const int i : {pair.image_idx1, pair.image_idx2}) {
+      ++num_pairs[i];
+      num_agreeing[i] += agrees ? 1 : 0;
+    }
+  }
+  std::vector<int> wrong;
+  for (size_t i = 0; i < graph.images.size(); ++i) {
+    if (num_pairs[i] >= min_pairs && num_agreeing[i] == 0) wrong.push_back(static_cast<int>(i));
+  }
+  return wrong;
+}
+
 // Stages 4-10 on one component's subgraph. Throws salientgs::Error when it fails.
 Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
                                     const RelativeTranslationOptions& relative_translation,
@@ -184,6 +207,27 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     }
     m->num_points = ba.num_points;
     m->mean_reprojection_error = ba.final_mean_error;
+  }
+  if (!options.skip_bundle_adjustment && options.resection.enabled && options.reresect_inconsistent_views) {
+    const std::vector<int> wrong =
+        InconsistentViews(graph, reconstruction, options.suspect_pair_rotation_error, options.suspect_min_view_pairs);
+    if (!wrong.empty()) {
+      StageTimer t("re-resection", s);
+      for (int i : wrong) {
+        LOG(WARNING) << "View " << graph.images[i].name << " agrees with none of its verified pairs after bundle "
+                     << "adjustment: removed and resected";
+        reconstruction.DeleteImage(graph.images[i].image_id);
+        graph.images[i].registered = false;
+      }
+      ResectionSummary rs;
+      RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
+      LOG(INFO) << "Re-resection: " << rs.num_registered << " of " << wrong.size() << " views registered again";
+      BundleAdjustmentSummary ba;
+      RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
+      m->num_points = ba.num_points;
+      m->mean_reprojection_error = ba.final_mean_error;
+      m->num_resected_images += rs.num_registered;
+    }
   }
   m->num_registered_images = static_cast<int>(reconstruction.NumImages());
   THROW_CHECK_MSG(m->num_registered_images >= options.min_num_registered_images,

@@ -66,6 +66,13 @@ struct FirstOrderMapperOptions {
   // passes in all; the last pass's models are returned.
   int max_num_intrinsics_passes = 3;
   double rerun_min_focal_change = 0.02;
+  // After bundle adjustment, a view with at least suspect_min_view_pairs pairs
+  // in the model none of which agrees with its pose (within
+  // suspect_pair_rotation_error) is removed and resected (stage 9b against the
+  // adjusted points), then the model is adjusted again; one that resection
+  // cannot place stays out. A global stage can place a view wrongly when all
+  // its pairs are weak, and resection does not depend on them.
+  bool reresect_inconsistent_views = true;
 
   // Suspect-model checks, run on the returned models (see SuspectModelChecks).
   // strict: a suspect model is an error (RunFirstOrderMappingComponents throws

@@ -102,6 +102,27 @@ void Reconstruction::DeletePoint3D(point3D_t point3D_id) {
   ++num_deleted_in_order_;
 }
 
+void Reconstruction::DeleteImage(image_t image_id, size_t min_track_length) {
+  const auto it = images_.find(image_id);
+  if (it == images_.end()) THROW_ERROR("The model has no image with id " << image_id);
+  std::vector<point3D_t> emptied;
+  for (const Point2D& p : it->second.points2D) {
+    if (!p.HasPoint3D()) continue;
+    const auto point = points3D_.find(p.point3D_id);
+    if (point == points3D_.end()) continue;
+    std::vector<TrackElement>& track = point->second.track;
+    track.erase(std::remove_if(track.begin(), track.end(),
+                               [image_id](const TrackElement& e) { return e.image_id == image_id; }),
+                track.end());
+    if (track.size() < min_track_length) emptied.push_back(p.point3D_id);
+  }
+  images_.erase(it);
+  image_order_.erase(std::find(image_order_.begin(), image_order_.end(), image_id));
+  std::sort(emptied.begin(), emptied.end());
+  emptied.erase(std::unique(emptied.begin(), emptied.end()), emptied.end());
+  for (const point3D_t id : emptied) DeletePoint3D(id);
+}
+
 void Reconstruction::CompactPoint3DOrder() const {
   point3D_order_.erase(std::remove_if(point3D_order_.begin(), point3D_order_.end(),
                                       [this](point3D_t id) { return points3D_.count(id) == 0; }),

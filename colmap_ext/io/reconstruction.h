@@ -81,6 +81,9 @@ class Reconstruction {
   void LinkTrack(point3D_t point3D_id);
   // Removes the point and clears its observations in the images.
   void DeletePoint3D(point3D_t point3D_id);
+  // Removes the image and its observations; points left with fewer than
+  // min_track_length observations are deleted. The camera stays.
+  void DeleteImage(image_t image_id, size_t min_track_length = 2);
 
   // Ids in insertion order.
   const std::vector<camera_t>& CameraIds() const { return camera_order_; }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "tests/colmap_ext/io/io_test_utils.h"
@@ -201,6 +203,22 @@ TEST(Reconstruction, DeleteKeepsOrderAndClearsObservations) {
   EXPECT_EQ(rec.Point3DIds(), ids);
   EXPECT_THROW(rec.AddPoint3D(p, victim), Error);
   EXPECT_GT(rec.AddPoint3D(p), ids[ids.size() - 2]);
+}
+
+TEST(Reconstruction, DeleteImageRemovesItsObservationsAndShortTracks) {
+  Reconstruction rec = MakeSyntheticReconstruction();
+  const image_t victim = rec.ImageIds()[1];
+  const size_t num_images = rec.NumImages();
+  rec.DeleteImage(victim);
+  EXPECT_FALSE(rec.ExistsImage(victim));
+  EXPECT_EQ(rec.NumImages(), num_images - 1);
+  EXPECT_EQ(std::count(rec.ImageIds().begin(), rec.ImageIds().end(), victim), 0);
+  for (const auto& [id, point] : rec.Points3D()) {
+    EXPECT_GE(point.track.size(), 2u);
+    for (const TrackElement& e : point.track) EXPECT_NE(e.image_id, victim);
+  }
+  EXPECT_NO_THROW(rec.Verify());
+  EXPECT_THROW(rec.DeleteImage(victim), Error);
 }
 
 TEST(Reconstruction, VerifyFindsInconsistencies) {
