@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "colmap_ext/global_sfm/geometry.h"
+#include "colmap_ext/global_sfm/graph_utils.h"
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
@@ -79,27 +80,55 @@ class StageTimer {
 
 namespace {
 
-// Indices of the registered images with at least min_pairs usable pairs inside
-// the model, none of whose relative rotations is within max_error_deg of the model's poses.
-std::vector<int> InconsistentViews(const ViewGraph& graph, const Reconstruction& model, double max_error_deg,
-                                   int min_pairs) {
-  std::vector<int> num_pairs(graph.images.size(), 0), num_agreeing(graph.images.size(), 0);
+// A verified pair's relative rotation (stage 3), for the consistency checks of the final poses.
+struct PairRotation {
+  image_t image_id1, image_id2;
+  Eigen::Matrix3d rotation;  // cam2_from_cam1
+  int num_inliers;
+};
+
+std::vector<PairRotation> UsablePairRotations(const ViewGraph& graph) {
+  std::vector<PairRotation> rotations;
   for (const ImagePair& pair : graph.pairs) {
-    const image_t id1 = graph.images[pair.image_idx1].image_id, id2 = graph.images[pair.image_idx2].image_id;
-    if (!pair.valid_rotation || !model.ExistsImage(id1) || !model.ExistsImage(id2)) continue;
-    const Eigen::Matrix3d R1 = model.GetImage(id1).cam_from_world.rotation.toRotationMatrix();
-    const Eigen::Matrix3d R2 = model.GetImage(id2).cam_from_world.rotation.toRotationMatrix();
-    const bool agrees = RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI <= max_error_deg;
-    for (const int i : {pair.image_idx1, pair.image_idx2}) {
-      ++num_pairs[i];
-      num_agreeing[i] += agrees ? 1 : 0;
-    }
+    if (!pair.valid_rotation) continue;
+    rotations.push_back({graph.images[pair.image_idx1].image_id, graph.images[pair.image_idx2].image_id,
+                         pair.rotation, pair.num_inliers});
   }
-  std::vector<int> wrong;
-  for (size_t i = 0; i < graph.images.size(); ++i) {
-    if (num_pairs[i] >= min_pairs && num_agreeing[i] == 0) wrong.push_back(static_cast<int>(i));
+  return rotations;
+}
+
+double PairRotationError(const PairRotation& pair, const Reconstruction& model) {
+  const Eigen::Matrix3d R1 = model.GetImage(pair.image_id1).cam_from_world.rotation.toRotationMatrix();
+  const Eigen::Matrix3d R2 = model.GetImage(pair.image_id2).cam_from_world.rotation.toRotationMatrix();
+  return RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI;
+}
+
+// The images of the model with at least min_pairs pairs in it that lie outside
+// the largest set of images joined by pairs agreeing (within max_error_deg)
+// with the model's poses: a view, or a group of views agreeing only among
+// themselves, placed apart from the rest. Sorted ids.
+std::vector<image_t> ViewsOutsideAgreeingCore(const std::vector<PairRotation>& pairs, const Reconstruction& model,
+                                              double max_error_deg, int min_pairs) {
+  const std::vector<image_t>& ids = model.ImageIds();
+  std::map<image_t, int> index;
+  for (size_t i = 0; i < ids.size(); ++i) index[ids[i]] = static_cast<int>(i);
+  std::vector<std::pair<int, int>> agreeing;
+  std::vector<int> num_pairs(ids.size(), 0);
+  for (const PairRotation& pair : pairs) {
+    const auto i1 = index.find(pair.image_id1), i2 = index.find(pair.image_id2);
+    if (i1 == index.end() || i2 == index.end()) continue;
+    ++num_pairs[i1->second];
+    ++num_pairs[i2->second];
+    if (PairRotationError(pair, model) <= max_error_deg) agreeing.emplace_back(i1->second, i2->second);
   }
-  return wrong;
+  std::vector<char> core;
+  LargestComponent(static_cast<int>(ids.size()), agreeing, std::vector<char>(ids.size(), 1), &core);
+  std::vector<image_t> outside;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (!core[i] && num_pairs[i] >= min_pairs) outside.push_back(ids[i]);
+  }
+  std::sort(outside.begin(), outside.end());
+  return outside;
 }
 
 // Stages 4-10 on one component's subgraph. Throws salientgs::Error when it fails.
@@ -185,7 +214,13 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
   if (options.resection.enabled) {
     StageTimer t("resection", s);
     ResectionSummary rs;
+    std::vector<char> was_registered;
+    for (const SfmImage& image : graph.images) was_registered.push_back(image.registered);
     RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
+    for (size_t i = 0; i < graph.images.size(); ++i) {
+      if (graph.images[i].registered && !was_registered[i]) m->resected_image_ids.push_back(graph.images[i].image_id);
+    }
+    std::sort(m->resected_image_ids.begin(), m->resected_image_ids.end());
     if (rs.num_candidates > 0) {
       LOG(INFO) << "Resection: " << rs.num_registered << " of " << rs.num_candidates
                 << " left-over images registered, " << rs.num_observations_added << " observations added";
@@ -209,18 +244,32 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     m->mean_reprojection_error = ba.final_mean_error;
   }
   if (!options.skip_bundle_adjustment && options.resection.enabled && options.reresect_inconsistent_views) {
-    const std::vector<int> wrong =
-        InconsistentViews(graph, reconstruction, options.suspect_pair_rotation_error, options.suspect_min_view_pairs);
+    const std::vector<image_t> wrong_ids =
+        ViewsOutsideAgreeingCore(UsablePairRotations(graph), reconstruction, options.suspect_pair_rotation_error,
+                                 options.suspect_min_view_pairs);
+    // Resection needs the rest of the model: a core smaller than the views apart says nothing.
+    std::vector<int> wrong;
+    if (2 * wrong_ids.size() < reconstruction.NumImages()) {
+      for (int i = 0; i < static_cast<int>(graph.images.size()); ++i) {
+        if (std::binary_search(wrong_ids.begin(), wrong_ids.end(), graph.images[i].image_id)) wrong.push_back(i);
+      }
+    }
     if (!wrong.empty()) {
       StageTimer t("re-resection", s);
       for (int i : wrong) {
-        LOG(WARNING) << "View " << graph.images[i].name << " agrees with none of its verified pairs after bundle "
-                     << "adjustment: removed and resected";
+        LOG(WARNING) << "View " << graph.images[i].name << " is placed apart from the views its verified pairs "
+                     << "agree with after bundle adjustment: removed and resected";
         reconstruction.DeleteImage(graph.images[i].image_id);
         graph.images[i].registered = false;
       }
       ResectionSummary rs;
+      std::vector<char> was_registered;
+      for (const SfmImage& image : graph.images) was_registered.push_back(image.registered);
       RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
+      for (size_t i = 0; i < graph.images.size(); ++i) {
+        if (graph.images[i].registered && !was_registered[i]) m->resected_image_ids.push_back(graph.images[i].image_id);
+      }
+      std::sort(m->resected_image_ids.begin(), m->resected_image_ids.end());
       LOG(INFO) << "Re-resection: " << rs.num_registered << " of " << wrong.size() << " views registered again";
       BundleAdjustmentSummary ba;
       RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
@@ -273,15 +322,24 @@ std::vector<image_t> AttachLeftOverImages(const ViewGraph& graph, int min_num_ma
 
 namespace {
 
-// A verified pair's relative rotation (stage 3), for the consistency check of the final poses.
-struct PairRotation {
-  image_t image_id1, image_id2;
-  Eigen::Matrix3d rotation;  // cam2_from_cam1
-  int num_inliers;
-};
+// Whether the focal vote of a group was refused because too few of its pairs
+// constrain the focal. Cameras aimed at one centre from about one distance
+// (orbits, turntables) make it so; there a free principal point is just as
+// poorly determined (shifting it and turning every camera about the object
+// nearly cancel), and the bundle adjustment's test frees it by chance.
+bool FocalDegenerate(const FirstOrderMapperOptions& options, const std::vector<CameraGroupSummary>& groups) {
+  for (const CameraGroupSummary& c : groups) {
+    if (c.focal.source == FocalEstimate::Source::kDatabase && c.focal.num_pairs > 0 &&
+        c.focal.num_informative_pairs <
+            options.intrinsics.focal_min_informative_fraction * static_cast<double>(c.focal.num_pairs)) {
+      return true;
+    }
+  }
+  return false;
+}
 
 // Stages 1-10 once with the given intrinsics options.
-std::vector<Reconstruction> MapOnePass(const std::string& database_path, const FirstOrderMapperOptions& options,
+std::vector<Reconstruction> MapOnePass(const std::string& database_path, FirstOrderMapperOptions options,
                                        FirstOrderMapperSummary& s, std::vector<PairRotation>* pair_rotations) {
   Timer total;
   std::string device = options.device;
@@ -333,6 +391,12 @@ std::vector<Reconstruction> MapOnePass(const std::string& database_path, const F
       c.distortion_rejected = group.distortion_rejected;
       s.camera_groups.push_back(c);
     }
+    if (FocalDegenerate(options, s.camera_groups) && options.bundle_adjustment.principal_point == "auto") {
+      LOG(INFO) << "Bundle adjustment keeps the principal point fixed: the capture is near the two-view focal "
+                   "degeneracy (cameras aimed at one centre), where a free principal point trades against the "
+                   "rotations";
+      options.bundle_adjustment.principal_point = "fixed";
+    }
   }
   std::vector<std::vector<Eigen::Vector3d>> bearings;
   {
@@ -341,13 +405,7 @@ std::vector<Reconstruction> MapOnePass(const std::string& database_path, const F
     RelativePoseSummary rp;
     EstimateRelativePoses(options.relative_pose, bearings, &graph, &rp);
     const int valid = rp.num_valid;
-    pair_rotations->clear();
-    for (const ImagePair& pair : graph.pairs) {
-      if (!pair.valid_rotation) continue;
-      pair_rotations->push_back(
-          {graph.images[pair.image_idx1].image_id, graph.images[pair.image_idx2].image_id, pair.rotation,
-                               pair.num_inliers});
-    }
+    *pair_rotations = UsablePairRotations(graph);
     LOG(INFO) << valid << " of " << graph.pairs.size() << " pairs have a usable relative rotation ("
               << rp.num_refined << " gained supporters in the calibrated refinement, " << rp.num_replaced
               << " replaced by a better supported start)";
@@ -503,17 +561,9 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
   }
   // Rotation consistency of the verified pairs inside the largest model.
   s->num_checked_pairs = s->num_disagreeing_pairs = 0;
-  std::map<image_t, std::pair<int, int>> view_pairs;  // image -> (pairs, agreeing pairs), every pair
   for (const PairRotation& pair : pair_rotations) {
     if (!model.ExistsImage(pair.image_id1) || !model.ExistsImage(pair.image_id2)) continue;
-    const Eigen::Matrix3d R1 = model.GetImage(pair.image_id1).cam_from_world.rotation.toRotationMatrix();
-    const Eigen::Matrix3d R2 = model.GetImage(pair.image_id2).cam_from_world.rotation.toRotationMatrix();
-    const double error = RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI;
-    const bool agrees = error <= options.suspect_pair_rotation_error;
-    for (const image_t id : {pair.image_id1, pair.image_id2}) {
-      ++view_pairs[id].first;
-      view_pairs[id].second += agrees ? 1 : 0;
-    }
+    const bool agrees = PairRotationError(pair, model) <= options.suspect_pair_rotation_error;
     if (pair.num_inliers < options.suspect_min_pair_inliers) continue;
     ++s->num_checked_pairs;
     s->num_disagreeing_pairs += agrees ? 0 : 1;
@@ -529,16 +579,19 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
   }
   // A view that agrees with none of its (several) pairs is placed wrongly, however
   // consistent the rest of the model: its pairs see it from elsewhere.
-  std::ostringstream views;
-  int num_wrong_views = 0;
-  for (const auto& [id, counts] : view_pairs) {
-    if (counts.first < options.suspect_min_view_pairs || counts.second > 0) continue;
-    views << (num_wrong_views++ ? ", " : "") << model.GetImage(id).name << " (" << counts.first << " pairs)";
+  // Resected views are left out: their poses come from 2D-3D matches, usually because their pairs were too weak.
+  std::vector<image_t> apart;
+  const std::vector<image_t>& resected = s->models.front().resected_image_ids;
+  for (const image_t id : ViewsOutsideAgreeingCore(pair_rotations, model, options.suspect_pair_rotation_error,
+                                                   options.suspect_min_view_pairs)) {
+    if (!std::binary_search(resected.begin(), resected.end(), id)) apart.push_back(id);
   }
-  if (num_wrong_views > 0) {
+  if (!apart.empty()) {
     std::ostringstream ss;
-    ss << num_wrong_views << " view(s) of the largest model agree with none of their verified pairs (within "
-       << options.suspect_pair_rotation_error << " deg), their poses are probably wrong: " << views.str();
+    ss << apart.size() << " view(s) of the largest model lie apart from the views whose verified pairs agree with "
+       << "the poses (within " << options.suspect_pair_rotation_error << " deg), their poses are probably wrong:";
+    for (size_t k = 0; k < apart.size() && k < 20; ++k) ss << (k ? ", " : " ") << model.GetImage(apart[k]).name;
+    if (apart.size() > 20) ss << ", ...";
     reasons.push_back(ss.str());
   }
   const int largest = static_cast<int>(model.NumImages());
@@ -587,6 +640,10 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
     }
     if (pass == 1) {
       for (const CameraGroupSummary& c : pass_summary.camera_groups) distortion_rejected.push_back(c.distortion_rejected);
+      // Later passes fix the focal, so the degeneracy is known from this one only.
+      if (FocalDegenerate(options, pass_summary.camera_groups) && options.bundle_adjustment.principal_point == "auto") {
+        pass_options.bundle_adjustment.principal_point = "fixed";
+      }
     }
     s = std::move(pass_summary);
     s.num_intrinsics_passes = pass;

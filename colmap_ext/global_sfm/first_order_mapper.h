@@ -121,6 +121,7 @@ struct FirstOrderModelSummary {
   int num_component_images = 0;  // images of its view-graph component
   int num_registered_images = 0;
   int num_resected_images = 0;  // of the registered ones
+  std::vector<image_t> resected_image_ids;  // sorted: poses from 2D-3D matches, not from the pairs
   size_t num_tracks = 0;
   size_t num_points = 0;
   double mean_reprojection_error = 0;
