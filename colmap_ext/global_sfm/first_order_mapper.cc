@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <sstream>
 
 #include "colmap_ext/global_sfm/geometry.h"
@@ -369,6 +370,13 @@ std::vector<Reconstruction> MapOnePass(const std::string& database_path, FirstOr
     THROW_CHECK_MSG(read.num_images >= 2, "the database " << database_path << " has fewer than two images");
     THROW_CHECK_MSG(!graph.pairs.empty(), "the database " << database_path
                                                           << " has no usable verified image pairs (run a matcher first)");
+    std::vector<int> all_pairs(graph.pairs.size());
+    std::iota(all_pairs.begin(), all_pairs.end(), 0);
+    s.verified_components.clear();
+    for (const std::vector<int>& component : ImageComponents(graph, all_pairs)) {
+      s.verified_components.emplace_back();
+      for (int i : component) s.verified_components.back().push_back(graph.images[i].image_id);
+    }
   }
   {
     StageTimer t("distortion + F/H re-fit", &s);
@@ -595,11 +603,22 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
     reasons.push_back(ss.str());
   }
   const int largest = static_cast<int>(model.NumImages());
-  const double min_registered = options.suspect_min_registered_fraction * s->num_images;
-  if (s->num_registered_images < min_registered || largest < min_registered) {
+  // The scene of the largest model: the verified-pair component holding most of its images.
+  size_t scene_size = 0, best_overlap = 0;
+  for (const std::vector<image_t>& component : s->verified_components) {
+    size_t overlap = 0;
+    for (const image_t id : component) overlap += model.ExistsImage(id) ? 1 : 0;
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      scene_size = component.size();
+    }
+  }
+  const double min_fraction = options.suspect_min_registered_fraction;
+  if (s->num_registered_images < min_fraction * s->num_images || largest < min_fraction * scene_size) {
     std::ostringstream ss;
     ss << "few views registered: " << s->num_registered_images << " of " << s->num_images << " in "
-       << models.size() << " model(s), " << largest << " in the largest";
+       << models.size() << " model(s), " << largest << " in the largest, of the " << scene_size
+       << " its verified pairs connect";
     reasons.push_back(ss.str());
   }
 }

@@ -98,7 +98,9 @@ struct FirstOrderMapperOptions {
   // as probably wrong.
   int suspect_min_view_pairs = 4;
   // Suspect when fewer than this fraction of the images is registered (all
-  // models together) or the largest model holds less than it.
+  // models together), or the largest model holds less than this fraction of
+  // the images its verified pairs connect (several scenes in one collection
+  // are not suspect; one scene split by the mapper is).
   double suspect_min_registered_fraction = 0.9;
 
   bool Check() const;
@@ -149,6 +151,9 @@ struct FirstOrderMapperSummary {
   // whose relative rotation is more than suspect_pair_rotation_error off the final poses.
   int num_checked_pairs = 0;
   int num_disagreeing_pairs = 0;
+  // Images (ids) of each connected component of the verified pairs as read,
+  // before any pair is dropped: the scenes of the collection.
+  std::vector<std::vector<image_t>> verified_components;
   // One line per reason the model is suspect (empty: none); also logged as warnings.
   std::vector<std::string> suspect_reasons;
 };
