@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -108,6 +109,7 @@ TEST(OrbitCapture, RecoversTheFocalAndEveryRotation) {
   const double true_focal = run->scene.ground_truth.GetCamera(1).MeanFocalLength();
   ASSERT_EQ(model.NumCameras(), 1u);
   const double focal = model.Cameras().begin()->second.MeanFocalLength();
+  std::cout << "orbit: " << eval.ToJson() << ", true focal " << true_focal << std::endl;
   EXPECT_EQ(eval.num_registered, OrbitSceneOptions().num_views);
   EXPECT_NEAR(focal, true_focal, 0.02 * true_focal);
   EXPECT_LT(eval.max_rotation_error, 0.5);
