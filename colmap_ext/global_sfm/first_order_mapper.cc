@@ -4,11 +4,17 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <numeric>
 #include <sstream>
 
+#include "colmap_ext/global_sfm/geometry.h"
+#include "colmap_ext/global_sfm/graph_utils.h"
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
@@ -29,6 +35,19 @@ bool FirstOrderMapperOptions::Check() const {
   CHECK_OPTION_GE(max_num_models, 1);
   if (!CheckSfmDevice(device)) return false;
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
+  CHECK_OPTION_GE(max_num_intrinsics_passes, 1);
+  CHECK_OPTION_GT(rerun_min_focal_change, 0.0);
+  CHECK_OPTION_GT(suspect_max_prior_focal_change, 0.0);
+  CHECK_OPTION_GT(suspect_min_fov, 0.0);
+  CHECK_OPTION_LT(suspect_min_fov, suspect_max_fov);
+  CHECK_OPTION_LT(suspect_max_fov, 180.0);
+  CHECK_OPTION_GT(suspect_pair_rotation_error, 0.0);
+  CHECK_OPTION_GE(suspect_min_pair_inliers, 0);
+  CHECK_OPTION_GE(suspect_min_view_pairs, 1);
+  CHECK_OPTION_GE(suspect_max_disagreeing_fraction, 0.0);
+  CHECK_OPTION_LE(suspect_max_disagreeing_fraction, 1.0);
+  CHECK_OPTION_GE(suspect_min_registered_fraction, 0.0);
+  CHECK_OPTION_LE(suspect_min_registered_fraction, 1.0);
   return true;
 }
 
@@ -61,6 +80,57 @@ class StageTimer {
 }  // namespace
 
 namespace {
+
+// A verified pair's relative rotation (stage 3), for the consistency checks of the final poses.
+struct PairRotation {
+  image_t image_id1, image_id2;
+  Eigen::Matrix3d rotation;  // cam2_from_cam1
+  int num_inliers;
+};
+
+std::vector<PairRotation> UsablePairRotations(const ViewGraph& graph) {
+  std::vector<PairRotation> rotations;
+  for (const ImagePair& pair : graph.pairs) {
+    if (!pair.valid_rotation) continue;
+    rotations.push_back({graph.images[pair.image_idx1].image_id, graph.images[pair.image_idx2].image_id,
+                         pair.rotation, pair.num_inliers});
+  }
+  return rotations;
+}
+
+double PairRotationError(const PairRotation& pair, const Reconstruction& model) {
+  const Eigen::Matrix3d R1 = model.GetImage(pair.image_id1).cam_from_world.rotation.toRotationMatrix();
+  const Eigen::Matrix3d R2 = model.GetImage(pair.image_id2).cam_from_world.rotation.toRotationMatrix();
+  return RotationAngle(pair.rotation.transpose() * R2 * R1.transpose()) * 180.0 / M_PI;
+}
+
+// The images of the model with at least min_pairs pairs in it that lie outside
+// the largest set of images joined by pairs agreeing (within max_error_deg)
+// with the model's poses: a view, or a group of views agreeing only among
+// themselves, placed apart from the rest. Sorted ids.
+std::vector<image_t> ViewsOutsideAgreeingCore(const std::vector<PairRotation>& pairs, const Reconstruction& model,
+                                              double max_error_deg, int min_pairs) {
+  const std::vector<image_t>& ids = model.ImageIds();
+  std::map<image_t, int> index;
+  for (size_t i = 0; i < ids.size(); ++i) index[ids[i]] = static_cast<int>(i);
+  std::vector<std::pair<int, int>> agreeing;
+  std::vector<int> num_pairs(ids.size(), 0);
+  for (const PairRotation& pair : pairs) {
+    const auto i1 = index.find(pair.image_id1), i2 = index.find(pair.image_id2);
+    if (i1 == index.end() || i2 == index.end()) continue;
+    ++num_pairs[i1->second];
+    ++num_pairs[i2->second];
+    if (PairRotationError(pair, model) <= max_error_deg) agreeing.emplace_back(i1->second, i2->second);
+  }
+  std::vector<char> core;
+  LargestComponent(static_cast<int>(ids.size()), agreeing, std::vector<char>(ids.size(), 1), &core);
+  std::vector<image_t> outside;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (!core[i] && num_pairs[i] >= min_pairs) outside.push_back(ids[i]);
+  }
+  std::sort(outside.begin(), outside.end());
+  return outside;
+}
 
 // Stages 4-10 on one component's subgraph. Throws salientgs::Error when it fails.
 Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
@@ -145,7 +215,13 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
   if (options.resection.enabled) {
     StageTimer t("resection", s);
     ResectionSummary rs;
+    std::vector<char> was_registered;
+    for (const SfmImage& image : graph.images) was_registered.push_back(image.registered);
     RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
+    for (size_t i = 0; i < graph.images.size(); ++i) {
+      if (graph.images[i].registered && !was_registered[i]) m->resected_image_ids.push_back(graph.images[i].image_id);
+    }
+    std::sort(m->resected_image_ids.begin(), m->resected_image_ids.end());
     if (rs.num_candidates > 0) {
       LOG(INFO) << "Resection: " << rs.num_registered << " of " << rs.num_candidates
                 << " left-over images registered, " << rs.num_observations_added << " observations added";
@@ -167,6 +243,41 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     }
     m->num_points = ba.num_points;
     m->mean_reprojection_error = ba.final_mean_error;
+  }
+  if (!options.skip_bundle_adjustment && options.resection.enabled && options.reresect_inconsistent_views) {
+    const std::vector<image_t> wrong_ids =
+        ViewsOutsideAgreeingCore(UsablePairRotations(graph), reconstruction, options.suspect_pair_rotation_error,
+                                 options.suspect_min_view_pairs);
+    // Resection needs the rest of the model: a core smaller than the views apart says nothing.
+    std::vector<int> wrong;
+    if (2 * wrong_ids.size() < reconstruction.NumImages()) {
+      for (int i = 0; i < static_cast<int>(graph.images.size()); ++i) {
+        if (std::binary_search(wrong_ids.begin(), wrong_ids.end(), graph.images[i].image_id)) wrong.push_back(i);
+      }
+    }
+    if (!wrong.empty()) {
+      StageTimer t("re-resection", s);
+      for (int i : wrong) {
+        LOG(WARNING) << "View " << graph.images[i].name << " is placed apart from the views its verified pairs "
+                     << "agree with after bundle adjustment: removed and resected";
+        reconstruction.DeleteImage(graph.images[i].image_id);
+        graph.images[i].registered = false;
+      }
+      ResectionSummary rs;
+      std::vector<char> was_registered;
+      for (const SfmImage& image : graph.images) was_registered.push_back(image.registered);
+      RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
+      for (size_t i = 0; i < graph.images.size(); ++i) {
+        if (graph.images[i].registered && !was_registered[i]) m->resected_image_ids.push_back(graph.images[i].image_id);
+      }
+      std::sort(m->resected_image_ids.begin(), m->resected_image_ids.end());
+      LOG(INFO) << "Re-resection: " << rs.num_registered << " of " << wrong.size() << " views registered again";
+      BundleAdjustmentSummary ba;
+      RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
+      m->num_points = ba.num_points;
+      m->mean_reprojection_error = ba.final_mean_error;
+      m->num_resected_images += rs.num_registered;
+    }
   }
   m->num_registered_images = static_cast<int>(reconstruction.NumImages());
   THROW_CHECK_MSG(m->num_registered_images >= options.min_num_registered_images,
@@ -210,19 +321,27 @@ std::vector<image_t> AttachLeftOverImages(const ViewGraph& graph, int min_num_ma
 
 }  // namespace
 
-std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
-                                                           const FirstOrderMapperOptions& options,
-                                                           FirstOrderMapperSummary* summary) {
-  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
-  FirstOrderMapperSummary local;
-  FirstOrderMapperSummary& s = summary ? *summary : local;
-  s = FirstOrderMapperSummary();
-  // The thread count is the caller's again when the mapper returns (or throws).
-  struct OmpThreadsRestorer {
-    int saved = omp_get_max_threads();
-    ~OmpThreadsRestorer() { omp_set_num_threads(saved); }
-  } restore_threads;
-  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
+namespace {
+
+// Whether the focal vote of a group was refused because too few of its pairs
+// constrain the focal. Cameras aimed at one centre from about one distance
+// (orbits, turntables) make it so; there a free principal point is just as
+// poorly determined (shifting it and turning every camera about the object
+// nearly cancel), and the bundle adjustment's test frees it by chance.
+bool FocalDegenerate(const FirstOrderMapperOptions& options, const std::vector<CameraGroupSummary>& groups) {
+  for (const CameraGroupSummary& c : groups) {
+    if (c.focal.source == FocalEstimate::Source::kDatabase && c.focal.num_pairs > 0 &&
+        c.focal.num_informative_pairs <
+            options.intrinsics.focal_min_informative_fraction * static_cast<double>(c.focal.num_pairs)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Stages 1-10 once with the given intrinsics options.
+std::vector<Reconstruction> MapOnePass(const std::string& database_path, FirstOrderMapperOptions options,
+                                       FirstOrderMapperSummary& s, std::vector<PairRotation>* pair_rotations) {
   Timer total;
   const std::string& device = options.device;
   const bool use_cuda = UseCudaForSfm(device);
@@ -247,6 +366,13 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
     THROW_CHECK_MSG(read.num_images >= 2, "the database " << database_path << " has fewer than two images");
     THROW_CHECK_MSG(!graph.pairs.empty(), "the database " << database_path
                                                           << " has no usable verified image pairs (run a matcher first)");
+    std::vector<int> all_pairs(graph.pairs.size());
+    std::iota(all_pairs.begin(), all_pairs.end(), 0);
+    s.verified_components.clear();
+    for (const std::vector<int>& component : ImageComponents(graph, all_pairs)) {
+      s.verified_components.emplace_back();
+      for (int i : component) s.verified_components.back().push_back(graph.images[i].image_id);
+    }
   }
   {
     StageTimer t("distortion + F/H re-fit", &s);
@@ -254,16 +380,39 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   }
   {
     StageTimer t("focal length", &s);
-    EstimateFocalLengths(options.intrinsics, &graph);
+    const std::vector<FocalEstimate> focal = EstimateFocalLengths(options.intrinsics, &graph);
+    s.camera_groups.clear();
+    for (size_t g = 0; g < graph.groups.size(); ++g) {
+      const CameraGroup& group = graph.groups[g];
+      CameraGroupSummary c;
+      c.camera_id = group.camera_id;
+      c.num_images = static_cast<int>(group.image_idxs.size());
+      c.db_focal_length = group.db_focal_length;
+      c.has_prior_focal_length = group.has_prior_focal_length;
+      c.initial_focal_length = group.focal_length;
+      c.focal = focal[g];
+      c.alpha = group.alpha;
+      c.distortion_rejected = group.distortion_rejected;
+      s.camera_groups.push_back(c);
+    }
+    if (FocalDegenerate(options, s.camera_groups) && options.bundle_adjustment.principal_point == "auto") {
+      LOG(INFO) << "Bundle adjustment keeps the principal point fixed: the capture is near the two-view focal "
+                   "degeneracy (cameras aimed at one centre), where a free principal point trades against the "
+                   "rotations";
+      options.bundle_adjustment.principal_point = "fixed";
+    }
   }
   std::vector<std::vector<Eigen::Vector3d>> bearings;
   {
     StageTimer t("relative rotations", &s);
     bearings = ComputeBearings(graph);
-    EstimateRelativePoses(options.relative_pose, bearings, &graph);
-    int valid = 0;
-    for (const ImagePair& pair : graph.pairs) valid += pair.valid_rotation ? 1 : 0;
-    LOG(INFO) << valid << " of " << graph.pairs.size() << " pairs have a usable relative rotation";
+    RelativePoseSummary rp;
+    EstimateRelativePoses(options.relative_pose, bearings, &graph, &rp);
+    const int valid = rp.num_valid;
+    *pair_rotations = UsablePairRotations(graph);
+    LOG(INFO) << valid << " of " << graph.pairs.size() << " pairs have a usable relative rotation ("
+              << rp.num_refined << " gained supporters in the calibrated refinement, " << rp.num_replaced
+              << " replaced by a better supported start)";
     THROW_CHECK_MSG(valid > 0, "no image pair of " << database_path << " gives a usable relative pose (degenerate input)");
   }
   // Components as rotation averaging sees them at its last inlier threshold
@@ -363,6 +512,10 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   }
   s.mean_reprojection_error = num_observations > 0 ? error_sum / num_observations : 0.0;
   s.total_seconds = total.ElapsedSeconds();
+  for (CameraGroupSummary& c : s.camera_groups) {
+    const auto camera = reconstructions.front().Cameras().find(c.camera_id);
+    c.final_focal_length = camera != reconstructions.front().Cameras().end() ? camera->second.params[0] : 0.0;
+  }
   if (s.num_registered_images < s.num_images) {
     LOG(WARNING) << s.num_images - s.num_registered_images << " of " << s.num_images << " images are not registered";
   }
@@ -370,6 +523,188 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
             << s.num_resected_images << " by resection) in "
             << reconstructions.size() << " model(s), " << s.num_points << " points, in " << s.total_seconds << " s";
   return reconstructions;
+}
+
+double FovDegrees(double width, double focal) { return 2.0 * std::atan(0.5 * width / focal) * 180.0 / M_PI; }
+
+// Fills s->suspect_reasons (and the pair counts) for the returned models.
+void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector<Reconstruction>& models,
+                       const std::vector<PairRotation>& pair_rotations, FirstOrderMapperSummary* s) {
+  std::vector<std::string>& reasons = s->suspect_reasons;
+  reasons.clear();
+  const Reconstruction& model = models.front();
+  for (const CameraGroupSummary& c : s->camera_groups) {
+    const auto it = model.Cameras().find(c.camera_id);
+    if (it == model.Cameras().end()) continue;
+    const Camera& camera = it->second;
+    const double focal = camera.params[0];
+    const double fov = FovDegrees(static_cast<double>(camera.width), focal);
+    std::ostringstream ss;
+    ss.precision(4);
+    if (fov < options.suspect_min_fov || fov > options.suspect_max_fov) {
+      ss << "camera " << c.camera_id << ": focal length " << focal << " px gives an implausible horizontal FOV of "
+         << fov << " deg (plausible: " << options.suspect_min_fov << "-" << options.suspect_max_fov << ")";
+    } else if (c.has_prior_focal_length &&
+               std::abs(focal / c.db_focal_length - 1.0) > options.suspect_max_prior_focal_change) {
+      ss << "camera " << c.camera_id << ": focal length " << focal << " px is "
+         << 100.0 * std::abs(focal / c.db_focal_length - 1.0) << " % from its prior " << c.db_focal_length << " px";
+    } else if (std::abs(focal / c.initial_focal_length - 1.0) > options.rerun_min_focal_change &&
+               s->num_intrinsics_passes >= options.max_num_intrinsics_passes &&
+               options.max_num_intrinsics_passes > 1) {
+      ss << "camera " << c.camera_id << ": the focal length did not settle (" << c.initial_focal_length << " px in the "
+         << "global stages of the last pass, " << focal << " px after its bundle adjustment)";
+    }
+    const double margin = options.intrinsics.distortion_bound_margin *
+                          (options.intrinsics.max_alpha - options.intrinsics.min_alpha);
+    if (c.alpha != 0 && (c.alpha < options.intrinsics.min_alpha + margin ||
+                         c.alpha > options.intrinsics.max_alpha - margin)) {
+      if (!ss.str().empty()) ss << "; ";
+      ss << "camera " << c.camera_id << ": division distortion alpha " << c.alpha << " at a bound of the search range";
+    }
+    if (!ss.str().empty()) reasons.push_back(ss.str());
+  }
+  // Rotation consistency of the verified pairs inside the largest model.
+  s->num_checked_pairs = s->num_disagreeing_pairs = 0;
+  for (const PairRotation& pair : pair_rotations) {
+    if (!model.ExistsImage(pair.image_id1) || !model.ExistsImage(pair.image_id2)) continue;
+    const bool agrees = PairRotationError(pair, model) <= options.suspect_pair_rotation_error;
+    if (pair.num_inliers < options.suspect_min_pair_inliers) continue;
+    ++s->num_checked_pairs;
+    s->num_disagreeing_pairs += agrees ? 0 : 1;
+  }
+  if (s->num_checked_pairs > 0 &&
+      s->num_disagreeing_pairs > options.suspect_max_disagreeing_fraction * s->num_checked_pairs) {
+    std::ostringstream ss;
+    ss << s->num_disagreeing_pairs << " of " << s->num_checked_pairs
+       << " verified pairs of the largest model (with >= " << options.suspect_min_pair_inliers
+       << " supporters) have a relative rotation more than "
+       << options.suspect_pair_rotation_error << " deg from the final poses";
+    reasons.push_back(ss.str());
+  }
+  // A view that agrees with none of its (several) pairs is placed wrongly, however
+  // consistent the rest of the model: its pairs see it from elsewhere.
+  // Resected views are left out: their poses come from 2D-3D matches, usually because their pairs were too weak.
+  std::vector<image_t> apart;
+  const std::vector<image_t>& resected = s->models.front().resected_image_ids;
+  for (const image_t id : ViewsOutsideAgreeingCore(pair_rotations, model, options.suspect_pair_rotation_error,
+                                                   options.suspect_min_view_pairs)) {
+    if (!std::binary_search(resected.begin(), resected.end(), id)) apart.push_back(id);
+  }
+  if (!apart.empty()) {
+    std::ostringstream ss;
+    ss << apart.size() << " view(s) of the largest model lie apart from the views whose verified pairs agree with "
+       << "the poses (within " << options.suspect_pair_rotation_error << " deg), their poses are probably wrong:";
+    for (size_t k = 0; k < apart.size() && k < 20; ++k) ss << (k ? ", " : " ") << model.GetImage(apart[k]).name;
+    if (apart.size() > 20) ss << ", ...";
+    reasons.push_back(ss.str());
+  }
+  const int largest = static_cast<int>(model.NumImages());
+  // The scene of the largest model: the verified-pair component holding most of its images.
+  size_t scene_size = 0, best_overlap = 0;
+  for (const std::vector<image_t>& component : s->verified_components) {
+    size_t overlap = 0;
+    for (const image_t id : component) overlap += model.ExistsImage(id) ? 1 : 0;
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      scene_size = component.size();
+    }
+  }
+  const double min_fraction = options.suspect_min_registered_fraction;
+  if (s->num_registered_images < min_fraction * s->num_images || largest < min_fraction * scene_size) {
+    std::ostringstream ss;
+    ss << "few views registered: " << s->num_registered_images << " of " << s->num_images << " in "
+       << models.size() << " model(s), " << largest << " in the largest, of the " << scene_size
+       << " its verified pairs connect";
+    reasons.push_back(ss.str());
+  }
+}
+
+}  // namespace
+
+std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
+                                                           const FirstOrderMapperOptions& options,
+                                                           FirstOrderMapperSummary* summary) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
+  FirstOrderMapperSummary local;
+  FirstOrderMapperSummary& s = summary ? *summary : local;
+  s = FirstOrderMapperSummary();
+  // The thread count is the caller's again when the mapper returns (or throws).
+  struct OmpThreadsRestorer {
+    int saved = omp_get_max_threads();
+    ~OmpThreadsRestorer() { omp_set_num_threads(saved); }
+  } restore_threads;
+  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
+  Timer total;
+  FirstOrderMapperOptions pass_options = options;
+  std::vector<Reconstruction> models;
+  std::vector<PairRotation> pair_rotations;
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  std::vector<char> distortion_rejected;
+  for (int pass = 1;; ++pass) {
+    if (pass > 1) LOG(INFO) << "Intrinsics pass " << pass << " of at most " << options.max_num_intrinsics_passes;
+    FirstOrderMapperSummary pass_summary;
+    std::vector<PairRotation> pass_rotations;
+    try {
+      models = MapOnePass(database_path, pass_options, pass_summary, &pass_rotations);
+    } catch (const Error& e) {
+      if (pass == 1) throw;
+      // The previous pass's models stand.
+      LOG(WARNING) << "Intrinsics pass " << pass << " failed (" << e.what() << "): keeping the models of pass "
+                   << pass - 1;
+      break;
+    }
+    pair_rotations = std::move(pass_rotations);
+    for (const auto& stage : pass_summary.stage_seconds) {
+      stage_seconds.emplace_back(pass > 1 ? "pass " + std::to_string(pass) + ": " + stage.first : stage.first,
+                                 stage.second);
+    }
+    if (pass == 1) {
+      for (const CameraGroupSummary& c : pass_summary.camera_groups) distortion_rejected.push_back(c.distortion_rejected);
+      // Later passes fix the focal, so the degeneracy is known from this one only.
+      if (FocalDegenerate(options, pass_summary.camera_groups) && options.bundle_adjustment.principal_point == "auto") {
+        pass_options.bundle_adjustment.principal_point = "fixed";
+      }
+    }
+    s = std::move(pass_summary);
+    s.num_intrinsics_passes = pass;
+    if (pass >= options.max_num_intrinsics_passes) break;
+    // Groups whose focal the final bundle adjustment moved materially get it for the next pass.
+    bool rerun = false;
+    const size_t num_groups = s.camera_groups.size();
+    pass_options.intrinsics.fixed_group_focal_lengths.assign(num_groups, 0.0);
+    pass_options.intrinsics.fixed_group_alphas.assign(num_groups, std::numeric_limits<double>::quiet_NaN());
+    for (size_t g = 0; g < num_groups; ++g) {
+      const CameraGroupSummary& c = s.camera_groups[g];
+      pass_options.intrinsics.fixed_group_alphas[g] = c.alpha;  // the distortion search is not repeated
+      if (c.final_focal_length <= 0) continue;
+      pass_options.intrinsics.fixed_group_focal_lengths[g] = c.final_focal_length;
+      const double change = c.final_focal_length / c.initial_focal_length - 1.0;
+      if (std::abs(change) > options.rerun_min_focal_change) {
+        LOG(WARNING) << "Camera " << c.camera_id << ": bundle adjustment moved the focal length from "
+                     << c.initial_focal_length << " to " << c.final_focal_length << " px (" << 100.0 * change
+                     << " %); the global stages ran with a wrong one: running them again with the refined focal";
+        rerun = true;
+      }
+    }
+    if (!rerun) break;
+  }
+  for (size_t g = 0; g < s.camera_groups.size() && g < distortion_rejected.size(); ++g) {
+    s.camera_groups[g].distortion_rejected = distortion_rejected[g];
+  }
+  s.stage_seconds = std::move(stage_seconds);
+  s.total_seconds = total.ElapsedSeconds();
+  CheckSuspectModel(options, models, pair_rotations, &s);
+  if (!s.suspect_reasons.empty()) {
+    std::ostringstream all;
+    for (const std::string& reason : s.suspect_reasons) {
+      LOG(WARNING) << "Suspect model: " << reason;
+      all << "\n  " << reason;
+    }
+    if (options.strict) {
+      THROW_ERROR("the model is suspect (--FirstOrderMapper.strict 1 makes that an error):" << all.str());
+    }
+  }
+  return models;
 }
 
 Reconstruction RunFirstOrderMapping(const std::string& database_path, const FirstOrderMapperOptions& options,
@@ -398,6 +733,37 @@ void WriteFirstOrderModels(const std::string& output_path, const std::vector<Rec
     }
     if (std::filesystem::is_empty(dir, ec)) std::filesystem::remove(dir, ec);
   }
+}
+
+namespace {
+const char kSuspectFile[] = "suspect.txt";
+}  // namespace
+
+void WriteSuspectReasons(const std::string& output_path, const std::vector<std::string>& reasons) {
+  const std::string path = JoinPaths(output_path, kSuspectFile);
+  if (reasons.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    return;
+  }
+  std::ostringstream text;
+  for (const std::string& reason : reasons) text << reason << "\n";
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << text.str();
+    THROW_CHECK_MSG(out.good(), "cannot write " << tmp);
+  });
+}
+
+std::vector<std::string> ReadSuspectReasons(const std::string& output_path) {
+  const std::string path = JoinPaths(output_path, kSuspectFile);
+  std::vector<std::string> reasons;
+  if (!ExistsFile(path)) return reasons;
+  std::istringstream text(ReadTextFile(path));
+  for (std::string line; std::getline(text, line);) {
+    if (!line.empty()) reasons.push_back(line);
+  }
+  return reasons;
 }
 
 }  // namespace salientgs

@@ -55,13 +55,74 @@ struct FirstOrderMapperOptions {
   // "cpu" or "cuda"; overrides the stages' own device fields.
   std::string device = "auto";
 
+  // Second pass (beyond the reference). The relative poses, and all that is
+  // built on them, use the focal of the vote (or of the database); bundle
+  // adjustment refines it, but cannot undo global stages that ran with a wrong
+  // one (every pair's E is then a wrong essential matrix). When the final
+  // bundle adjustment of the largest model moves a group's focal by more than
+  // rerun_min_focal_change (a fraction), stages 2-10 run again with the
+  // refined focal (and the same distortion), at most max_num_intrinsics_passes
+  // passes in all; the last pass's models are returned.
+  int max_num_intrinsics_passes = 3;
+  double rerun_min_focal_change = 0.02;
+  // After bundle adjustment, a view with at least suspect_min_view_pairs pairs
+  // in the model none of which agrees with its pose (within
+  // suspect_pair_rotation_error) is removed and resected (stage 9b against the
+  // adjusted points), then the model is adjusted again; one that resection
+  // cannot place stays out. A global stage can place a view wrongly when all
+  // its pairs are weak, and resection does not depend on them.
+  bool reresect_inconsistent_views = true;
+
+  // Suspect-model checks, run on the returned models (see SuspectModelChecks).
+  // strict: a suspect model is an error (RunFirstOrderMappingComponents throws
+  // after logging the reasons) instead of a warning.
+  bool strict = false;
+  // The focal is suspect when it differs from the database value (with a
+  // prior) by more than this fraction, or gives a horizontal FOV outside
+  // [suspect_min_fov, suspect_max_fov] degrees.
+  double suspect_max_prior_focal_change = 0.25;
+  double suspect_min_fov = 15.0;
+  double suspect_max_fov = 120.0;
+  // Rotation consistency: a verified pair with at least
+  // suspect_min_pair_inliers supporters disagrees with the final poses when
+  // its relative rotation is more than suspect_pair_rotation_error degrees
+  // from theirs; suspect when more than suspect_max_disagreeing_fraction of
+  // those pairs inside the largest model disagree. Weaker pairs are left out:
+  // their two-view rotations are noisy even under a correct model.
+  double suspect_pair_rotation_error = 5.0;
+  int suspect_min_pair_inliers = 64;
+  double suspect_max_disagreeing_fraction = 0.2;
+  // A view with at least this many verified pairs in the largest model, none
+  // of them within suspect_pair_rotation_error of the final poses, is named
+  // as probably wrong.
+  int suspect_min_view_pairs = 4;
+  // Suspect when fewer than this fraction of the images is registered (all
+  // models together), or the largest model holds less than this fraction of
+  // the images its verified pairs connect (several scenes in one collection
+  // are not suspect; one scene split by the mapper is).
+  double suspect_min_registered_fraction = 0.9;
+
   bool Check() const;
+};
+
+// What stages 2a-2c did with one camera group (intrinsics as the global stages used them).
+struct CameraGroupSummary {
+  camera_t camera_id = 0;
+  int num_images = 0;
+  double db_focal_length = 0;
+  bool has_prior_focal_length = false;
+  double initial_focal_length = 0;  // what the relative poses used
+  FocalEstimate focal;
+  double alpha = 0;
+  bool distortion_rejected = false;  // in the first pass
+  double final_focal_length = 0;     // after BA of the largest model (0: not in it)
 };
 
 struct FirstOrderModelSummary {
   int num_component_images = 0;  // images of its view-graph component
   int num_registered_images = 0;
   int num_resected_images = 0;  // of the registered ones
+  std::vector<image_t> resected_image_ids;  // sorted: poses from 2D-3D matches, not from the pairs
   size_t num_tracks = 0;
   size_t num_points = 0;
   double mean_reprojection_error = 0;
@@ -83,6 +144,17 @@ struct FirstOrderMapperSummary {
   size_t num_points = 0;
   double mean_reprojection_error = 0;
   double total_seconds = 0;
+  std::vector<CameraGroupSummary> camera_groups;  // of the last pass
+  int num_intrinsics_passes = 0;
+  // Largest model: verified pairs with both images in it, and of them those
+  // whose relative rotation is more than suspect_pair_rotation_error off the final poses.
+  int num_checked_pairs = 0;
+  int num_disagreeing_pairs = 0;
+  // Images (ids) of each connected component of the verified pairs as read,
+  // before any pair is dropped: the scenes of the collection.
+  std::vector<std::vector<image_t>> verified_components;
+  // One line per reason the model is suspect (empty: none); also logged as warnings.
+  std::vector<std::string> suspect_reasons;
 };
 
 // One model per connected component (see min_model_size, max_num_models),
@@ -100,5 +172,12 @@ Reconstruction RunFirstOrderMapping(const std::string& database_path, const Firs
 // Writes models[k] to output_path/k, each atomically, then removes model
 // folders output_path/k (k >= models.size()) that an earlier run left.
 void WriteFirstOrderModels(const std::string& output_path, const std::vector<Reconstruction>& models);
+
+// output_path/suspect.txt: one reason per line why the written models are
+// suspect (FirstOrderMapperSummary::suspect_reasons); no file when there is
+// none (an earlier run's file is removed). Read by salientgs for its summary
+// and report.
+void WriteSuspectReasons(const std::string& output_path, const std::vector<std::string>& reasons);
+std::vector<std::string> ReadSuspectReasons(const std::string& output_path);
 
 }  // namespace salientgs
