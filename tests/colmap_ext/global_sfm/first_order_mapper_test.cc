@@ -56,9 +56,7 @@ TEST(FirstOrderMapper, ExactSceneRegistersEverythingAccurately) {
 }
 
 TEST(FirstOrderMapper, ThreadCountIsTheCallersAgainAfterwards) {
-  SyntheticDatabaseOptions options;
-  options.num_images = 12;
-  options.num_points = 800;
+  const SyntheticDatabaseOptions options;  // scene A
   FirstOrderMapperOptions mapper;
   mapper.num_threads = 1;
   omp_set_num_threads(2);
