@@ -28,7 +28,9 @@ if [[ "$skip_tests" != 1 ]]; then
     [[ -x "$t" ]] || continue
     name="$(basename "$t")"
     "$t" --gtest_brief=1 >"$out/$name.log" 2>&1
-    echo "$name: rc=$? $(grep -cE '^\[       OK \]' "$out/$name.log") ok, $(grep -cE 'SKIPPED \]' "$out/$name.log") skipped"
+    # --gtest_brief prints only failures: the counts come from the closing lines.
+    echo "$name: rc=$? $(grep -oE '^\[  PASSED  \] [0-9]+' "$out/$name.log" | grep -oE '[0-9]+$' || echo 0) passed," \
+      "$(grep -oE '^\[  SKIPPED \] [0-9]+' "$out/$name.log" | grep -oE '[0-9]+$' || echo 0) skipped"
     grep -E "FAILED|Failure" "$out/$name.log" | head -5
   done
 fi

@@ -16,7 +16,7 @@
 #   runs_lego.txt   lego full vs vanilla at 0.5M, seeds 0 and 1.
 # The schedule is the paper's: 30K iterations, first importance pass at 3K, then every 500, K = 10.
 # Usage: [LEGO=1] [STRECHA=1] scripts/benchmark/salient_gpu_prepare.sh BUILD_DIR
-# Then on the device: PARALLEL=4 scripts/benchmark/gs_runs_device.sh runs_synth.txt; here:
+# Then on the device, one call per split file: scripts/benchmark/gs_runs_device.sh runs_synth_00.txt; here:
 #   scripts/benchmark/salient_table.py OUT_DIR (the fetched files, runs.tar unpacked).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -58,7 +58,7 @@ b="$root/.device_bundle"
 sched="--GsTrain.eval 1 --GsTrain.iterations 30000"
 white="--GsTrain.background white"
 vanilla="--GsTrain.importance_guidance 0"
-limit=290
+limit=560
 line() {  # NAME SCENE MODEL_DIR FLAGS...
   local name=$1 scene=$2 model=$3
   shift 3
@@ -119,5 +119,13 @@ if [[ "${LEGO:-0}" == 1 ]]; then
     done
   } >"$b/runs_lego.txt"
 fi
+# At 30K iterations and a 0.5M cap one call (10 minutes) holds two trainings on an H100
+# (measured: four at once reached iteration 10,000 in 270 s, about 150 iterations/s in all), so each
+# file is also split into
+# calls of two (PARALLEL=2): runs_synth_00.txt, runs_synth_01.txt, ...
+for f in "$b"/runs_*.txt; do
+  case "$f" in *_[0-9][0-9].txt) continue ;; esac
+  split -l 2 -d --additional-suffix=.txt "$f" "${f%.txt}_"
+done
 wc -l "$b"/runs_*.txt
 du -sh "$b"
