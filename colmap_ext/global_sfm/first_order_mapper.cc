@@ -132,6 +132,19 @@ std::vector<image_t> ViewsOutsideAgreeingCore(const std::vector<PairRotation>& p
   return outside;
 }
 
+// Resection of the graph's unregistered images, adding the ids it registers to `resected_ids`
+// (kept sorted).
+void ResectAndRecord(const ResectionOptions& options, ViewGraph* graph, Reconstruction* reconstruction,
+                     ResectionSummary* summary, std::vector<image_t>* resected_ids) {
+  std::vector<char> was_registered;
+  for (const SfmImage& image : graph->images) was_registered.push_back(image.registered);
+  RegisterLeftOverImages(options, graph, reconstruction, summary);
+  for (size_t i = 0; i < graph->images.size(); ++i) {
+    if (graph->images[i].registered && !was_registered[i]) resected_ids->push_back(graph->images[i].image_id);
+  }
+  std::sort(resected_ids->begin(), resected_ids->end());
+}
+
 // Stages 4-10 on one component's subgraph. Throws salientgs::Error when it fails.
 Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
                                     const RelativeTranslationOptions& relative_translation,
@@ -215,13 +228,7 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
   if (options.resection.enabled) {
     StageTimer t("resection", s);
     ResectionSummary rs;
-    std::vector<char> was_registered;
-    for (const SfmImage& image : graph.images) was_registered.push_back(image.registered);
-    RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
-    for (size_t i = 0; i < graph.images.size(); ++i) {
-      if (graph.images[i].registered && !was_registered[i]) m->resected_image_ids.push_back(graph.images[i].image_id);
-    }
-    std::sort(m->resected_image_ids.begin(), m->resected_image_ids.end());
+    ResectAndRecord(options.resection, &graph, &reconstruction, &rs, &m->resected_image_ids);
     if (rs.num_candidates > 0) {
       LOG(INFO) << "Resection: " << rs.num_registered << " of " << rs.num_candidates
                 << " left-over images registered, " << rs.num_observations_added << " observations added";
@@ -264,13 +271,7 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
         graph.images[i].registered = false;
       }
       ResectionSummary rs;
-      std::vector<char> was_registered;
-      for (const SfmImage& image : graph.images) was_registered.push_back(image.registered);
-      RegisterLeftOverImages(options.resection, &graph, &reconstruction, &rs);
-      for (size_t i = 0; i < graph.images.size(); ++i) {
-        if (graph.images[i].registered && !was_registered[i]) m->resected_image_ids.push_back(graph.images[i].image_id);
-      }
-      std::sort(m->resected_image_ids.begin(), m->resected_image_ids.end());
+      ResectAndRecord(options.resection, &graph, &reconstruction, &rs, &m->resected_image_ids);
       LOG(INFO) << "Re-resection: " << rs.num_registered << " of " << wrong.size() << " views registered again";
       BundleAdjustmentSummary ba;
       RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);

@@ -14,12 +14,6 @@
 namespace salientgs {
 namespace {
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
-  return s;
-}
-
 double RotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   const double c = std::max(-1.0, std::min(1.0, ((a.transpose() * b).trace() - 1.0) / 2.0));
   return std::acos(c) * 180.0 / M_PI;
