@@ -8,8 +8,8 @@
 # Runs file lines:  NAME|IMAGES (relative to the bundle's data/)|MODEL (same)|TIMEOUT_S|FLAGS...
 # Usage (device tool, .device_bundle carried):
 #   [PARALLEL=N] scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
-# A run is started only while the call's elapsed time plus its own limit stays within DEADLINE_S
-# (the device tool stops a call at 600 s); skipped runs are listed. PARALLEL (default 1) runs that
+# A run's guard is its own limit or the time left before DEADLINE_S (the device tool stops a call
+# at 600 s), whichever is less; a run with less than MIN_RUN_S (150) left is skipped and listed. PARALLEL (default 1) runs that
 # many trainings at once on the one GPU (small scenes leave most of it idle); their timings are
 # then not those of a lone run.
 set -uo pipefail
@@ -71,7 +71,11 @@ run_one() {
 while IFS='|' read -r name images model limit flags; do
   [[ -z "$name" || "$name" == \#* ]] && continue
   while (($(jobs -rp | wc -l) >= parallel)); do wait -n; done
-  if (($(date +%s) - start + limit > deadline)); then
+  # A run gets the time left before the deadline, up to its own limit, and starts only when that
+  # is at least MIN_RUN_S: a training cut short by its guard returns nothing.
+  left=$((deadline - ($(date +%s) - start)))
+  ((left < limit)) && limit=$left
+  if ((limit < ${MIN_RUN_S:-150})); then
     echo "$name: skipped (deadline)"
     continue
   fi
