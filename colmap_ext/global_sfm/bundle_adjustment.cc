@@ -364,7 +364,7 @@ void ProjectObservation(int num_params, const double* camera, const Eigen::Vecto
 // with the points fixed (independent 6-parameter problems, the intrinsics
 // kept) and the points with the poses fixed (3-parameter problems). Each
 // pose's rotation is computed once per step, not once per observation
-// (measured on synth300, 890k observations, 3 rounds: 1.34 -> 0.85 s).
+// (a sizeable share of the rounds' time otherwise).
 void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruction& model,
                         const std::vector<char>& in_solve, Variables* x) {
   const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options);
@@ -407,7 +407,7 @@ void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruc
   std::vector<Eigen::Matrix3d> rotations(num_images);
   // Gauss-Newton steps: from the cameras of the solve, each point starts off
   // by a (small) triangulation update; later updates are tiny and one step
-  // each suffices (measured on synth300: 2/2 steps per round no better).
+  // each suffices (more steps per round do not improve the result).
   auto refine_points = [&](bool all) {
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < num_images; ++i) rotations[i] = AngleAxisRotation(images[i].pose).R;
@@ -456,7 +456,8 @@ void RefineOutsideSolve(const BundleAdjustmentOptions& options, const Reconstruc
 
 // The reprojection error (pixels) of every observation, point by point in
 // Point3DIds() order (point k's in [begin[k], begin[k + 1])); -1 behind the
-// camera. In parallel: one pass costs ~0.2 s at 900k observations.
+// camera. In parallel: a pass over every observation is not negligible on
+// large scenes, and it runs several times per adjustment.
 struct ObservationErrors {
   std::vector<point3D_t> point_ids;
   std::vector<size_t> begin;
@@ -639,9 +640,9 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
       log_solve(joint->problem->Solve(false, options.max_num_iterations), false, " (test subset)");
     } else if (!last_solve_converged && s.num_points_in_solve < reconstruction->NumPoints3D()) {
       // A continued solve still converging would credit its progress to the
-      // principal point (synth1000: statistic 576 instead of 3.5): converge it
-      // with the centre fixed first, and keep that (on small scenes the old
-      // behaviour, continuing as it is, was measured and is left).
+      // principal point (a statistic far above its converged value): converge
+      // it with the centre fixed first, and keep that (a whole solve, as on
+      // small scenes, is continued as it is).
       log_solve(joint->problem->Solve(false, options.max_num_iterations), false, " (converging for the test)");
       write_back(joint.get());
     }

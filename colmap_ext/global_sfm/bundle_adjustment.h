@@ -18,15 +18,13 @@
 namespace salientgs {
 
 struct BundleAdjustmentOptions {
-  // LM iterations per solve (the start is already close). Measured: 50 gain
-  // nothing on Strecha (AUC@1 fountain 91.0 either way), whose robust-loss
-  // tail lowers the cost by ~0.05 % an iteration for 20 more iterations.
+  // LM iterations per solve: the start is already close, and further
+  // iterations only creep along the robust loss's tail.
   int max_num_iterations = 10;
   // Robust loss on the pixel residual: "cauchy", "huber" or "trivial" (squared).
   std::string loss = "cauchy";
-  // Measured: Cauchy at 2 px keeps synthetic Gaussian noise (0.5 px) nearly
-  // least squares (rotation error 0.0103 deg at N = 80; 1 px: 0.0106) and is
-  // robust on Strecha (AUC@1 91.0-92.8; least squares: 79.6-91.7).
+  // A scale of a few pixels keeps sub-pixel Gaussian noise nearly least
+  // squares while real matches' outliers are still down-weighted.
   double loss_scale = 2.0;  // pixels
   bool refine_focal_length = true;
   bool refine_extra_params = true;  // radial distortion
@@ -36,17 +34,16 @@ struct BundleAdjustmentOptions {
   // with the principal point free, kept only when the likelihood-ratio statistic
   // 2 (cost_fixed - cost_free) / sigma^2 exceeds principal_point_min_statistic
   // per camera (chi-square with 2 dof per camera under the null: 18 is p = 1e-4),
-  // and stopped as soon as that is decided (measured after 2 iterations:
-  // Strecha 165-950, synthetic 0.5-2.3).
-  // Measured: Strecha's principal points are ~8 px off centre, which alone
-  // costs ~0.3 deg of rotation; a centred synthetic camera loses accuracy when
-  // it is freed.
+  // and stopped as soon as that is decided (off-centre and centred cameras
+  // lie far apart on either side of the threshold after a few iterations).
+  // Neither fixed choice suits all cameras: a real camera's off-centre
+  // principal point costs rotation accuracy when fixed, and a centred camera
+  // loses accuracy when it is freed.
   std::string principal_point = "auto";
   double principal_point_min_statistic = 50;
   // The "auto" test continues the last joint solve unless that holds more
   // observations than this, then it re-solves a point subset of this size
-  // (the default, max_num_observations, always continues: measured on
-  // synth300, that saves re-converging a 100k subset, ~1 s).
+  // (continuing saves re-converging a subset, hence a large default).
   size_t principal_point_test_observations = 300000;
   // After the first solve observations with a larger error (or behind their
   // camera) are removed, points left with fewer than two go, and a second solve runs.
@@ -58,16 +55,10 @@ struct BundleAdjustmentOptions {
   // fixed, and num_refinement_rounds rounds refine every pose alone (points and
   // intrinsics fixed) and then every point alone, so that the poses still use
   // all observations (the subset alone loses accuracy as 1/sqrt(observations)).
-  // Measured on a 2-core VM (BA wall time, load ~1):
-  // synth300 (890k) all in the solve: 10.2 s, rotation error 0.00456 deg;
-  // 300k, no rounds: 0.00846 deg; 300k, 3 rounds of one Gauss-Newton step
-  // per block: 5.5 s, 0.00455 deg (the rounds ~0.6 s; 1 round: 0.00459).
-  // On today's synth300 database (pre-BA 0.009 deg) 300k / 150k / 100k give
-  // 0.00477 / 0.00470 / 0.00474 deg (BA CPU 5.4 / 4.5 / 3.7 s, jacobi), but
-  // synth1000 (5.8M, 1000 images, pre-BA 0.28 deg: the joint solve has to
-  // move every pose) needs its 300k: 0.0058 deg, 100k: 0.0094. Hence a bound
-  // that grows with the images.
-  // Scenes below the bound (synth80, Strecha) are unchanged.
+  // The cheap rounds recover the accuracy of the full solve at a fraction of
+  // its cost. The bound grows with the images: a large scene may start
+  // farther off, and then the joint solve has to move every pose. Scenes
+  // below the bound are solved whole.
   size_t max_num_observations = 100000;
   size_t max_num_observations_per_image = 300;
   int num_refinement_rounds = 3;
@@ -75,19 +66,15 @@ struct BundleAdjustmentOptions {
   // "sparse_schur" (SuiteSparse), "iterative_schur" (conjugate gradients,
   // Schur-Jacobi preconditioner) or "auto": dense up to
   // max_num_images_direct_solver images (the shared intrinsics couple all
-  // cameras), iterative beyond. Measured on a loaded 2-core VM, analytic
-  // Jacobians: synth80 (71k observations) solve of 4 iterations dense 0.53 s,
-  // iterative 0.57 s, sparse 0.77 s; synth300 (890k, tracks of 30) linear
-  // solver per iteration iterative 0.7 s, sparse 6.5 s, dense 7.5 s (the
-  // explicit Schur complement costs the squared track length per point);
-  // synth1000 (1.5M in the solve, a ring of 40 neighbours, tracks of 13) whole
-  // iteration iterative 5-8 s (30-70 CG steps), sparse 15-22 s.
+  // cameras), iterative beyond. Dense is the fastest on small scenes; on
+  // large ones the direct solvers' explicit Schur complement (the squared
+  // track length per point) makes conjugate gradients much cheaper.
   std::string linear_solver = "auto";
   int max_num_images_direct_solver = 150;
   // Preconditioner of iterative_schur: "schur_jacobi" (block diagonal of the
   // Schur complement) or "jacobi" (of the camera blocks of J^T J: no
-  // elimination). Measured under load: synth300 jacobi 20-30 % less CPU
-  // time in the BA; synth1000 equal per iteration, slightly less progress.
+  // elimination). Jacobi saves time on some scenes but makes less progress
+  // per iteration on others, so schur_jacobi stays the default.
   std::string preconditioner = "schur_jacobi";
   double function_tolerance = 1e-6;
   int num_threads = -1;  // -1 = all OpenMP threads

@@ -17,9 +17,8 @@ namespace salientgs {
 
 struct EpipolarAdjustmentOptions {
   // W rebuilds per round (reference: 3). One would halve the solves and is as
-  // good up to 300 images (synth300 pre-BA 0.0082 vs 0.0091 deg), but at 1000
-  // images the reweighting matters (0.279 -> 0.317 deg, more LM iterations do
-  // not recover it).
+  // good on moderate scenes, but on large ones the reweighting matters (more
+  // LM iterations do not make up for it).
   int num_irls_steps = 2;
   // One round per threshold plus a final one; after round r the active matches
   // are the stage-6 inliers with error < prune_thresholds[r].
@@ -27,8 +26,8 @@ struct EpipolarAdjustmentOptions {
   std::vector<double> prune_thresholds{0.01, 0.005};
   double irls_epsilon = 1e-4;  // w = 1 / (|e| + epsilon)
   // The last round (after the final pruning) minimises plain squared errors.
-  // Off: measured on Strecha it lowers AUC@1 (entry-P10 61.6 -> 37.7; the
-  // pruned set still holds outliers), on synthetic data it barely helps.
+  // Off: on real photos the pruned set still holds outliers, which squared
+  // errors let pull the poses; on synthetic data it barely helps.
   bool final_round_least_squares = false;
   bool refine_focal_length = true;
   // Groups with a trusted prior keep their focal (unless use_prior is off upstream).
@@ -36,11 +35,8 @@ struct EpipolarAdjustmentOptions {
   int max_num_iterations = 6;  // LM iterations per IRLS step
   // Relative cost change at which an LM solve stops: the rounds before the
   // last only set the weights and the pruned match set, the last one converges.
-  // Measured (loose / 1e-10 everywhere): synth300 26 / 42 LM iterations (EA
-  // solves 1.1 / 1.8 s CPU), rotation error 0.004745 either way; synth80 and
-  // fountain-P11 (AUC@1 90.17) unchanged; synth1000 0.0053 / 0.0058 deg (its
-  // BA result moves by ~10 % with any change of the pre-BA model). Loose in
-  // every round too: synth300 16 iterations, synth1000 0.0064 deg.
+  // A loose tolerance before the last round saves iterations and leaves the
+  // result unchanged within noise; a loose last round costs accuracy.
   double function_tolerance = 1e-10;
   double pruning_round_function_tolerance = 1e-5;
   // Each image keeps its pairs with the most inliers, at most this many
@@ -50,11 +46,12 @@ struct EpipolarAdjustmentOptions {
   // The normal equations are solved by sparse Cholesky unless the images are
   // more than this many, or their coupling (CholeskyCoupling, view_graph.h) exceeds
   // max_direct_solver_coupling; then iteratively (CGNR). Graph density decides,
-  // not the image count: synth300's pairs couple all images and fill the
-  // factorisation in (CGNR: EA solves 2.9 -> 1.3 s, same result), while CGNR is
-  // 2.5x slower on synth1000's local graph and slower on synth80 (0.52 -> 0.70 s).
+  // not the image count: pairs that couple all images fill the factorisation
+  // in, and CGNR is faster there, while on local or small graphs the sparse
+  // Cholesky is.
   int max_num_images_direct_solver = 1000;
-  // Measured coupling: synth80 33 and synth1000 48 (direct faster), synth300 102.
+  // Set between the couplings of local graphs (direct faster) and of graphs
+  // that couple all images (CGNR faster).
   double max_direct_solver_coupling = 70;
   int num_threads = -1;
   // Where the per-pair W builds and pruning run: "auto", "cpu" or "cuda" (pair_reductions.h).

@@ -41,11 +41,9 @@ struct IntrinsicsOptions {
   double distortion_bound_margin = 0.02;
 
   // IRLS iterations of the F and H re-fits, on at most refit_max_num_matches
-  // evenly strided inliers per pair (0 = all). Measured, 2 vs 3 iterations:
-  // synth300 re-fit stage 2.2 -> 1.6 s CPU, final rotation error 0.004750 vs
-  // 0.004745 deg; AUC@1 fountain-P11 90.37 vs 90.17, Herz-Jesus-P8 92.71 vs
-  // 92.69, entry-P10 91.41 vs 91.41; synth80 0.009575 vs 0.009574, synth1000
-  // 0.00536 vs 0.00532 deg. (250 instead of 500 matches: fountain 90.08.)
+  // evenly strided inliers per pair (0 = all). A third iteration costs time
+  // and hardly changes the final poses; fewer matches start to lose a little
+  // accuracy.
   int refit_num_iterations = 2;
   int refit_max_num_matches = 500;
 
@@ -100,15 +98,14 @@ std::vector<FocalEstimate> EstimateFocalLengths(const IntrinsicsOptions& options
 // times its parallax, the median transfer error (pixels) of a homography fit.
 // Two-view focal and distortion estimates degrade as the pair approaches a
 // homography (short baseline), while their noise falls with the number of
-// matches. Measured: ranking by matches alone picked only nearest neighbours
-// on a 1000-image ring (k = 40 pairs per image): focal 17 % off, alpha of the
-// wrong sign; ranking by plain displacement (dominated by rotation) was worse.
+// matches. Ranking by matches alone picks only nearest neighbours on a local
+// view graph (little parallax), and plain displacement is dominated by rotation.
 double PairInformation(const ViewGraph& graph, const ImagePair& pair);
 
 // Which pairs a search uses when there are more than it takes. The distortion
-// search takes the most parallax; the focal vote the most matches (measured: by
-// parallax, the vote on lego's object-centred views passed the degeneracy
-// gate with a 287 px focal against a true 1,111).
+// search takes the most parallax; the focal vote the most matches (on
+// object-centred views the pairs of most parallax can pass the degeneracy
+// gate and still vote for a badly wrong focal).
 enum class PairRanking { kMostMatches, kMostParallax };
 
 // Exposed for tests: the greedy group order and pair selection.

@@ -1,6 +1,6 @@
 // The per-pair reductions over matches of stage 6 (relative translations) and
 // stage 8 (epipolar adjustment): the only loops whose cost grows with the
-// number of matches (13 M on the 300-image synthetic scene). The matches are
+// number of matches (millions on large scenes). The matches are
 // gathered once into flat arrays; the CPU path (OpenMP over pairs) is the
 // specification, and with a CUDA build and a GPU the same reductions run in
 // cuda/sfm (gs_cuda/sfm.h). Both share the per-match terms of gs_cuda/sfm_math.h.

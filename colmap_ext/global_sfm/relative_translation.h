@@ -1,7 +1,7 @@
 // Stage 6: relative translation directions with the global rotations fixed
 // (first_order_sfm.md section 7). The reference votes over a Fibonacci lattice
-// (7 x 512 candidates per point pair, the CPU bottleneck: 382 s of 585 s for
-// 80 images). With R fixed every match gives one linear constraint
+// (7 x 512 candidates per point pair, its CPU bottleneck).
+// With R fixed every match gives one linear constraint
 // t . m_k = 0, m_k = R_12 x1 x x2, so t is the smallest eigenvector of a 3x3
 // sum; IRLS on |t . m_k| minimises exactly the reference's L1 epipolar error.
 // The masks, the support rule, the sign vote and the degree pruning follow the
@@ -28,11 +28,9 @@ struct RelativeTranslationOptions {
   // translation, at most this many (0 = all): translation averaging keeps 30
   // per image and epipolar adjustment 20 (ranked again after this stage), so
   // the other pairs of a dense graph would be estimated for nothing.
-  // Measured: synth300 (44,850 pairs) stage 1.84 -> 0.36 s CPU; synth80,
-  // synth300 and synth1000 keep the same TA and EA pair sets and results.
   int max_num_pairs_per_image = 40;
   // An image with fewer valid pairs among its strongest gets all its other
-  // pairs estimated too (none on synth80/300/1000).
+  // pairs estimated too (a fallback for weakly connected images).
   int min_num_valid_pairs_per_image = 10;
   // Where the per-pair reductions run: "auto", "cpu" or "cuda" (pair_reductions.h).
   std::string device = "auto";

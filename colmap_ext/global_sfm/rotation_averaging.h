@@ -24,14 +24,12 @@ struct RotationAveragingOptions {
   double convergence_threshold = 1e-7;  // radians, largest update of the final solve
   // The solves before the last pair selection only decide which pairs pass the
   // next angle gate (10-50 degrees): converging them as far as the final one
-  // cost most of the iterations (231 at 1000 images) and changes nothing.
+  // cost most of the iterations and changes nothing.
   double gate_convergence_threshold = 1e-4;
   // The Gauss-Newton normal equations are factored densely (blocked LLT) when
   // the pairs' CholeskyCoupling exceeds this fraction of the images: the
   // sparse factor then fills in anyway, and the simplicial LDLT is several
-  // times slower on it. Measured: synth300 coupling 138 of 299 variables
-  // (RA 0.69 -> 0.33 s CPU, same result), synth80 39-43 of 79; synth1000's
-  // ring, 42 of 999, stays sparse.
+  // times slower on it; local graphs (rings of neighbours) stay sparse.
   double min_dense_coupling_fraction = 0.2;
 
   bool Check() const;
