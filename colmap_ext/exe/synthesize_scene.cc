@@ -19,8 +19,10 @@
 namespace salientgs {
 namespace {
 
-void AddSceneOptions(OptionManager* m, SyntheticSceneOptions* o) {
+void AddSceneOptions(OptionManager* m, SyntheticSceneOptions* o, std::string* camera_path) {
   const std::string s = "SyntheticScene.";
+  m->AddChoiceOption(s + "camera_path", camera_path, {"ring", "grid"},
+                     "ring: an orbit around the objects; grid: a survey over a field that grows with num_views");
   m->AddDefaultOption(s + "num_views", &o->num_views, "number of rendered views");
   m->AddDefaultOption(s + "width", &o->width, "image width in pixels");
   m->AddDefaultOption(s + "height", &o->height, "image height in pixels");
@@ -31,10 +33,17 @@ void AddSceneOptions(OptionManager* m, SyntheticSceneOptions* o) {
   m->AddDefaultOption(s + "height_variation", &o->height_variation, "amplitude of the height wave along the ring");
   m->AddDefaultOption(s + "look_at_height", &o->look_at_height, "height of the point the cameras look at");
   m->AddDefaultOption(s + "look_at_jitter", &o->look_at_jitter, "random offset of each camera's look-at point");
-  m->AddDefaultOption(s + "ground_half_extent", &o->ground_half_extent, "half side of the square ground plane");
-  m->AddDefaultOption(s + "num_boxes", &o->num_boxes, "number of textured boxes");
-  m->AddDefaultOption(s + "num_cylinders", &o->num_cylinders, "number of textured cylinders");
-  m->AddDefaultOption(s + "object_area_radius", &o->object_area_radius, "objects stand within this radius");
+  m->AddDefaultOption(s + "grid_spacing", &o->grid_spacing, "grid path: distance between neighbouring cameras");
+  m->AddDefaultOption(s + "grid_pitch_degrees", &o->grid_pitch_degrees, "grid path: camera pitch below the horizon");
+  m->AddDefaultOption(s + "grid_angle_jitter_degrees", &o->grid_angle_jitter_degrees,
+                      "grid path: random heading and pitch offset of each camera");
+  m->AddDefaultOption(s + "grid_object_density", &o->grid_object_density,
+                      "grid path: boxes and cylinders per square unit of the field");
+  m->AddDefaultOption(s + "grid_margin", &o->grid_margin, "grid path: field beyond the camera grid");
+  m->AddDefaultOption(s + "ground_half_extent", &o->ground_half_extent, "ring path: half side of the square ground plane");
+  m->AddDefaultOption(s + "num_boxes", &o->num_boxes, "ring path: number of textured boxes");
+  m->AddDefaultOption(s + "num_cylinders", &o->num_cylinders, "ring path: number of textured cylinders");
+  m->AddDefaultOption(s + "object_area_radius", &o->object_area_radius, "ring path: objects stand within this radius");
   m->AddDefaultOption(s + "num_points", &o->num_points, "surface points drawn for the ground-truth points3D");
   m->AddDefaultOption(s + "samples_per_axis", &o->render.samples_per_axis,
                       "anti-aliasing: samples_per_axis^2 rays per pixel");
@@ -84,17 +93,18 @@ SyntheticPairConfig PairConfigFromName(const std::string& name) {
 }  // namespace
 
 int RunSynthesizeScene(int argc, char** argv) {
-  std::string output_path, scene_type = "image", pair_config = "AUTO";
+  std::string output_path, scene_type = "image", pair_config = "AUTO", camera_path = "ring";
   SyntheticSceneOptions scene_options;
   SyntheticDatabaseOptions database_options;
   OptionManager options("synthesize_scene");
   options.AddRequiredOption("output_path", &output_path, "output folder (images/ and gt/, or database.db and gt/)");
   options.AddChoiceOption("scene_type", &scene_type, {"image", "database"},
                           "image: rendered views; database: a COLMAP database with verified pairs");
-  AddSceneOptions(&options, &scene_options);
+  AddSceneOptions(&options, &scene_options, &camera_path);
   AddDatabaseOptions(&options, &database_options, &pair_config);
   if (!options.Parse(argc, argv)) return options.HelpRequested() ? 0 : 1;
   database_options.pair_config = PairConfigFromName(pair_config);
+  scene_options.camera_path = camera_path == "grid" ? SyntheticCameraPath::kGrid : SyntheticCameraPath::kRing;
 
   const bool image_scene = scene_type == "image";
   if (image_scene ? !scene_options.Check() : !database_options.Check()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Geometry>
 
@@ -13,6 +14,8 @@ void SceneGeometry::AddRectangle(const Eigen::Vector3d& origin, const Eigen::Vec
                                  const Eigen::Vector3d& edge_v, uint32_t texture_seed) {
   const Eigen::Vector3d n = edge_u.cross(edge_v);
   THROW_CHECK_MSG(n.norm() > 1e-12, "degenerate rectangle");
+  grid_.reset();
+  unbounded_rectangles_.push_back(rectangles_.size());
   rectangles_.push_back({origin, edge_u, edge_v, n.normalized(), edge_u.norm(), edge_v.norm(), texture_seed});
 }
 
@@ -29,19 +32,54 @@ void SceneGeometry::AddBox(const Eigen::Vector2d& center, const Eigen::Vector3d&
   const Eigen::Vector3d ey = Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0) * h.y();
   const Eigen::Vector3d ez(0, 0, h.z());
   const Eigen::Vector3d c(center.x(), center.y(), h.z());
+  BoundedObject object;
+  object.rectangle_begin = rectangles_.size();
   // Outward normals: edge_u x edge_v points away from the centre.
   AddRectangle(c + ez - ex - ey, 2 * ex, 2 * ey, HashCombine(texture_seed, 0));   // top
   AddRectangle(c + ex - ey - ez, 2 * ey, 2 * ez, HashCombine(texture_seed, 1));   // +x
   AddRectangle(c - ex + ey - ez, -2 * ey, 2 * ez, HashCombine(texture_seed, 2));  // -x
   AddRectangle(c + ey + ex - ez, -2 * ex, 2 * ez, HashCombine(texture_seed, 3));  // +y
   AddRectangle(c - ey - ex - ez, 2 * ex, 2 * ez, HashCombine(texture_seed, 4));   // -y
+  object.rectangle_end = rectangles_.size();
+  unbounded_rectangles_.resize(unbounded_rectangles_.size() - 5);
+  // Padded so that rounding never lets the bounds cut a face lying on them.
+  const Eigen::Vector3d reach = ex.cwiseAbs() + ey.cwiseAbs() + ez + Eigen::Vector3d::Constant(1e-9);
+  object.lower = c - reach;
+  object.upper = c + reach;
+  objects_.push_back(object);
 }
 
 void SceneGeometry::AddCylinder(const Eigen::Vector2d& center, double radius, double height,
                                 uint32_t texture_seed) {
   THROW_CHECK_GT(radius, 0);
   THROW_CHECK_GT(height, 0);
+  grid_.reset();
+  BoundedObject object;
+  object.cylinder = static_cast<int>(cylinders_.size());
+  const double pad = 1e-9;
+  object.lower = Eigen::Vector3d(center.x() - radius - pad, center.y() - radius - pad, -pad);
+  object.upper = Eigen::Vector3d(center.x() + radius + pad, center.y() + radius + pad, height + pad);
+  objects_.push_back(object);
   cylinders_.push_back({center, radius, height, texture_seed});
+}
+
+double SceneGeometry::EntryDistance(const BoundedObject& object, const Eigen::Vector3d& o,
+                                    const Eigen::Vector3d& inverse_direction) {
+  // Slab test; a zero direction component gives +-inf, which the min/max order handles.
+  double t_near = -std::numeric_limits<double>::infinity(), t_far = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    double t0 = (object.lower(k) - o(k)) * inverse_direction(k);
+    double t1 = (object.upper(k) - o(k)) * inverse_direction(k);
+    if (std::isnan(t0) || std::isnan(t1)) {  // the origin on a slab plane, parallel to it
+      if (o(k) < object.lower(k) || o(k) > object.upper(k)) return std::numeric_limits<double>::infinity();
+      continue;
+    }
+    if (t0 > t1) std::swap(t0, t1);
+    t_near = std::max(t_near, t0);
+    t_far = std::min(t_far, t1);
+  }
+  if (t_near > t_far || t_far < 0) return std::numeric_limits<double>::infinity();
+  return t_near;
 }
 
 std::optional<SurfaceHit> SceneGeometry::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
@@ -57,18 +95,18 @@ std::optional<SurfaceHit> SceneGeometry::Intersect(const Eigen::Vector3d& o, con
     hit.texture_seed = seed;
     best = hit;
   };
-  for (const Rectangle& r : rectangles_) {
+  auto intersect_rectangle = [&](const Rectangle& r) {
     const double denom = r.normal.dot(d);
-    if (std::abs(denom) < 1e-15) continue;
+    if (std::abs(denom) < 1e-15) return;
     const double t = r.normal.dot(r.origin - o) / denom;
-    if (t <= min_t || (best && t >= best->t)) continue;
+    if (t <= min_t || (best && t >= best->t)) return;
     const Eigen::Vector3d q = o + t * d - r.origin;
     const double a = q.dot(r.edge_u) / (r.length_u * r.length_u);
     const double b = q.dot(r.edge_v) / (r.length_v * r.length_v);
-    if (a < 0 || a > 1 || b < 0 || b > 1) continue;
+    if (a < 0 || a > 1 || b < 0 || b > 1) return;
     consider(t, r.normal, Eigen::Vector2d(a * r.length_u, b * r.length_v), r.texture_seed);
-  }
-  for (const Cylinder& c : cylinders_) {
+  };
+  auto intersect_cylinder = [&](const Cylinder& c) {
     // Side: |(o + t d)_xy - c|^2 = r^2 with 0 <= z <= height.
     const Eigen::Vector2d oc = o.head<2>() - c.center, dxy = d.head<2>();
     const double A = dxy.squaredNorm(), B = 2 * oc.dot(dxy), C = oc.squaredNorm() - c.radius * c.radius;
@@ -93,8 +131,95 @@ std::optional<SurfaceHit> SceneGeometry::Intersect(const Eigen::Vector3d& o, con
         consider(t, Eigen::Vector3d(0, 0, 1), rel, HashCombine(c.texture_seed, 1));
       }
     }
+  };
+  const Eigen::Vector3d inverse_direction = d.cwiseInverse();
+  auto intersect_object = [&](const BoundedObject& object) {
+    const double entry = EntryDistance(object, o, inverse_direction);
+    if (entry == std::numeric_limits<double>::infinity() || (best && entry >= best->t)) return;
+    for (size_t k = object.rectangle_begin; k < object.rectangle_end; ++k) intersect_rectangle(rectangles_[k]);
+    if (object.cylinder >= 0) intersect_cylinder(cylinders_[object.cylinder]);
+  };
+  for (const size_t k : unbounded_rectangles_) intersect_rectangle(rectangles_[k]);
+  if (!grid_) {
+    for (const BoundedObject& object : objects_) intersect_object(object);
+    return best;
+  }
+  // Walk the grid cells the ray crosses inside the objects' height range and the grid's extent,
+  // front to back (Amanatides-Woo); a hit is inside its object's bounds, hence in a cell the
+  // object is filed in that the ray crosses at that distance, so the walk stops at the first
+  // cell that ends behind the nearest hit so far.
+  const ObjectGrid& g = *grid_;
+  const double inf = std::numeric_limits<double>::infinity();
+  double t_begin = std::max(min_t, 0.0), t_end = best ? best->t : inf;
+  const Eigen::Vector3d lower(g.origin.x(), g.origin.y(), g.z_lower);
+  const Eigen::Vector3d upper(g.origin.x() + g.num_x * g.cell_size, g.origin.y() + g.num_y * g.cell_size, g.z_upper);
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d(k)) < 1e-300) {
+      if (o(k) < lower(k) || o(k) > upper(k)) return best;
+      continue;
+    }
+    double t0 = (lower(k) - o(k)) * inverse_direction(k), t1 = (upper(k) - o(k)) * inverse_direction(k);
+    if (t0 > t1) std::swap(t0, t1);
+    t_begin = std::max(t_begin, t0);
+    t_end = std::min(t_end, t1);
+  }
+  if (t_begin > t_end) return best;
+  const Eigen::Vector3d start = o + t_begin * d;
+  int ix = std::clamp(static_cast<int>(std::floor((start.x() - g.origin.x()) / g.cell_size)), 0, g.num_x - 1);
+  int iy = std::clamp(static_cast<int>(std::floor((start.y() - g.origin.y()) / g.cell_size)), 0, g.num_y - 1);
+  auto first_crossing = [&](int k, int cell, double direction) {
+    if (std::abs(direction) < 1e-300) return inf;
+    const double boundary = g.origin(k) + (direction > 0 ? cell + 1 : cell) * g.cell_size;
+    return (boundary - o(k)) / direction;
+  };
+  double next_x = first_crossing(0, ix, d.x()), next_y = first_crossing(1, iy, d.y());
+  const double step_x = std::abs(d.x()) < 1e-300 ? inf : g.cell_size / std::abs(d.x());
+  const double step_y = std::abs(d.y()) < 1e-300 ? inf : g.cell_size / std::abs(d.y());
+  while (true) {
+    for (const int object : g.cells[static_cast<size_t>(iy) * g.num_x + ix]) intersect_object(objects_[object]);
+    const double cell_exit = std::min(next_x, next_y);
+    if ((best && best->t <= cell_exit) || cell_exit > t_end) break;
+    if (next_x < next_y) {
+      ix += d.x() > 0 ? 1 : -1;
+      next_x += step_x;
+    } else {
+      iy += d.y() > 0 ? 1 : -1;
+      next_y += step_y;
+    }
+    if (ix < 0 || iy < 0 || ix >= g.num_x || iy >= g.num_y) break;
   }
   return best;
+}
+
+void SceneGeometry::BuildObjectGrid(double cell_size) {
+  THROW_CHECK_GT(cell_size, 0);
+  grid_.reset();
+  if (objects_.empty()) return;
+  ObjectGrid g;
+  Eigen::Vector3d lower = objects_[0].lower, upper = objects_[0].upper;
+  for (const BoundedObject& object : objects_) {
+    lower = lower.cwiseMin(object.lower);
+    upper = upper.cwiseMax(object.upper);
+  }
+  g.cell_size = cell_size;
+  g.origin = lower.head<2>();
+  g.z_lower = lower.z();
+  g.z_upper = upper.z();
+  g.num_x = std::max(1, static_cast<int>(std::ceil((upper.x() - lower.x()) / cell_size)));
+  g.num_y = std::max(1, static_cast<int>(std::ceil((upper.y() - lower.y()) / cell_size)));
+  g.cells.resize(static_cast<size_t>(g.num_x) * g.num_y);
+  auto cell_of = [&](double value, double origin, int count) {
+    return std::clamp(static_cast<int>(std::floor((value - origin) / cell_size)), 0, count - 1);
+  };
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    const BoundedObject& object = objects_[i];
+    for (int y = cell_of(object.lower.y(), g.origin.y(), g.num_y); y <= cell_of(object.upper.y(), g.origin.y(), g.num_y); ++y) {
+      for (int x = cell_of(object.lower.x(), g.origin.x(), g.num_x); x <= cell_of(object.upper.x(), g.origin.x(), g.num_x); ++x) {
+        g.cells[static_cast<size_t>(y) * g.num_x + x].push_back(static_cast<int>(i));
+      }
+    }
+  }
+  grid_ = std::move(g);
 }
 
 double SceneGeometry::TotalArea() const {

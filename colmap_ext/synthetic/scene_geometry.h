@@ -1,7 +1,11 @@
 // Textured geometry of the rendered synthetic scenes: rectangles (the ground
 // plane, box faces) and vertical cylinders with a top cap, each with a surface
 // parameterisation in world units for the procedural texture. Ray casting and
-// area-uniform surface sampling for the ground-truth points.
+// area-uniform surface sampling for the ground-truth points. Each box and
+// cylinder has a bounding box, and BuildObjectGrid() files them in a uniform
+// grid over the ground that a ray walks front to back, stopping at its first
+// hit: scenes of hundreds of objects (the grid path of the scaling benchmark)
+// then cost a ray only the objects near it.
 #pragma once
 
 #include <cstdint>
@@ -45,6 +49,10 @@ class SceneGeometry {
   // A vertical cylinder standing on the ground, with a top cap.
   void AddCylinder(const Eigen::Vector2d& center, double radius, double height, uint32_t texture_seed);
 
+  // Files the objects in a uniform xy grid of `cell_size` for Intersect(); adding a surface
+  // afterwards drops the grid (Intersect then tests every object's bounds).
+  void BuildObjectGrid(double cell_size = 1.5);
+
   // Nearest hit with t > min_t, or nullopt.
   std::optional<SurfaceHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                       double min_t = 1e-9) const;
@@ -66,8 +74,27 @@ class SceneGeometry {
     double radius, height;
     uint32_t texture_seed;
   };
+  // A box's rectangles [rectangle_begin, rectangle_end) or one cylinder (cylinder >= 0), inside
+  // the axis-aligned [lower, upper].
+  struct BoundedObject {
+    Eigen::Vector3d lower, upper;
+    size_t rectangle_begin = 0, rectangle_end = 0;
+    int cylinder = -1;
+  };
+  // The ray's entry distance into the object's bounds, or +inf when it misses them.
+  static double EntryDistance(const BoundedObject& object, const Eigen::Vector3d& origin,
+                              const Eigen::Vector3d& inverse_direction);
   std::vector<Rectangle> rectangles_;
   std::vector<Cylinder> cylinders_;
+  std::vector<BoundedObject> objects_;
+  std::vector<size_t> unbounded_rectangles_;  // the ground and rectangles added on their own
+  struct ObjectGrid {
+    Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+    double cell_size = 0, z_lower = 0, z_upper = 0;
+    int num_x = 0, num_y = 0;
+    std::vector<std::vector<int>> cells;  // object indices, row-major (y, x)
+  };
+  std::optional<ObjectGrid> grid_;
 };
 
 // Fixed, view-independent lighting (Lambert + ambient): every view sees a

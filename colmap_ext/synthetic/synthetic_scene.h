@@ -1,5 +1,6 @@
 // An image-level synthetic scene: textured geometry (a ground plane, boxes,
-// a cylinder) rendered by ray casting from PINHOLE cameras on a ring, with the
+// a cylinder) rendered by ray casting from PINHOLE cameras on a ring around
+// the objects or on a grid over a field of them, with the
 // ground truth as a COLMAP model: the camera, every pose (cam_from_world) and a
 // sample of surface points with their colours and visibility tracks.
 //
@@ -17,6 +18,11 @@
 #include "colmap_ext/synthetic/scene_geometry.h"
 
 namespace salientgs {
+
+// Where the cameras are. kRing: an object-centric orbit. kGrid: a survey over a field of objects
+// that grows with the number of views, each view overlapping only its neighbourhood (the scaling
+// benchmark: a scene where retrieval must find the few pairs that overlap).
+enum class SyntheticCameraPath { kRing, kGrid };
 
 struct SyntheticSceneOptions {
   int num_views = 12;
@@ -40,6 +46,20 @@ struct SyntheticSceneOptions {
   double height_variation = 0.4;
   double look_at_height = 0.5;
   double look_at_jitter = 0.15;
+
+  SyntheticCameraPath camera_path = SyntheticCameraPath::kRing;
+  // Grid path: ceil(sqrt(num_views)) columns, `grid_spacing` apart, visited row by row in a
+  // serpentine order (consecutive views are neighbours), at camera_height (+- height_variation,
+  // a smooth wave over the field). Every camera faces +y, pitched `grid_pitch_degrees` below the
+  // horizon, its heading and pitch jittered by up to `grid_angle_jitter_degrees`. Boxes and
+  // cylinders (3:1) stand on the field at `grid_object_density` per square unit, over the grid
+  // plus `grid_margin` on every side, which the ground covers too; num_boxes, num_cylinders,
+  // object_area_radius and ground_half_extent are the ring path's.
+  double grid_spacing = 0.8;
+  double grid_pitch_degrees = 45.0;
+  double grid_angle_jitter_degrees = 8.0;
+  double grid_object_density = 0.3;
+  double grid_margin = 4.0;
 
   // Geometry: a square ground plane, boxes and cylinders on it, placed
   // randomly (without overlaps) within `object_area_radius` of the centre.

@@ -4,6 +4,7 @@
 
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "colmap_ext/io/model_io.h"
@@ -205,6 +206,74 @@ TEST(SyntheticScene, WritesImagesAndTextModel) {
             1e-9);
   EXPECT_THROW(WriteRgbImage(dir.File("x.bmp"), 2, 2, std::vector<uint8_t>(12)), Error);
   EXPECT_THROW(WriteRgbImage(dir.File("x.png"), 2, 2, std::vector<uint8_t>(5)), Error);
+}
+
+// The grid path: a serpentine survey, neighbours one spacing apart, every camera facing +y and
+// looking down, the field's objects in view, and only nearby views sharing points.
+TEST(SyntheticScene, GridPathIsASerpentineSurveyWhoseViewsOverlapOnlyNearby) {
+  SyntheticSceneOptions options;
+  options.camera_path = SyntheticCameraPath::kGrid;
+  options.num_views = 40;  // 7 columns, 6 rows
+  options.width = 80;
+  options.height = 60;
+  options.num_points = 20000;
+  const SyntheticScene scene = SynthesizeSceneLayout(options);
+  const Reconstruction& gt = scene.ground_truth;
+  ASSERT_NO_THROW(gt.Verify());
+  ASSERT_EQ(gt.NumImages(), 40u);
+  // About density x area objects: 5 faces per box, one cylinder per 4 objects.
+  const double area = (6 * 0.8 + 8) * (5 * 0.8 + 12);
+  const double objects = scene.geometry.NumCylinders() + (scene.geometry.NumRectangles() - 1) / 5.0;
+  EXPECT_NEAR(objects, options.grid_object_density * area, 1.0);
+  for (image_t id = 1; id < 40; ++id) {
+    const Eigen::Vector3d a = gt.GetImage(id).ProjectionCenter(), b = gt.GetImage(id + 1).ProjectionCenter();
+    // Consecutive views: one spacing apart along x within a row, along y at a row's end.
+    EXPECT_NEAR((a - b).head<2>().norm(), options.grid_spacing, 1e-9) << "views " << id << ", " << id + 1;
+  }
+  const double max_tilt = (options.grid_pitch_degrees + options.grid_angle_jitter_degrees) * M_PI / 180;
+  const double min_tilt = (options.grid_pitch_degrees - options.grid_angle_jitter_degrees) * M_PI / 180;
+  for (const image_t id : gt.ImageIds()) {
+    const Image& image = gt.GetImage(id);
+    const Eigen::Vector3d forward = image.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, 0, 1);
+    EXPECT_GT(forward.y(), 0.3) << "view " << id << " faces +y";
+    EXPECT_LE(-forward.z(), std::sin(max_tilt) + 1e-9);
+    EXPECT_GE(-forward.z(), std::sin(min_tilt) - 1e-9);
+    EXPECT_GT(image.NumPoints3D(), 150u) << "view " << id;
+  }
+  // The overlaps are local: near views share points, views far apart on the field (a larger
+  // grid, 12 x 12) rarely do.
+  options.num_views = 144;
+  options.num_points = 40000;
+  const Reconstruction large = SynthesizeSceneLayout(options).ground_truth;
+  std::map<std::pair<image_t, image_t>, int> shared;
+  for (const point3D_t pid : large.Point3DIds()) {
+    const auto& track = large.GetPoint3D(pid).track;
+    for (size_t i = 0; i < track.size(); ++i) {
+      for (size_t j = i + 1; j < track.size(); ++j) ++shared[std::minmax(track[i].image_id, track[j].image_id)];
+    }
+  }
+  int near_pairs = 0, near_sharing = 0, far_pairs = 0, far_sharing = 0;
+  for (image_t i = 1; i <= 144; ++i) {
+    for (image_t j = i + 1; j <= 144; ++j) {
+      const double d = (large.GetImage(i).ProjectionCenter() - large.GetImage(j).ProjectionCenter()).head<2>().norm();
+      const bool sharing = shared.count({i, j}) > 0 && shared[{i, j}] >= 15;
+      if (d < 2.5) {
+        ++near_pairs;
+        near_sharing += sharing;
+      } else if (d > 9.0) {
+        ++far_pairs;
+        far_sharing += sharing;
+      }
+    }
+  }
+  EXPECT_GT(far_pairs, 300);
+  EXPECT_EQ(near_sharing, near_pairs);
+  EXPECT_LT(far_sharing, far_pairs / 4) << far_sharing << " of " << far_pairs;
+  // Names widen with the count.
+  options.num_views = 1001;
+  options.num_points = 0;
+  EXPECT_EQ(SynthesizeSceneLayout(options).ground_truth.GetImage(1001).name, "view_1000.png");
+  EXPECT_EQ(SynthesizeSceneLayout(options).ground_truth.GetImage(1).name, "view_0000.png");
 }
 
 TEST(SyntheticScene, IsDeterministicPerSeed) {

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Tabulates scaling_benchmark.sh's runs: OUT_DIR/results.tsv (one row per N and column) and
+OUT_DIR/table.md (the docs/benchmarks.md table).
+
+Times are "SfM after SIFT": the matcher plus the mapper of each column. Where COLMAP did not run
+at an N (above COLMAP_MAX_N), its times are extrapolated from the largest measured N, marked "ext.":
+exhaustive matching by its pair count N(N-1)/2 (it matches every pair), the mapper by the power law
+through the two largest measured N (its growth there; one measured N: linear).
+Usage: scaling_report.py OUT_DIR
+"""
+import glob
+import json
+import math
+import os
+import re
+import sqlite3
+import sys
+
+
+def stages(path):
+    rows = {}
+    if os.path.exists(path):
+        for line in open(path):
+            f = line.split()
+            rows[f[0]] = {"wall": float(f[1]), "cpu": float(f[2]), "peak_mib": int(f[3]) / 1024.0,
+                          "load": "%s-%s" % (f[4], f[5])}
+    return rows
+
+
+def pairs(db_path):
+    if not os.path.exists(db_path):
+        return None, None
+    db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
+    matched = db.execute("SELECT COUNT(*) FROM matches WHERE rows > 0").fetchone()[0]
+    verified = db.execute("SELECT COUNT(*) FROM two_view_geometries WHERE rows >= 15").fetchone()[0]
+    return matched, verified
+
+
+def column(scene_dir, name):
+    ws = os.path.join(scene_dir, name)
+    st = stages(os.path.join(ws, "stages.txt"))
+    if "matcher" not in st or "mapper" not in st:
+        return None
+    poses = {}
+    if os.path.exists(os.path.join(ws, "poses.json")):
+        poses = json.load(open(os.path.join(ws, "poses.json")))
+    matched, verified = pairs(os.path.join(ws, "database.db"))
+    return {"matcher": st["matcher"], "mapper": st["mapper"], "poses": poses, "matched": matched,
+            "verified": verified, "extrapolated": False}
+
+
+def extrapolate(measured, n):
+    """COLMAP's column at n from the measured ones (a dict n -> column)."""
+    ns = sorted(measured)
+    n1 = ns[-1]
+    m1 = measured[n1]
+    out = {"extrapolated": True, "poses": {}, "matched": n * (n - 1) // 2, "verified": None}
+    scale = n * (n - 1) / float(n1 * (n1 - 1))
+    out["matcher"] = {k: m1["matcher"][k] * scale for k in ("wall", "cpu")}
+    if len(ns) >= 2:
+        n0 = ns[-2]
+        m0 = measured[n0]
+        exps = {k: math.log(m1["mapper"][k] / m0["mapper"][k]) / math.log(n1 / float(n0)) for k in ("wall", "cpu")}
+    else:
+        exps = {"wall": 1.0, "cpu": 1.0}
+    out["mapper"] = {k: m1["mapper"][k] * (n / float(n1)) ** exps[k] for k in ("wall", "cpu")}
+    out["mapper_exponent"] = exps["wall"]
+    return out
+
+
+def fmt(v, digits=1):
+    return "—" if v is None else ("%.*f" % (digits, v))
+
+
+def main():
+    out_dir = sys.argv[1]
+    scenes = {}
+    for d in glob.glob(os.path.join(out_dir, "grid*")):
+        m = re.fullmatch(r"grid(\d+)", os.path.basename(d))
+        if m:
+            scenes[int(m.group(1))] = d
+    ours, colmap = {}, {}
+    for n, d in scenes.items():
+        o = column(d, "ours")
+        if o:
+            ours[n] = o
+        c = column(d, "colmap")
+        if c:
+            colmap[n] = c
+    if not ours:
+        sys.exit("scaling_report.py: no finished runs of ours in %s" % out_dir)
+    for n in ours:
+        if n not in colmap and colmap:
+            colmap[n] = extrapolate(colmap, n)
+    rows = []
+    with open(os.path.join(out_dir, "results.tsv"), "w") as tsv:
+        tsv.write("n\tcolumn\textrapolated\tmatcher_wall\tmatcher_cpu\tmapper_wall\tmapper_cpu\ttotal_wall\ttotal_cpu"
+                  "\tpeak_mib\tpairs_matched\tpairs_verified\tregistered\tmedian_rotation_deg\tauc1\tauc3\tauc5"
+                  "\tsift_wall\tsift_cpu\n")
+        for n in sorted(ours):
+            sift = stages(os.path.join(scenes[n], "stages.txt")).get("feature_extractor", {})
+            for name, col in (("ours", ours.get(n)), ("colmap", colmap.get(n))):
+                if col is None:
+                    continue
+                tw = col["matcher"]["wall"] + col["mapper"]["wall"]
+                tc = col["matcher"]["cpu"] + col["mapper"]["cpu"]
+                peak = None if col["extrapolated"] else max(col["matcher"]["peak_mib"], col["mapper"]["peak_mib"])
+                p = col["poses"]
+                vals = [n, name, int(col["extrapolated"]), col["matcher"]["wall"], col["matcher"]["cpu"],
+                        col["mapper"]["wall"], col["mapper"]["cpu"], tw, tc, peak, col["matched"], col["verified"],
+                        p.get("num_registered"), p.get("median_rotation_error_deg"), p.get("auc1"), p.get("auc3"),
+                        p.get("auc5"), sift.get("wall"), sift.get("cpu")]
+                tsv.write("\t".join("" if v is None else str(v) for v in vals) + "\n")
+                rows.append(dict(zip(["n", "column", "ext", "mw", "mc", "pw", "pc", "tw", "tc", "peak", "matched",
+                                      "verified", "reg", "rot", "auc1", "auc3", "auc5", "siftw", "siftc"], vals)))
+    lines = ["| N | column | matching s (CPU s) | mapping s (CPU s) | SfM after SIFT s (CPU s) | s per image |"
+             " ratio COLMAP / ours, wall (CPU) | pairs matched / verified | registered | median rot. error |"
+             " AUC@1/3/5 | peak memory | SIFT s |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        mark = " (ext.)" if r["ext"] else ""
+        ratio = ""
+        if r["column"] == "colmap":
+            o = next(x for x in rows if x["n"] == r["n"] and x["column"] == "ours")
+            ratio = "**%.1fx** (%.1fx)%s" % (r["tw"] / o["tw"], r["tc"] / o["tc"], mark)
+        reg = "—" if r["reg"] is None else "%d/%d" % (r["reg"], r["n"])
+        auc = "—" if r["auc1"] is None else "%.1f / %.1f / %.1f" % (r["auc1"], r["auc3"], r["auc5"])
+        rot = "—" if r["rot"] is None else "%.3f°" % r["rot"]
+        verified = "—" if r["verified"] is None else str(r["verified"])
+        lines.append("| %d | %s%s | %s (%s) | %s (%s) | %s (%s) | %.2f | %s | %s / %s | %s | %s | %s | %s | %s |" % (
+            r["n"], r["column"], mark, fmt(r["mw"]), fmt(r["mc"]), fmt(r["pw"]), fmt(r["pc"]), fmt(r["tw"]),
+            fmt(r["tc"]), r["tw"] / r["n"], ratio, r["matched"], verified, reg, rot, auc,
+            "—" if r["peak"] is None else "%.0f MiB" % r["peak"],
+            "" if r["column"] == "colmap" else fmt(r["siftw"])))
+    exps = [c.get("mapper_exponent") for c in colmap.values() if c.get("extrapolated")]
+    if exps:
+        lines.append("")
+        lines.append("ext.: extrapolated from COLMAP's largest measured N (matching by N(N-1)/2 pairs, the mapper "
+                     "by its measured growth, exponent %.2f)." % exps[0])
+    open(os.path.join(out_dir, "table.md"), "w").write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
