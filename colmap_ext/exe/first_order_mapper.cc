@@ -72,6 +72,7 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "translation_max_num_pairs_per_image", &o->translation_averaging.max_num_pairs_per_image, "pairs kept per image (0 = all)");
   om->AddDefaultOption(s + "translation_loss_scale", &o->translation_averaging.loss_scale, "Huber scale");
   om->AddDefaultOption(s + "translation_max_angle_error", &o->translation_averaging.max_angle_error, "degrees; worse pairs are dropped");
+  om->AddDefaultOption(s + "translation_max_num_images_direct_solver", &o->translation_averaging.max_num_images_direct_solver, "sparse Cholesky up to this many images, conjugate gradients beyond");
   om->AddDefaultOption(s + "seed", &o->translation_averaging.seed, "random seed");
   om->AddDefaultOption(s + "skip_epipolar_adjustment", &o->skip_epipolar_adjustment, "stop after translation averaging");
   om->AddDefaultOption(s + "ea_num_irls_steps", &o->epipolar_adjustment.num_irls_steps, "W rebuilds per round");

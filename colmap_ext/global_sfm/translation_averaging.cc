@@ -17,6 +17,7 @@ bool TranslationAveragingOptions::Check() const {
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   CHECK_OPTION_GT(loss_scale, 0.0);
   CHECK_OPTION_GE(max_num_iterations, 1);
+  CHECK_OPTION_GE(max_num_images_direct_solver, 0);
   CHECK_OPTION_GT(max_angle_error, 0.0);
   CHECK_OPTION_GT(function_tolerance, 0.0);
   CHECK_OPTION_GE(start_function_tolerance, function_tolerance);
@@ -75,7 +76,14 @@ double Solve(const TranslationAveragingOptions& options, double function_toleran
     }
   }
   ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+  const int num_images = static_cast<int>(std::count_if(graph.images.begin(), graph.images.end(),
+                                                        [](const auto& image) { return image.registered; }));
+  if (num_images > options.max_num_images_direct_solver) {
+    solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
+  } else {
+    solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+  }
   solver_options.linear_solver_ordering.reset(ordering);
   solver_options.max_num_iterations = options.max_num_iterations;
   solver_options.num_threads = num_threads;

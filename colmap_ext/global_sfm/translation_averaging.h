@@ -22,6 +22,10 @@ struct TranslationAveragingOptions {
   double start_function_tolerance = 1e-6;
   double function_tolerance = 1e-9;
   double max_angle_error = 20.0;  // degrees; pairs beyond are dropped before the final solve
+  // Each solve factorises the centres' Schur complement (sparse Cholesky) up to this many
+  // images and uses conjugate gradients beyond: on a survey's grid-like view graph the
+  // factorisation's fill-in grows faster than the images, an iteration of CG linearly.
+  int max_num_images_direct_solver = 300;
   int seed = 0;
   int num_threads = -1;  // -1 = all OpenMP threads
 

@@ -68,6 +68,28 @@ def extrapolate(measured, n):
     return out
 
 
+def our_stage_seconds(scene_dir):
+    """Wall seconds of our stages from the logs: fv_mst_matcher's "time X: Ns" lines and
+    first_order_mapper's "Stage X done in A s" lines."""
+    out = {}
+    log = os.path.join(scene_dir, "ours", "fv_mst_matcher.log")
+    if os.path.exists(log):
+        for line in open(log):
+            # FormatDuration's forms: "12.2s", "1m17s", "1h02m".
+            m = re.match(r"\s+time ([^:]+):\s+(?:(\d+)h)?(?:(\d+)m)?(?:([0-9.]+)s)?", line)
+            if m and m.group(1) != "retrieval total" and any(m.group(k) for k in (2, 3, 4)):
+                h, mi, se = (float(m.group(k) or 0) for k in (2, 3, 4))
+                out["matcher: " + m.group(1)] = 3600 * h + 60 * mi + se
+    log = os.path.join(scene_dir, "ours", "first_order_mapper.log")
+    if os.path.exists(log):
+        for line in open(log):
+            m = re.search(r"Stage (.+) done in ([0-9.e+-]+) s", line)
+            if m:
+                key = "mapper: " + m.group(1)
+                out[key] = out.get(key, 0.0) + float(m.group(2))
+    return out
+
+
 def fmt(v, digits=1):
     return "—" if v is None else ("%.*f" % (digits, v))
 
@@ -132,6 +154,24 @@ def main():
             fmt(r["tc"]), r["tw"] / r["n"], ratio, r["matched"], verified, reg, rot, auc,
             "—" if r["peak"] is None else "%.0f MiB" % r["peak"],
             "" if r["column"] == "colmap" else fmt(r["siftw"])))
+    # Our stages per image, and their growth from the smallest to the largest N.
+    per_stage = {n: our_stage_seconds(scenes[n]) for n in sorted(ours)}
+    ns = sorted(per_stage)
+    keys = []
+    for n in ns:
+        keys += [k for k in per_stage[n] if k not in keys]
+    lines.append("")
+    lines.append("| our stage | " + " | ".join("N = %d: s (ms/image)" % n for n in ns) +
+                 " | ms/image, N = %d / N = %d |" % (ns[-1], ns[0]))
+    lines.append("| --- |" + " --- |" * (len(ns) + 1))
+    for k in keys:
+        cells = []
+        for n in ns:
+            v = per_stage[n].get(k)
+            cells.append("—" if v is None else "%.2f (%.1f)" % (v, 1000 * v / n))
+        a, b = per_stage[ns[0]].get(k), per_stage[ns[-1]].get(k)
+        growth = "%.2f" % ((b / ns[-1]) / (a / ns[0])) if a and b and a > 0.005 else "—"
+        lines.append("| %s | %s | %s |" % (k, " | ".join(cells), growth))
     exps = [c.get("mapper_exponent") for c in colmap.values() if c.get("extrapolated")]
     if exps:
         lines.append("")

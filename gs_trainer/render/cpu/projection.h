@@ -118,7 +118,7 @@ ProjectedGaussian<T> ProjectGaussian(const ParamArrays<T>& p, int64_t i, const C
     out.radius_x = out.radius_y = 1 << 20;  // every pixel
   } else {
     if (out.opacity < T(kAlphaMin)) return out;
-    const T extent = std::min(T(kRadiusExtentMax), std::sqrt(T(2) * std::log(T(255) * out.opacity)));
+    const T extent = std::min(T(kMaxExtentSigma), std::sqrt(T(2) * std::log(T(255) * out.opacity)));
     out.radius_x = static_cast<int>(std::ceil(extent * std::sqrt(c.S2(0, 0))));
     out.radius_y = static_cast<int>(std::ceil(extent * std::sqrt(c.S2(1, 1))));
     if (out.radius_x <= 0 || out.radius_y <= 0) return out;

@@ -7,19 +7,20 @@
 #include <cstdint>
 #include <vector>
 
+#include "cuda/include/gs_cuda/raster_config.h"
 #include "gs_trainer/render/backend.h"
 
 namespace salientgs {
 namespace cpu {
 
-// The thresholds of gaussian_splatting.md §2-§4 (the CUDA backend uses the same values).
-constexpr int kTileSize = 16;
-constexpr double kEps2d = 0.3;                // low-pass dilation of the 2D covariance, px^2
-constexpr double kAlphaMin = 1.0 / 255.0;     // skip contributions below this alpha
-constexpr double kAlphaMax = 0.99;            // clamp of a single alpha
-constexpr double kTransmittanceMin = 1e-4;    // stop compositing below this T
-constexpr double kRadiusExtentMax = 3.33;     // max box half-size in std-devs
-constexpr double kFovClampMargin = 0.3;       // the "1.3" FoV band of the Jacobian
+// The thresholds, as the CUDA backend uses them (defined once in cuda/include/gs_cuda/raster_config.h).
+using raster::kAlphaMax;
+using raster::kAlphaMin;
+using raster::kEps2d;
+using raster::kFovClampMargin;
+using raster::kMaxExtentSigma;
+using raster::kTileSize;
+using raster::kTransmittanceMin;
 
 // "smooth" turns every non-differentiable switch off (alpha skip/clamp, early
 // stop, radius/tile truncation, colour clamp) for finite-difference tests.
