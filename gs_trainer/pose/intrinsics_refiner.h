@@ -15,12 +15,9 @@
 #include <Eigen/Core>
 
 #include "gs_trainer/optim/small_adam.h"
+#include "gs_trainer/scene/pinhole_intrinsics.h"
 
 namespace salientgs {
-
-struct PinholeIntrinsics {
-  double fx = 1, fy = 1, cx = 0, cy = 0;
-};
 
 struct IntrinsicsRefinerOptions {
   double focal_lr = 2e-5;            // log focal length per step at lr_scale 1 (fx, fy scale together)

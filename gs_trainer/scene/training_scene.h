@@ -10,8 +10,8 @@
 
 #include "colmap_ext/io/reconstruction.h"
 #include "colmap_ext/util/bitmap.h"
-#include "gs_trainer/pose/intrinsics_refiner.h"
 #include "gs_trainer/render/backend.h"
+#include "gs_trainer/scene/pinhole_intrinsics.h"
 
 namespace salientgs {
 
