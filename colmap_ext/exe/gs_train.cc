@@ -3,6 +3,7 @@
 
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/gs_train_option_registration.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "gs_trainer/train/gs_train.h"
@@ -20,7 +21,7 @@ struct GsTrainCommand {
     om.AddRequiredOption("image_path", &image_path, "folder of the (undistorted) images");
     om.AddRequiredOption("input_path", &input_path, "COLMAP sparse model folder (bin or txt)");
     om.AddRequiredOption("output_path", &output_path, "output folder (point_cloud.ply, checkpoint, metrics.json)");
-    options.Register(&om);
+    RegisterGsTrainOptions(&om, &options);
   }
 };
 

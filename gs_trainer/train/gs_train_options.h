@@ -1,5 +1,7 @@
-// Options of `colmap gs_train` (flags --GsTrain.<field>). Defaults are the
-// 3DGS-MCMC / gsplat values of ../shared/design/gaussian_splatting.md.
+// Options of the trainer: a plain struct that knows nothing of the command
+// line. colmap_ext/exe/gs_train_option_registration.h binds every field to the
+// flag --GsTrain.<field> of `colmap gs_train`. Defaults are the 3DGS-MCMC /
+// gsplat values of ../shared/design/gaussian_splatting.md.
 #pragma once
 
 #include <array>
@@ -8,8 +10,6 @@
 #include "gs_trainer/render/backend.h"
 
 namespace salientgs {
-
-class OptionManager;
 
 struct GsTrainOptions {
   // --- Input -------------------------------------------------------------
@@ -114,8 +114,6 @@ struct GsTrainOptions {
   bool SharedPoseOptimizer() const { return pose_optimizer == "shared"; }
   bool GaugeIsFirstImage() const { return pose_gauge == "first_image"; }
   bool HeldOutPosesDuringTraining() const { return test_pose_fit == "during"; }
-  // Registers every field as --GsTrain.<field>.
-  void Register(OptionManager* options);
 };
 
 }  // namespace salientgs
