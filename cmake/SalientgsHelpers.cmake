@@ -38,3 +38,68 @@ function(salientgs_add_fuzzer name)
   target_link_libraries(${name} PRIVATE ${ARG_LINK})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 endfunction()
+
+# salientgs_link_closure(TARGET OUT): TARGET and every library it may use: what it
+# links (public and private), followed through the public links of those. A
+# dependency's private links ($<LINK_ONLY:...>) are not followed: they are its own
+# business, not its dependents'.
+function(salientgs_link_closure target out)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    get_target_property(todo ${target} INTERFACE_LINK_LIBRARIES)
+  else()
+    get_target_property(todo ${target} LINK_LIBRARIES)
+  endif()
+  if(NOT todo)
+    set(todo "")
+  endif()
+  set(seen ${target})
+  list(LENGTH todo left)
+  while(left GREATER 0)
+    list(POP_FRONT todo item)
+    list(LENGTH todo left)
+    if(item MATCHES "^\\$<" OR NOT TARGET "${item}" OR item IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${item})
+    get_target_property(more ${item} INTERFACE_LINK_LIBRARIES)
+    if(more)
+      list(APPEND todo ${more})
+      list(LENGTH todo left)
+    endif()
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
+# salientgs_check_layer(TARGET FOLDER): holds the library TARGET, built from FOLDER,
+# to the libraries it links (call it after its last target_link_libraries):
+#  - includes: building TARGET first checks that no file under FOLDER includes a header
+#    of ours whose library TARGET does not link (SalientgsCheckIncludes.cmake);
+#  - links: TARGET_link_check, an empty program linked with TARGET's whole archive and
+#    TARGET's own links only, fails to link when TARGET calls into a library it does not
+#    link (a static library alone never fails for that: the final program would hide it).
+set(SALIENTGS_CHECK_INCLUDES_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/SalientgsCheckIncludes.cmake)
+set(SALIENTGS_LAYER_LINK_CHECK_MAIN ${CMAKE_CURRENT_LIST_DIR}/layer_link_check.cc)
+function(salientgs_check_layer target folder)
+  get_filename_component(folder ${folder} ABSOLUTE)
+  salientgs_link_closure(${target} allowed)
+  file(GLOB_RECURSE files CONFIGURE_DEPENDS ${folder}/*.h ${folder}/*.cc ${folder}/*.cuh ${folder}/*.cu)
+  set(rules ${CMAKE_CURRENT_BINARY_DIR}/${target}_layer_rules.cmake)
+  set(stamp ${CMAKE_CURRENT_BINARY_DIR}/${target}_layer_includes.stamp)
+  file(CONFIGURE OUTPUT ${rules} CONTENT
+    "set(LAYER ${target})\nset(ALLOWED \"${allowed}\")\nset(FILES \"${files}\")\n" @ONLY)
+  add_custom_command(OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} -DRULES=${rules} -DSTAMP=${stamp} -P ${SALIENTGS_CHECK_INCLUDES_SCRIPT}
+    DEPENDS ${files} ${rules} ${SALIENTGS_CHECK_INCLUDES_SCRIPT}
+    COMMENT "Layer ${target}: includes only what it links"
+    VERBATIM)
+  add_custom_target(${target}_layer_includes ALL DEPENDS ${stamp})
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    return()  # headers only: nothing to link
+  endif()
+  add_dependencies(${target} ${target}_layer_includes)
+  add_executable(${target}_link_check ${SALIENTGS_LAYER_LINK_CHECK_MAIN})
+  target_link_libraries(${target}_link_check PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${target}>")
+  set_target_properties(${target}_link_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/layer_check)
+endfunction()

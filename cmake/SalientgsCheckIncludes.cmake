@@ -1,0 +1,54 @@
+# cmake -DRULES=<file> [-DSTAMP=<file>] -P SalientgsCheckIncludes.cmake
+#
+# The include half of a layer check (salientgs_check_layer in SalientgsHelpers.cmake).
+# RULES sets LAYER (a library), ALLOWED (the libraries it may use: itself and what it
+# links, followed through their public links) and FILES (every source and header of
+# its folder). Each `#include "..."` of our own code is mapped to the library that
+# owns the header; one that LAYER does not link fails the check, naming the file.
+# STAMP is touched when every file passes.
+cmake_minimum_required(VERSION 3.25)
+if(NOT RULES)
+  message(FATAL_ERROR "SalientgsCheckIncludes.cmake: -DRULES=<file> is required")
+endif()
+include(${RULES})
+
+# The library that owns a header, by its path from the repository root; empty for
+# headers that are not ours (system and third-party headers use <...> anyway).
+function(_salientgs_header_owner header out)
+  set(owner "")
+  if(header MATCHES "^gs_trainer/([a-z_]+)/")
+    set(owner gs_trainer_${CMAKE_MATCH_1})
+  elseif(header STREQUAL "colmap_ext/util/logging.h")
+    set(owner salientgs_base)
+  elseif(header MATCHES "^colmap_ext/([a-z_]+)/")
+    set(owner colmap_ext_${CMAKE_MATCH_1})
+  elseif(header MATCHES "^cuda/")
+    set(owner gs_cuda_common)  # cuda/include compiles without nvcc; every kernel library links gs_cuda_common
+  elseif(header MATCHES "^(tests|python_bindings_off)/")
+    set(owner salientgs_${CMAKE_MATCH_1})
+  endif()
+  set(${out} "${owner}" PARENT_SCOPE)
+endfunction()
+
+set(errors "")
+foreach(file IN LISTS FILES)
+  file(STRINGS ${file} lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
+  foreach(line IN LISTS lines)
+    if(NOT line MATCHES "#[ \t]*include[ \t]*\"([^\"]+)\"")
+      continue()
+    endif()
+    set(header ${CMAKE_MATCH_1})
+    _salientgs_header_owner(${header} owner)
+    if(owner AND NOT owner IN_LIST ALLOWED)
+      string(APPEND errors "\n  ${file}: #include \"${header}\" (${owner}, which ${LAYER} does not link)")
+    endif()
+  endforeach()
+endforeach()
+if(errors)
+  message(FATAL_ERROR "Layer ${LAYER} may include only headers of the libraries it links; found:${errors}\n"
+                      "Move what is needed down to a layer ${LAYER} links, or link it if the order allows "
+                      "(docs/design/architecture.md).")
+endif()
+if(STAMP)
+  file(TOUCH ${STAMP})
+endif()
