@@ -1,5 +1,5 @@
 # Device code only: kernels and thin launchers. Headers in cuda/include compile without nvcc.
-# One static library per kernel family; `gs_cuda` bundles them for gs_trainer.
+# One static library per kernel family; `gs_cuda` bundles them for gs_trainer_render.
 if(SALIENTGS_CUDA_ENABLED)
   salientgs_add_library(gs_cuda_common
     SRCS common/device.cu
