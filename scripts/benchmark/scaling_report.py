@@ -49,14 +49,21 @@ def column(scene_dir, name):
             "verified": verified, "extrapolated": False}
 
 
-def extrapolate(measured, n):
-    """COLMAP's column at n from the measured ones (a dict n -> column)."""
+def extrapolate(measured, n, scene_dir):
+    """COLMAP's column at n from the measured ones (a dict n -> column). A matcher run stopped
+    part-way at n (colmap/stages_partial.txt beside its database) scales by the pairs it matched."""
     ns = sorted(measured)
     n1 = ns[-1]
     m1 = measured[n1]
-    out = {"extrapolated": True, "poses": {}, "matched": n * (n - 1) // 2, "verified": None}
+    out = {"extrapolated": True, "poses": {}, "matched": n * (n - 1) // 2, "verified": None, "partial": None}
     scale = n * (n - 1) / float(n1 * (n1 - 1))
     out["matcher"] = {k: m1["matcher"][k] * scale for k in ("wall", "cpu")}
+    partial = stages(os.path.join(scene_dir, "colmap", "stages_partial.txt")).get("matcher")
+    if partial:
+        db = sqlite3.connect("file:%s?mode=ro" % os.path.join(scene_dir, "colmap", "database.db"), uri=True)
+        done = db.execute("SELECT COUNT(*) FROM matches").fetchone()[0]  # every pair it finished, matched or not
+        out["partial"] = {"pairs": done, "wall": partial["wall"], "cpu": partial["cpu"], "load": partial["load"]}
+        out["matcher"] = {k: partial[k] * out["matched"] / float(done) for k in ("wall", "cpu")}
     if len(ns) >= 2:
         n0 = ns[-2]
         m0 = measured[n0]
@@ -111,9 +118,10 @@ def main():
             colmap[n] = c
     if not ours:
         sys.exit("scaling_report.py: no finished runs of ours in %s" % out_dir)
+    measured = dict(colmap)
     for n in ours:
-        if n not in colmap and colmap:
-            colmap[n] = extrapolate(colmap, n)
+        if n not in colmap and measured:
+            colmap[n] = extrapolate(measured, n, scenes[n])
     rows = []
     with open(os.path.join(out_dir, "results.tsv"), "w") as tsv:
         tsv.write("n\tcolumn\textrapolated\tmatcher_wall\tmatcher_cpu\tmapper_wall\tmapper_cpu\ttotal_wall\ttotal_cpu"
@@ -177,6 +185,12 @@ def main():
         lines.append("")
         lines.append("ext.: extrapolated from COLMAP's largest measured N (matching by N(N-1)/2 pairs, the mapper "
                      "by its measured growth, exponent %.2f)." % exps[0])
+    for n in sorted(colmap):
+        part = colmap[n].get("partial")
+        if part:
+            lines.append("At N = %d COLMAP's exhaustive_matcher was stopped after matching %d of %d pairs in %.0f s "
+                         "wall, %.0f s CPU (load %s); its matching time above scales that run by the pairs." % (
+                             n, part["pairs"], colmap[n]["matched"], part["wall"], part["cpu"], part["load"]))
     open(os.path.join(out_dir, "table.md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
 
