@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Draws scaling_report.py's results.tsv as a PNG: SfM time after SIFT against the number of images,
+"""Draws scaling_report.py's results.tsv as a PNG: SfM CPU time after SIFT (user + sys: the measure a
+shared machine leaves comparable) against the number of images,
 ours and COLMAP 3.8 (log-log; extrapolated COLMAP points dashed and hollow), and below it the ratio.
 Needs Debian's python3-matplotlib. Usage: scaling_plot.py RESULTS_TSV OUT_PNG
 """
@@ -16,7 +17,7 @@ def main():
     rows = list(csv.DictReader(open(sys.argv[1]), delimiter="\t"))
     series = {}
     for r in rows:
-        series.setdefault(r["column"], []).append((int(r["n"]), float(r["total_wall"]), r["extrapolated"] == "1"))
+        series.setdefault(r["column"], []).append((int(r["n"]), float(r["total_cpu"]), r["extrapolated"] == "1"))
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1.4]})
     styles = {"ours": ("tab:blue", "ours: fv_mst_matcher + first_order_mapper"),
               "colmap": ("tab:red", "COLMAP 3.8: exhaustive_matcher + mapper")}
@@ -33,7 +34,7 @@ def main():
                      label="COLMAP, extrapolated" if name == "colmap" else None)
     top.set_xscale("log")
     top.set_yscale("log")
-    top.set_ylabel("SfM after SIFT, wall s")
+    top.set_ylabel("SfM after SIFT, CPU s (user + sys)")
     top.grid(True, which="both", alpha=0.3)
     top.legend(loc="upper left", fontsize=8)
     top.set_title("Time against image count (generated survey scene, 640x480, 2-core VM)", fontsize=10)
@@ -45,7 +46,7 @@ def main():
         bottom.plot([n], [value], "o", color="k", mfc="white" if e else "k")
         bottom.annotate("%.1fx" % value, (n, value), textcoords="offset points", xytext=(4, 4), fontsize=8)
     bottom.set_xscale("log")
-    bottom.set_ylabel("COLMAP / ours")
+    bottom.set_ylabel("COLMAP / ours, CPU")
     bottom.set_xlabel("images N")
     ns = sorted({int(r["n"]) for r in rows})
     bottom.set_xticks(ns)
