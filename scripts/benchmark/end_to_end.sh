@@ -21,6 +21,8 @@
 # for mixed40 each Strecha sub-scene is scored against its own gt/ and registration is counted per sub-scene.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+# shellcheck source=colmap_models.sh
+source "$ROOT/scripts/benchmark/colmap_models.sh"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 OUT_DIR="${OUT_DIR:-$ROOT/bench_out/end_to_end}"
 SHARED_DATA="${SALIENTGS_SHARED_DATA:-$ROOT/../shared/data}"
@@ -88,15 +90,6 @@ scene_setup() {  # sets IMAGES GT SIFT_ARGS for $1
 # 1 when every photo has the same size (as `colmap salientgs --single_camera -1` decides)
 one_size() { find -L "$1" -type f | xargs identify -format "%w %h\n" 2>/dev/null | sort -u | wc -l | grep -qx 1 && echo 1 || echo 0; }
 
-largest_model() {  # the sub-model of $1 with the most registered images (COLMAP may split a scene)
-  local best="" n=0 m k
-  for m in "$1"/*/; do
-    [[ -f "$m/images.bin" ]] || continue
-    k=$(python3 -c "import struct;print(struct.unpack('<Q',open('$m/images.bin','rb').read(8))[0])")
-    if (( k > n )); then n=$k; best=${m%/}; fi
-  done
-  echo "$best"
-}
 
 undistort() {  # ws model: image_undistorter to PINHOLE into ws/undistorted
   local ws=$1 model=$2

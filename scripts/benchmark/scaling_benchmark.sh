@@ -18,6 +18,8 @@
 # (`colmap evaluate_poses`). The plot needs Debian's python3-matplotlib.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+# shellcheck source=colmap_models.sh
+source "$ROOT/scripts/benchmark/colmap_models.sh"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 OUT_DIR="${OUT_DIR:-$ROOT/bench_out/scaling}"
 REAL_COLMAP="${SALIENTGS_COLMAP_EXE:-/usr/bin/colmap}"
@@ -70,15 +72,6 @@ run_ours() {
   "$OURS" evaluate_poses --model_path "$ws/sparse/0" --gt_path "$dir/gt" >"$ws/poses.json"
 }
 
-largest_model() {  # the sub-model of $1 with the most registered images (COLMAP may split a scene)
-  local best="" n=0 m k
-  for m in "$1"/*/; do
-    [[ -f "$m/images.bin" ]] || continue
-    k=$(python3 -c "import struct;print(struct.unpack('<Q',open('$m/images.bin','rb').read(8))[0])")
-    if ((k > n)); then n=$k; best=${m%/}; fi
-  done
-  echo "$best"
-}
 
 run_colmap() {
   local n=$1 dir="$OUT_DIR/grid$1" ws="$OUT_DIR/grid$1/colmap"
