@@ -200,6 +200,7 @@ int RunFirstOrderMapper(int argc, char** argv) {
     }
     WriteFirstOrderModels(output_path, models);
     WriteSuspectReasons(output_path, summary.suspect_reasons);
+    c.om.WriteIni(JoinPaths(output_path, "first_order_mapper.ini"));  // the options this model came from
     std::ostringstream stages;
     for (const auto& [name, seconds] : summary.stage_seconds) stages << "\n  " << name << ": " << seconds << " s";
     LOG(INFO) << "first_order_mapper summary: " << summary.num_registered_images << " / " << summary.num_images

@@ -8,6 +8,7 @@
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/retrieval/fv_mst_matching.h"
+#include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 
 namespace salientgs {
@@ -61,6 +62,8 @@ int RunFvMstMatcher(int argc, char** argv) {
     const FvMstMatchingSummary summary =
         RunFvMstMatching(database_path, options, om.PassThroughArgs("SiftMatching"));
     std::cout << FormatFvMstSummary(summary) << std::flush;
+    // The options the pairs came from, beside the pair list.
+    om.WriteIni(JoinPaths(ParentPath(summary.pair_list_path), "fv_mst_matcher.ini"));
   } catch (const Error& e) {
     std::cerr << "ERROR: " << e.what() << std::endl;
     return 1;

@@ -92,6 +92,11 @@ TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
   EXPECT_GT(rec.NumPoints3D(), 500u);
   const std::string ini = ReadTextFile(Ws("project.ini"));
   EXPECT_NE(ini.find("[GsTrain]\niterations=60"), std::string::npos) << ini;
+  // Every stage of ours writes the options it ran with beside its outputs.
+  EXPECT_NE(ReadTextFile(Ws("fv_mst_matcher.ini")).find("[FvMstMatching]\nnum_components=64"), std::string::npos);
+  EXPECT_NE(ReadTextFile(Ws("sparse/first_order_mapper.ini")).find("[FirstOrderMapper]"), std::string::npos);
+  const std::string gs_ini = ReadTextFile(Ws("gs/gs_train.ini"));
+  EXPECT_NE(gs_ini.find("\niterations=60\n", gs_ini.find("[GsTrain]")), std::string::npos) << gs_ini;
   // The report's held-out PSNR curve: salientgs asks for 20 evaluations over the run.
   const std::string eval_log = ReadTextFile(Ws("gs/eval_log.csv"));
   EXPECT_EQ(std::count(eval_log.begin(), eval_log.end(), '\n'), 21) << eval_log;
