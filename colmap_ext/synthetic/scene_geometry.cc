@@ -9,6 +9,27 @@
 #include "colmap_ext/util/logging.h"
 
 namespace salientgs {
+namespace {
+
+// Narrows [*t_near, *t_far] to the part of the ray o + t d inside the box [lower, upper] (slab
+// test, with inverse_direction = 1 / d); false when nothing is left. An infinite inverse is a ray
+// parallel to that axis's slab: inside it, no constraint; outside, a miss.
+bool ClipRayToBox(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, const Eigen::Vector3d& o,
+                  const Eigen::Vector3d& inverse_direction, double* t_near, double* t_far) {
+  for (int k = 0; k < 3; ++k) {
+    if (std::isinf(inverse_direction(k))) {
+      if (o(k) < lower(k) || o(k) > upper(k)) return false;
+      continue;
+    }
+    double t0 = (lower(k) - o(k)) * inverse_direction(k), t1 = (upper(k) - o(k)) * inverse_direction(k);
+    if (t0 > t1) std::swap(t0, t1);
+    *t_near = std::max(*t_near, t0);
+    *t_far = std::min(*t_far, t1);
+  }
+  return *t_near <= *t_far;
+}
+
+}  // namespace
 
 void SceneGeometry::AddRectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& edge_u,
                                  const Eigen::Vector3d& edge_v, uint32_t texture_seed) {
@@ -63,24 +84,6 @@ void SceneGeometry::AddCylinder(const Eigen::Vector2d& center, double radius, do
   cylinders_.push_back({center, radius, height, texture_seed});
 }
 
-double SceneGeometry::EntryDistance(const BoundedObject& object, const Eigen::Vector3d& o,
-                                    const Eigen::Vector3d& inverse_direction) {
-  // Slab test; a zero direction component gives +-inf, which the min/max order handles.
-  double t_near = -std::numeric_limits<double>::infinity(), t_far = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    double t0 = (object.lower(k) - o(k)) * inverse_direction(k);
-    double t1 = (object.upper(k) - o(k)) * inverse_direction(k);
-    if (std::isnan(t0) || std::isnan(t1)) {  // the origin on a slab plane, parallel to it
-      if (o(k) < object.lower(k) || o(k) > object.upper(k)) return std::numeric_limits<double>::infinity();
-      continue;
-    }
-    if (t0 > t1) std::swap(t0, t1);
-    t_near = std::max(t_near, t0);
-    t_far = std::min(t_far, t1);
-  }
-  if (t_near > t_far || t_far < 0) return std::numeric_limits<double>::infinity();
-  return t_near;
-}
 
 std::optional<SurfaceHit> SceneGeometry::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                                    double min_t) const {
@@ -134,8 +137,9 @@ std::optional<SurfaceHit> SceneGeometry::Intersect(const Eigen::Vector3d& o, con
   };
   const Eigen::Vector3d inverse_direction = d.cwiseInverse();
   auto intersect_object = [&](const BoundedObject& object) {
-    const double entry = EntryDistance(object, o, inverse_direction);
-    if (entry == std::numeric_limits<double>::infinity() || (best && entry >= best->t)) return;
+    double entry = 0, exit = std::numeric_limits<double>::infinity();
+    if (!ClipRayToBox(object.lower, object.upper, o, inverse_direction, &entry, &exit)) return;
+    if (best && entry >= best->t) return;
     for (size_t k = object.rectangle_begin; k < object.rectangle_end; ++k) intersect_rectangle(rectangles_[k]);
     if (object.cylinder >= 0) intersect_cylinder(cylinders_[object.cylinder]);
   };
@@ -153,28 +157,20 @@ std::optional<SurfaceHit> SceneGeometry::Intersect(const Eigen::Vector3d& o, con
   double t_begin = std::max(min_t, 0.0), t_end = best ? best->t : inf;
   const Eigen::Vector3d lower(g.origin.x(), g.origin.y(), g.z_lower);
   const Eigen::Vector3d upper(g.origin.x() + g.num_x * g.cell_size, g.origin.y() + g.num_y * g.cell_size, g.z_upper);
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(d(k)) < 1e-300) {
-      if (o(k) < lower(k) || o(k) > upper(k)) return best;
-      continue;
-    }
-    double t0 = (lower(k) - o(k)) * inverse_direction(k), t1 = (upper(k) - o(k)) * inverse_direction(k);
-    if (t0 > t1) std::swap(t0, t1);
-    t_begin = std::max(t_begin, t0);
-    t_end = std::min(t_end, t1);
-  }
-  if (t_begin > t_end) return best;
+  if (!ClipRayToBox(lower, upper, o, inverse_direction, &t_begin, &t_end)) return best;
   const Eigen::Vector3d start = o + t_begin * d;
   int ix = std::clamp(static_cast<int>(std::floor((start.x() - g.origin.x()) / g.cell_size)), 0, g.num_x - 1);
   int iy = std::clamp(static_cast<int>(std::floor((start.y() - g.origin.y()) / g.cell_size)), 0, g.num_y - 1);
-  auto first_crossing = [&](int k, int cell, double direction) {
-    if (std::abs(direction) < 1e-300) return inf;
-    const double boundary = g.origin(k) + (direction > 0 ? cell + 1 : cell) * g.cell_size;
-    return (boundary - o(k)) / direction;
+  // Where the ray first leaves cell `cell` along axis k, and the distance between crossings
+  // (infinite for a ray parallel to that axis's cell walls).
+  auto first_crossing = [&](int k, int cell) {
+    if (std::isinf(inverse_direction(k))) return inf;
+    const double boundary = g.origin(k) + (d(k) > 0 ? cell + 1 : cell) * g.cell_size;
+    return (boundary - o(k)) * inverse_direction(k);
   };
-  double next_x = first_crossing(0, ix, d.x()), next_y = first_crossing(1, iy, d.y());
-  const double step_x = std::abs(d.x()) < 1e-300 ? inf : g.cell_size / std::abs(d.x());
-  const double step_y = std::abs(d.y()) < 1e-300 ? inf : g.cell_size / std::abs(d.y());
+  double next_x = first_crossing(0, ix), next_y = first_crossing(1, iy);
+  const double step_x = g.cell_size * std::abs(inverse_direction.x());
+  const double step_y = g.cell_size * std::abs(inverse_direction.y());
   while (true) {
     for (const int object : g.cells[static_cast<size_t>(iy) * g.num_x + ix]) intersect_object(objects_[object]);
     const double cell_exit = std::min(next_x, next_y);

@@ -81,9 +81,6 @@ class SceneGeometry {
     size_t rectangle_begin = 0, rectangle_end = 0;
     int cylinder = -1;
   };
-  // The ray's entry distance into the object's bounds, or +inf when it misses them.
-  static double EntryDistance(const BoundedObject& object, const Eigen::Vector3d& origin,
-                              const Eigen::Vector3d& inverse_direction);
   std::vector<Rectangle> rectangles_;
   std::vector<Cylinder> cylinders_;
   std::vector<BoundedObject> objects_;
