@@ -21,8 +21,8 @@
 # for mixed40 each Strecha sub-scene is scored against its own gt/ and registration is counted per sub-scene.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-# shellcheck source=colmap_models.sh
-source "$ROOT/scripts/benchmark/colmap_models.sh"
+# shellcheck source=common.sh
+source "$ROOT/scripts/benchmark/common.sh"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 OUT_DIR="${OUT_DIR:-$ROOT/bench_out/end_to_end}"
 SHARED_DATA="${SALIENTGS_SHARED_DATA:-$ROOT/../shared/data}"
@@ -35,19 +35,8 @@ MIXED_SCENES=(fountain-P11 Herz-Jesus-P8 entry-P10 sceaux-castle)
 export QT_QPA_PLATFORM=offscreen
 [[ -x "$REAL_COLMAP" ]] || { echo "COLMAP not found at $REAL_COLMAP" >&2; exit 2; }
 
-load1() { cut -d' ' -f1 /proc/loadavg; }
-
-# timed STAGES_FILE STAGE LOG cmd...: appends "STAGE wall cpu load_before load_after start_epoch" (wall,
-# user+sys of the command and its children)
-timed() {
-  local stages=$1 stage=$2 log=$3; shift 3
-  local l0 t0 rc=0; l0=$(load1); t0=$EPOCHREALTIME
-  nice -n 5 /usr/bin/time -o "$log.cpu" -f "%U %S" "$@" > "$log" 2>&1 || rc=$?
-  local wall; wall=$(awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }')
-  local cpu; cpu=$(tail -1 "$log.cpu" | awk '{ printf "%.2f", $1 + $2 }')
-  echo "$stage $wall $cpu $l0 $(load1) $t0" >> "$stages"
-  if (( rc != 0 )); then echo "$stage failed (exit $rc), see $log" >&2; return "$rc"; fi
-}
+# The benchmark runs at niceness 5 (common.sh's timed).
+export TIMED_NICE=5
 
 scene_setup() {  # sets IMAGES GT SIFT_ARGS for $1
   SIFT_ARGS=()

@@ -18,8 +18,8 @@
 # (`colmap evaluate_poses`). The plot needs Debian's python3-matplotlib.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-# shellcheck source=colmap_models.sh
-source "$ROOT/scripts/benchmark/colmap_models.sh"
+# shellcheck source=common.sh
+source "$ROOT/scripts/benchmark/common.sh"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 OUT_DIR="${OUT_DIR:-$ROOT/bench_out/scaling}"
 REAL_COLMAP="${SALIENTGS_COLMAP_EXE:-/usr/bin/colmap}"
@@ -30,18 +30,6 @@ COLUMNS="${COLUMNS:-ours colmap}"
 export QT_QPA_PLATFORM=offscreen
 [[ -x "$REAL_COLMAP" ]] || { echo "scaling_benchmark.sh: COLMAP not found at $REAL_COLMAP" >&2; exit 2; }
 [[ -x "$OURS" ]] || { echo "scaling_benchmark.sh: build $OURS first (scripts/build.sh)" >&2; exit 2; }
-
-load1() { cut -d' ' -f1 /proc/loadavg; }
-
-# timed STAGES_FILE STAGE LOG cmd...: appends "STAGE wall cpu peak_kib load_before load_after"
-timed() {
-  local stages=$1 stage=$2 log=$3; shift 3
-  local l0 t0 rc=0; l0=$(load1); t0=$EPOCHREALTIME
-  /usr/bin/time -o "$log.time" -f "%U %S %M" "$@" >"$log" 2>&1 || rc=$?
-  local wall; wall=$(awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }')
-  echo "$stage $wall $(tail -1 "$log.time" | awk '{ printf "%.2f %d", $1 + $2, $3 }') $l0 $(load1)" >>"$stages"
-  if ((rc != 0)); then echo "$stage failed (exit $rc), see $log" >&2; return "$rc"; fi
-}
 
 scene() {  # N: the generated scene and its SIFT database in OUT_DIR/grid<N>
   local n=$1 dir="$OUT_DIR/grid$1"

@@ -21,9 +21,9 @@ def stages(path):
     rows = {}
     if os.path.exists(path):
         for line in open(path):
-            f = line.split()
-            rows[f[0]] = {"wall": float(f[1]), "cpu": float(f[2]), "peak_mib": int(f[3]) / 1024.0,
-                          "load": "%s-%s" % (f[4], f[5])}
+            f = line.split()  # common.sh's timed: STAGE wall cpu load_before load_after start peak_kib
+            rows[f[0]] = {"wall": float(f[1]), "cpu": float(f[2]), "peak_mib": int(f[6]) / 1024.0,
+                          "load": "%s-%s" % (f[3], f[4])}
     return rows
 
 
