@@ -42,8 +42,9 @@ GridLayout ComputeGridLayout(const SyntheticSceneOptions& options) {
 }
 
 // A random position from `draw` that keeps `radius` clear of the objects placed so far.
-template <typename Draw>
-Eigen::Vector2d PlaceObject(const SyntheticSceneOptions& options, double radius, const Draw& draw,
+using PositionDraw = std::function<Eigen::Vector2d(std::mt19937_64*)>;
+
+Eigen::Vector2d PlaceObject(const SyntheticSceneOptions& options, double radius, const PositionDraw& draw,
                             std::vector<Footprint>* placed, std::mt19937_64* rng) {
   for (int attempt = 0; attempt < 1000; ++attempt) {
     const Eigen::Vector2d c = draw(rng);
@@ -67,7 +68,7 @@ void AddObjects(const SyntheticSceneOptions& options, SceneGeometry* geometry) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const uint32_t seed = static_cast<uint32_t>(options.seed);
   int num_boxes = options.num_boxes, num_cylinders = options.num_cylinders;
-  std::function<Eigen::Vector2d(std::mt19937_64*)> draw;
+  PositionDraw draw;
   if (options.camera_path == SyntheticCameraPath::kGrid) {
     const GridLayout layout = ComputeGridLayout(options);
     const Eigen::Vector2d size = layout.upper - layout.lower;
