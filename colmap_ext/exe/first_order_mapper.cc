@@ -51,7 +51,11 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "pose_max_epipolar_error", &o->relative_pose.max_epipolar_error, "unit-sphere error of a decomposition supporter");
   om->AddDefaultOption(s + "pose_min_num_inliers", &o->relative_pose.min_num_inliers, "supporters for a usable relative rotation");
   om->AddDefaultOption(s + "pose_refine", &o->relative_pose.refine,
-                       "refine each relative pose with the intrinsics (5 dof) and keep it when better supported");
+                       "refine each relative pose with the intrinsics (5 dof, Sampson distances) and keep it when it scores better");
+  om->AddDefaultOption(s + "pose_refine_loss_scale", &o->relative_pose.refine_loss_scale,
+                       "pixels: Cauchy scale on the Sampson distance of the refinement");
+  om->AddDefaultOption(s + "pose_refine_max_error", &o->relative_pose.refine_max_error,
+                       "pixels: matches farther count as outliers when refined poses are compared");
   om->AddDefaultOption(s + "pose_replace_min_support_fraction", &o->relative_pose.replace_min_support_fraction,
                        "below this supported fraction a pair also tries the other two-view model's poses");
   om->AddDefaultOption(s + "rotation_max_inlier_threshold", &o->rotation_averaging.max_inlier_threshold, "first inlier threshold of the rotation graph");
@@ -73,6 +77,20 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "translation_loss_scale", &o->translation_averaging.loss_scale, "Huber scale");
   om->AddDefaultOption(s + "translation_max_angle_error", &o->translation_averaging.max_angle_error, "degrees; worse pairs are dropped");
   om->AddDefaultOption(s + "translation_max_num_images_direct_solver", &o->translation_averaging.max_num_images_direct_solver, "sparse Cholesky up to this many images, conjugate gradients beyond");
+  om->AddDefaultOption(s + "position_from_points", &o->position_from_points,
+                       "camera centres from the tracks' camera-to-point rays (global positioning) instead of the pairs' directions");
+  om->AddDefaultOption(s + "position_from_points_when_suspect", &o->position_from_points_when_suspect,
+                       "map a suspect model again with position_from_points and keep the less suspect one");
+  om->AddDefaultOption(s + "rotation_gate_at_connected_inlier_threshold",
+                       &o->rotation_averaging.gate_at_connected_inlier_threshold,
+                       "the angle-gated rounds use the inlier threshold that connected the graph");
+  om->AddDefaultOption(s + "positioning_num_rounds", &o->positioning_num_rounds,
+                       "positioning + bundle adjustment rounds, each from the previous adjustment's rotations");
+  om->AddDefaultOption(s + "positioning_min_track_size", &o->global_positioning.min_track_size, "views per track of the positioning");
+  om->AddDefaultOption(s + "positioning_max_num_tracks_per_image", &o->global_positioning.max_num_tracks_per_image,
+                       "longest tracks each image keeps for the positioning (0 = all)");
+  om->AddDefaultOption(s + "positioning_loss_scale", &o->global_positioning.loss_scale, "Huber scale on the unit-ray residual");
+  om->AddDefaultOption(s + "positioning_max_num_iterations", &o->global_positioning.max_num_iterations, "LM iterations");
   om->AddDefaultOption(s + "seed", &o->translation_averaging.seed, "random seed");
   om->AddDefaultOption(s + "skip_epipolar_adjustment", &o->skip_epipolar_adjustment, "stop after translation averaging");
   om->AddDefaultOption(s + "ea_num_irls_steps", &o->epipolar_adjustment.num_irls_steps, "W rebuilds per round");
@@ -111,6 +129,10 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
                        "suspect: a view with this many pairs, none agreeing with its pose");
   om->AddDefaultOption(s + "suspect_max_disagreeing_fraction", &o->suspect_max_disagreeing_fraction,
                        "suspect: more pairs of the largest model disagree");
+  om->AddDefaultOption(s + "suspect_pair_direction_error", &o->suspect_pair_direction_error,
+                       "a verified pair's translation direction farther from the final poses (deg) disagrees");
+  om->AddDefaultOption(s + "suspect_max_disagreeing_direction_fraction", &o->suspect_max_disagreeing_direction_fraction,
+                       "suspect (positions from pair directions): more pairs' directions disagree");
   om->AddDefaultOption(s + "suspect_min_registered_fraction", &o->suspect_min_registered_fraction,
                        "suspect: fewer images registered (in all, or in the largest model)");
   om->AddDefaultOption(s + "min_model_size", &o->min_model_size, "smaller view-graph components are not reconstructed (except the largest)");
@@ -212,6 +234,11 @@ int RunFirstOrderMapper(int argc, char** argv) {
       std::cout << "Wrote " << JoinPaths(output_path, std::to_string(k)) << ": " << m.num_registered_images << " / "
                 << summary.num_images << " images (component of " << m.num_component_images << "), "
                 << m.num_points << " points" << std::endl;
+    }
+    if (summary.positioned_from_points && !options.position_from_points) {
+      std::cout << "The camera centres come from the tracks' camera-to-point rays: the model from the pairs' "
+                   "directions was suspect ("
+                << summary.replaced_model_suspect_reasons.front() << ")" << std::endl;
     }
     for (const std::string& reason : summary.suspect_reasons) {
       std::cerr << "first_order_mapper: WARNING: suspect model: " << reason << std::endl;

@@ -21,8 +21,8 @@ salientgs_add_library(colmap_ext_global_sfm_reductions
   SRCS pair_reductions.cc
   PUBLIC_LINK colmap_ext_global_sfm_geometry gs_cuda_sfm gs_cuda_common)
 salientgs_add_library(colmap_ext_global_sfm_translation
-  SRCS relative_translation.cc translation_averaging.cc
-  PUBLIC_LINK colmap_ext_global_sfm_reductions Ceres::ceres)
+  SRCS relative_translation.cc translation_averaging.cc global_positioning.cc
+  PUBLIC_LINK colmap_ext_global_sfm_reductions colmap_ext_global_sfm_tracks Ceres::ceres)
 salientgs_add_library(colmap_ext_global_sfm_epipolar
   SRCS epipolar_adjustment.cc
   PUBLIC_LINK colmap_ext_global_sfm_reductions Ceres::ceres)

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "colmap_ext/global_sfm/geometry.h"
+#include "colmap_ext/global_sfm/global_positioning.h"
 #include "colmap_ext/global_sfm/graph_utils.h"
 #include "colmap_ext/global_sfm/pair_reductions.h"
 #include "colmap_ext/io/model_io.h"
@@ -26,7 +27,7 @@ namespace salientgs {
 
 bool FirstOrderMapperOptions::Check() const {
   if (!read.Check() || !intrinsics.Check() || !relative_pose.Check() || !rotation_averaging.Check() ||
-      !tracks.Check() || !relative_translation.Check() || !translation_averaging.Check() ||
+      !tracks.Check() || !relative_translation.Check() || !translation_averaging.Check() || !global_positioning.Check() ||
       !epipolar_adjustment.Check() || !triangulation.Check() || !resection.Check() || !bundle_adjustment.Check()) {
     return false;
   }
@@ -36,6 +37,7 @@ bool FirstOrderMapperOptions::Check() const {
   if (!CheckSfmDevice(device)) return false;
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
   CHECK_OPTION_GE(max_num_intrinsics_passes, 1);
+  CHECK_OPTION_GE(positioning_num_rounds, 1);
   CHECK_OPTION_GT(rerun_min_focal_change, 0.0);
   CHECK_OPTION_GT(suspect_max_prior_focal_change, 0.0);
   CHECK_OPTION_GT(suspect_min_fov, 0.0);
@@ -46,6 +48,9 @@ bool FirstOrderMapperOptions::Check() const {
   CHECK_OPTION_GE(suspect_min_view_pairs, 1);
   CHECK_OPTION_GE(suspect_max_disagreeing_fraction, 0.0);
   CHECK_OPTION_LE(suspect_max_disagreeing_fraction, 1.0);
+  CHECK_OPTION_GT(suspect_pair_direction_error, 0.0);
+  CHECK_OPTION_GE(suspect_max_disagreeing_direction_fraction, 0.0);
+  CHECK_OPTION_LE(suspect_max_disagreeing_direction_fraction, 1.0);
   CHECK_OPTION_GE(suspect_min_registered_fraction, 0.0);
   CHECK_OPTION_LE(suspect_min_registered_fraction, 1.0);
   return true;
@@ -107,15 +112,19 @@ double PairRotationError(const PairRotation& pair, const Reconstruction& model) 
 // The images of the model with at least min_pairs pairs in it that lie outside
 // the largest set of images joined by pairs agreeing (within max_error_deg)
 // with the model's poses: a view, or a group of views agreeing only among
-// themselves, placed apart from the rest. Sorted ids.
+// themselves, placed apart from the rest. Pairs with fewer than min_inliers
+// supporters are left out: from a few dozen matches a narrow view's relative
+// rotation is often several degrees off, and they would set correct views
+// apart. Sorted ids.
 std::vector<image_t> ViewsOutsideAgreeingCore(const std::vector<PairRotation>& pairs, const Reconstruction& model,
-                                              double max_error_deg, int min_pairs) {
+                                              double max_error_deg, int min_pairs, int min_inliers) {
   const std::vector<image_t>& ids = model.ImageIds();
   std::map<image_t, int> index;
   for (size_t i = 0; i < ids.size(); ++i) index[ids[i]] = static_cast<int>(i);
   std::vector<std::pair<int, int>> agreeing;
   std::vector<int> num_pairs(ids.size(), 0);
   for (const PairRotation& pair : pairs) {
+    if (pair.num_inliers < min_inliers) continue;
     const auto i1 = index.find(pair.image_id1), i2 = index.find(pair.image_id2);
     if (i1 == index.end() || i2 == index.end()) continue;
     ++num_pairs[i1->second];
@@ -130,6 +139,24 @@ std::vector<image_t> ViewsOutsideAgreeingCore(const std::vector<PairRotation>& p
   }
   std::sort(outside.begin(), outside.end());
   return outside;
+}
+
+// The direction consistency of the model's strong pairs (FirstOrderModelSummary).
+void CountDisagreeingDirections(const ViewGraph& graph, const Reconstruction& model,
+                                const FirstOrderMapperOptions& options, FirstOrderModelSummary* m) {
+  const double max_cos = std::cos(options.suspect_pair_direction_error * M_PI / 180.0);
+  m->num_checked_directions = m->num_disagreeing_directions = 0;
+  for (const ImagePair& pair : graph.pairs) {
+    if (!pair.valid_translation || pair.num_inliers < options.suspect_min_pair_inliers) continue;
+    const image_t id1 = graph.images[pair.image_idx1].image_id, id2 = graph.images[pair.image_idx2].image_id;
+    if (!model.ExistsImage(id1) || !model.ExistsImage(id2)) continue;
+    const Rigid3d& pose2 = model.GetImage(id2).cam_from_world;
+    // Centre 1 seen from camera 2, as the pair's translation.
+    const Eigen::Vector3d t = pose2.rotation * (model.GetImage(id1).ProjectionCenter() - pose2.Center());
+    if (t.norm() <= 0) continue;
+    ++m->num_checked_directions;
+    m->num_disagreeing_directions += t.normalized().dot(pair.translation.normalized()) < max_cos ? 1 : 0;
+  }
 }
 
 // Resection of the graph's unregistered images, adding the ids it registers to `resected_ids`
@@ -182,7 +209,21 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
       LOG(WARNING) << rt.num_images_dropped << " images dropped for lack of valid translation pairs";
     }
   }
-  {
+  const auto position_from_points = [&](const char* stage, bool start_from_current_centers) {
+    StageTimer t(stage, s);
+    GlobalPositioningSummary gp;
+    THROW_CHECK_MSG(PositionFromPoints(options.global_positioning, tracks, bearings, &graph, &gp,
+                                       start_from_current_centers),
+                    "global positioning: fewer than two images observe a track of "
+                        << options.global_positioning.min_track_size << " views");
+    LOG(INFO) << "Global positioning: " << gp.num_images << " images, " << gp.num_tracks << " tracks, "
+              << gp.num_observations << " rays, cost " << gp.initial_cost << " -> " << gp.final_cost << ", "
+              << gp.num_iterations << " LM iterations";
+    if (gp.num_images_dropped > 0) LOG(WARNING) << gp.num_images_dropped << " images observe no track of the solve";
+  };
+  if (options.position_from_points) {
+    position_from_points("global positioning", false);
+  } else {
     StageTimer t("translation averaging", s);
     TranslationAveragingSummary ta;
     if (!AverageTranslations(options.translation_averaging, &graph, &ta)) {
@@ -213,48 +254,71 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
       LOG(INFO) << "Camera group " << g << ": focal length " << graph.groups[g].focal_length << " px";
     }
   }
-  Reconstruction reconstruction;
-  {
-    StageTimer t("triangulation", s);
-    TriangulationSummary tri;
-    reconstruction = BuildReconstruction(options.triangulation, graph, tracks, &tri);
-    LOG(INFO) << tri.num_points << " points from " << tri.num_tracks << " tracks, " << tri.num_observations
-              << " observations (" << tri.num_filtered_observations << " filtered), mean reprojection error "
-              << tri.mean_reprojection_error << " px";
-    m->num_tracks = tri.num_tracks;
-    m->num_points = tri.num_points;
-    m->mean_reprojection_error = tri.mean_reprojection_error;
-  }
-  if (options.resection.enabled) {
-    StageTimer t("resection", s);
-    ResectionSummary rs;
-    ResectAndRecord(options.resection, &graph, &reconstruction, &rs, &m->resected_image_ids);
-    if (rs.num_candidates > 0) {
-      LOG(INFO) << "Resection: " << rs.num_registered << " of " << rs.num_candidates
-                << " left-over images registered, " << rs.num_observations_added << " observations added";
+  // Stages 8-10: points from the poses, resection of the images left out, bundle adjustment.
+  const auto triangulate_and_adjust = [&]() {
+    Reconstruction reconstruction;
+    {
+      StageTimer t("triangulation", s);
+      TriangulationSummary tri;
+      reconstruction = BuildReconstruction(options.triangulation, graph, tracks, &tri);
+      LOG(INFO) << tri.num_points << " points from " << tri.num_tracks << " tracks, " << tri.num_observations
+                << " observations (" << tri.num_filtered_observations << " filtered), mean reprojection error "
+                << tri.mean_reprojection_error << " px";
+      m->num_tracks = tri.num_tracks;
+      m->num_points = tri.num_points;
+      m->mean_reprojection_error = tri.mean_reprojection_error;
     }
-    m->num_resected_images = rs.num_registered;
-    if (rs.num_registered > 0) m->mean_reprojection_error = reconstruction.ComputeMeanReprojectionError();
-  }
-  if (!options.skip_bundle_adjustment) {
-    StageTimer t("bundle adjustment", s);
-    BundleAdjustmentSummary ba;
-    RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
-    LOG(INFO) << "Bundle adjustment: mean reprojection error " << ba.initial_mean_error << " -> " << ba.final_mean_error
-              << " px, " << ba.num_solves << " solves, " << ba.num_iterations << " iterations, "
-              << ba.num_points_in_solve << " of " << ba.num_points << " points in the joint solve, "
-              << ba.num_filtered_observations << " observations filtered, " << ba.num_deleted_points
-              << " points deleted";
-    for (const auto& [id, camera] : reconstruction.Cameras()) {
-      LOG(INFO) << "Camera " << id << " (" << camera.ModelName() << "): focal length " << camera.params[0] << " px";
+    if (options.resection.enabled) {
+      StageTimer t("resection", s);
+      ResectionSummary rs;
+      ResectAndRecord(options.resection, &graph, &reconstruction, &rs, &m->resected_image_ids);
+      if (rs.num_candidates > 0) {
+        LOG(INFO) << "Resection: " << rs.num_registered << " of " << rs.num_candidates
+                  << " left-over images registered, " << rs.num_observations_added << " observations added";
+      }
+      m->num_resected_images = rs.num_registered;
+      if (rs.num_registered > 0) m->mean_reprojection_error = reconstruction.ComputeMeanReprojectionError();
     }
-    m->num_points = ba.num_points;
-    m->mean_reprojection_error = ba.final_mean_error;
+    if (!options.skip_bundle_adjustment) {
+      StageTimer t("bundle adjustment", s);
+      BundleAdjustmentSummary ba;
+      RunBundleAdjustment(options.bundle_adjustment, &reconstruction, &ba);
+      LOG(INFO) << "Bundle adjustment: mean reprojection error " << ba.initial_mean_error << " -> " << ba.final_mean_error
+                << " px, " << ba.num_solves << " solves, " << ba.num_iterations << " iterations, "
+                << ba.num_points_in_solve << " of " << ba.num_points << " points in the joint solve, "
+                << ba.num_filtered_observations << " observations filtered, " << ba.num_deleted_points
+                << " points deleted";
+      for (const auto& [id, camera] : reconstruction.Cameras()) {
+        LOG(INFO) << "Camera " << id << " (" << camera.ModelName() << "): focal length " << camera.params[0] << " px";
+      }
+      m->num_points = ba.num_points;
+      m->mean_reprojection_error = ba.final_mean_error;
+    }
+    return reconstruction;
+  };
+  Reconstruction reconstruction = triangulate_and_adjust();
+  // Rounds of positioning with the rotations bundle adjustment refined: rotation averaging
+  // from poorly determined pairs (short baselines, narrow fields of view) leaves rotations
+  // degrees off, which bends the positions; the adjustment corrects most of the rotations but
+  // cannot move a misplaced group of views back.
+  for (int round = 1; options.position_from_points && !options.skip_bundle_adjustment &&
+                      round < options.positioning_num_rounds; ++round) {
+    for (SfmImage& image : graph.images) {
+      image.registered = reconstruction.ExistsImage(image.image_id);
+      if (!image.registered) continue;
+      const Rigid3d& pose = reconstruction.GetImage(image.image_id).cam_from_world;
+      image.rotation = pose.rotation.toRotationMatrix();
+      image.center = pose.Center();
+    }
+    position_from_points("global positioning with the adjusted rotations", true);
+    const int num_resected = m->num_resected_images;
+    reconstruction = triangulate_and_adjust();
+    m->num_resected_images += num_resected;
   }
   if (!options.skip_bundle_adjustment && options.resection.enabled && options.reresect_inconsistent_views) {
     const std::vector<image_t> wrong_ids =
         ViewsOutsideAgreeingCore(UsablePairRotations(graph), reconstruction, options.suspect_pair_rotation_error,
-                                 options.suspect_min_view_pairs);
+                                 options.suspect_min_view_pairs, options.suspect_min_pair_inliers);
     // Resection needs the rest of the model: a core smaller than the views apart says nothing.
     std::vector<int> wrong;
     if (2 * wrong_ids.size() < reconstruction.NumImages()) {
@@ -281,6 +345,8 @@ Reconstruction ReconstructComponent(const FirstOrderMapperOptions& options,
     }
   }
   m->num_registered_images = static_cast<int>(reconstruction.NumImages());
+  m->positioned_from_points = options.position_from_points;
+  CountDisagreeingDirections(graph, reconstruction, options, m);
   THROW_CHECK_MSG(m->num_registered_images >= options.min_num_registered_images,
                   "only " << m->num_registered_images << " images could be registered");
   return reconstruction;
@@ -573,6 +639,11 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
     ++s->num_checked_pairs;
     s->num_disagreeing_pairs += agrees ? 0 : 1;
   }
+  LOG(INFO) << "Rotation consistency: " << s->num_disagreeing_pairs << " of " << s->num_checked_pairs
+            << " verified pairs (>= " << options.suspect_min_pair_inliers << " supporters) more than "
+            << options.suspect_pair_rotation_error << " deg from the final poses; "
+            << s->models.front().num_disagreeing_directions << " of " << s->models.front().num_checked_directions
+            << " translation directions more than " << options.suspect_pair_direction_error << " deg";
   if (s->num_checked_pairs > 0 &&
       s->num_disagreeing_pairs > options.suspect_max_disagreeing_fraction * s->num_checked_pairs) {
     std::ostringstream ss;
@@ -582,13 +653,24 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
        << options.suspect_pair_rotation_error << " deg from the final poses";
     reasons.push_back(ss.str());
   }
+  const FirstOrderModelSummary& largest_summary = s->models.front();
+  if (!largest_summary.positioned_from_points && largest_summary.num_checked_directions > 0 &&
+      largest_summary.num_disagreeing_directions >
+          options.suspect_max_disagreeing_direction_fraction * largest_summary.num_checked_directions) {
+    std::ostringstream ss;
+    ss << largest_summary.num_disagreeing_directions << " of " << largest_summary.num_checked_directions
+       << " verified pairs of the largest model (with >= " << options.suspect_min_pair_inliers
+       << " supporters) have a translation direction more than " << options.suspect_pair_direction_error
+       << " deg from the final poses: the positions averaged from the pairs' directions are unreliable here";
+    reasons.push_back(ss.str());
+  }
   // A view that agrees with none of its (several) pairs is placed wrongly, however
   // consistent the rest of the model: its pairs see it from elsewhere.
   // Resected views are left out: their poses come from 2D-3D matches, usually because their pairs were too weak.
   std::vector<image_t> apart;
   const std::vector<image_t>& resected = s->models.front().resected_image_ids;
   for (const image_t id : ViewsOutsideAgreeingCore(pair_rotations, model, options.suspect_pair_rotation_error,
-                                                   options.suspect_min_view_pairs)) {
+                                                   options.suspect_min_view_pairs, options.suspect_min_pair_inliers)) {
     if (!std::binary_search(resected.begin(), resected.end(), id)) apart.push_back(id);
   }
   if (!apart.empty()) {
@@ -622,23 +704,25 @@ void CheckSuspectModel(const FirstOrderMapperOptions& options, const std::vector
 
 }  // namespace
 
-std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
-                                                           const FirstOrderMapperOptions& options,
-                                                           FirstOrderMapperSummary* summary) {
-  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
-  FirstOrderMapperSummary local;
-  FirstOrderMapperSummary& s = summary ? *summary : local;
-  s = FirstOrderMapperSummary();
-  // The thread count is the caller's again when the mapper returns (or throws).
-  struct OmpThreadsRestorer {
-    int saved = omp_get_max_threads();
-    ~OmpThreadsRestorer() { omp_set_num_threads(saved); }
-  } restore_threads;
-  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
-  Timer total;
+// Whether model a is less suspect than model b: fewer suspect reasons, then more
+// registered views, then a smaller share of strong verified pairs disagreeing with the poses.
+bool LessSuspect(const FirstOrderMapperSummary& a, const FirstOrderMapperSummary& b) {
+  if (a.suspect_reasons.size() != b.suspect_reasons.size()) return a.suspect_reasons.size() < b.suspect_reasons.size();
+  if (a.num_registered_images != b.num_registered_images) return a.num_registered_images > b.num_registered_images;
+  const auto fraction = [](const FirstOrderMapperSummary& x) {
+    return x.num_checked_pairs > 0 ? static_cast<double>(x.num_disagreeing_pairs) / x.num_checked_pairs : 0.0;
+  };
+  return fraction(a) < fraction(b);
+}
+
+// Stages 1-10, again with the refined focal lengths while bundle adjustment moves them materially
+// (at most max_num_intrinsics_passes); `s` describes the last pass, its stage_seconds all of them.
+std::vector<Reconstruction> MapWithIntrinsicsPasses(const std::string& database_path,
+                                                    const FirstOrderMapperOptions& options, FirstOrderMapperSummary& s,
+                                                    std::vector<PairRotation>* pair_rotations_out) {
   FirstOrderMapperOptions pass_options = options;
   std::vector<Reconstruction> models;
-  std::vector<PairRotation> pair_rotations;
+  std::vector<PairRotation>& pair_rotations = *pair_rotations_out;
   std::vector<std::pair<std::string, double>> stage_seconds;
   std::vector<char> distortion_rejected;
   for (int pass = 1;; ++pass) {
@@ -693,8 +777,61 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
     s.camera_groups[g].distortion_rejected = distortion_rejected[g];
   }
   s.stage_seconds = std::move(stage_seconds);
-  s.total_seconds = total.ElapsedSeconds();
+  return models;
+}
+
+std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& database_path,
+                                                           const FirstOrderMapperOptions& options,
+                                                           FirstOrderMapperSummary* summary) {
+  THROW_CHECK_MSG(options.Check(), "invalid FirstOrderMapper options (see the log for the option)");
+  FirstOrderMapperSummary local;
+  FirstOrderMapperSummary& s = summary ? *summary : local;
+  s = FirstOrderMapperSummary();
+  // The thread count is the caller's again when the mapper returns (or throws).
+  struct OmpThreadsRestorer {
+    int saved = omp_get_max_threads();
+    ~OmpThreadsRestorer() { omp_set_num_threads(saved); }
+  } restore_threads;
+  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
+  Timer total;
+  std::vector<PairRotation> pair_rotations;
+  std::vector<Reconstruction> models = MapWithIntrinsicsPasses(database_path, options, s, &pair_rotations);
   CheckSuspectModel(options, models, pair_rotations, &s);
+  if (!s.suspect_reasons.empty() && options.position_from_points_when_suspect && !options.position_from_points) {
+    // The pairs' directions may have placed the views wrongly: map once more with the
+    // positions from the tracks' rays, and keep what is less suspect.
+    LOG(WARNING) << "The model is suspect (" << s.suspect_reasons.front() << "): mapping again with the camera "
+                 << "centres from the tracks' camera-to-point rays";
+    FirstOrderMapperOptions points_options = options;
+    points_options.position_from_points = true;
+    points_options.rotation_averaging.gate_at_connected_inlier_threshold = true;
+    FirstOrderMapperSummary points_summary;
+    std::vector<PairRotation> points_rotations;
+    try {
+      std::vector<Reconstruction> points_models =
+          MapWithIntrinsicsPasses(database_path, points_options, points_summary, &points_rotations);
+      CheckSuspectModel(options, points_models, points_rotations, &points_summary);
+      const bool better = LessSuspect(points_summary, s);
+      LOG(INFO) << "Positions from points: " << points_summary.num_registered_images << " images registered, "
+                << points_summary.suspect_reasons.size() << " suspect reason(s), " << points_summary.num_disagreeing_pairs
+                << " of " << points_summary.num_checked_pairs << " pairs disagree (from pair directions: "
+                << s.num_registered_images << ", " << s.suspect_reasons.size() << ", " << s.num_disagreeing_pairs
+                << " of " << s.num_checked_pairs << "): keeping the model " << (better ? "from points" : "from pair directions");
+      std::vector<std::pair<std::string, double>> stage_seconds = std::move(s.stage_seconds);
+      for (const auto& stage : points_summary.stage_seconds) stage_seconds.emplace_back("from points: " + stage.first, stage.second);
+      if (better) {
+        std::vector<std::string> replaced_reasons = std::move(s.suspect_reasons);
+        s = std::move(points_summary);
+        s.positioned_from_points = true;
+        s.replaced_model_suspect_reasons = std::move(replaced_reasons);
+        models = std::move(points_models);
+      }
+      s.stage_seconds = std::move(stage_seconds);
+    } catch (const Error& e) {
+      LOG(WARNING) << "Mapping with positions from points failed (" << e.what() << "): keeping the first model";
+    }
+  }
+  s.total_seconds = total.ElapsedSeconds();
   if (!s.suspect_reasons.empty()) {
     std::ostringstream all;
     for (const std::string& reason : s.suspect_reasons) {

@@ -10,6 +10,7 @@
 
 #include "colmap_ext/global_sfm/bundle_adjustment.h"
 #include "colmap_ext/global_sfm/epipolar_adjustment.h"
+#include "colmap_ext/global_sfm/global_positioning.h"
 #include "colmap_ext/global_sfm/intrinsics.h"
 #include "colmap_ext/global_sfm/relative_pose.h"
 #include "colmap_ext/global_sfm/relative_translation.h"
@@ -31,6 +32,17 @@ struct FirstOrderMapperOptions {
   TrackOptions tracks;
   RelativeTranslationOptions relative_translation;
   TranslationAveragingOptions translation_averaging;
+  // Stage 7 from the camera-to-point rays of the tracks (global_positioning.h)
+  // instead of the pairs' translation directions.
+  bool position_from_points = false;
+  GlobalPositioningOptions global_positioning;
+  // A suspect model from the pairs' directions is mapped once more with
+  // position_from_points (and the rotation averaging's gated rounds at the
+  // inlier threshold that connected the graph); the less suspect model is kept.
+  bool position_from_points_when_suspect = true;
+  // Positioning + triangulation + bundle adjustment rounds, each from the
+  // rotations the previous adjustment refined (position_from_points only).
+  int positioning_num_rounds = 4;
   EpipolarAdjustmentOptions epipolar_adjustment;
   TriangulationOptions triangulation;
   // Images without a usable relative rotation to the model (or dropped by the
@@ -92,6 +104,15 @@ struct FirstOrderMapperOptions {
   double suspect_pair_rotation_error = 5.0;
   int suspect_min_pair_inliers = 64;
   double suspect_max_disagreeing_fraction = 0.2;
+  // Direction consistency, for models positioned from the pairs' directions:
+  // suspect when more than suspect_max_disagreeing_direction_fraction of the
+  // pairs above (with a translation) have a translation direction more than
+  // suspect_pair_direction_error degrees from the final poses. Where the pairs'
+  // directions are this poorly determined (short baselines, narrow fields of
+  // view, near-planar scenes), the positions averaged from them bend the model
+  // in ways the rotation consistency does not see.
+  double suspect_pair_direction_error = 5.0;
+  double suspect_max_disagreeing_direction_fraction = 0.1;
   // A view with at least this many verified pairs in the largest model, none
   // of them within suspect_pair_rotation_error of the final poses, is named
   // as probably wrong.
@@ -127,6 +148,12 @@ struct FirstOrderModelSummary {
   size_t num_points = 0;
   double mean_reprojection_error = 0;
   double seconds = 0;  // stages 4-10
+  bool positioned_from_points = false;
+  // Verified pairs with a translation and suspect_min_pair_inliers supporters
+  // inside the model, and of them those whose direction is more than
+  // suspect_pair_direction_error off the final poses.
+  int num_checked_directions = 0;
+  int num_disagreeing_directions = 0;
 };
 
 struct FirstOrderMapperSummary {
@@ -146,6 +173,10 @@ struct FirstOrderMapperSummary {
   double total_seconds = 0;
   std::vector<CameraGroupSummary> camera_groups;  // of the last pass
   int num_intrinsics_passes = 0;
+  // The models come from the mapping with position_from_points that followed a suspect one,
+  // whose reasons these are (position_from_points_when_suspect).
+  bool positioned_from_points = false;
+  std::vector<std::string> replaced_model_suspect_reasons;
   // Largest model: verified pairs with both images in it, and of them those
   // whose relative rotation is more than suspect_pair_rotation_error off the final poses.
   int num_checked_pairs = 0;

@@ -14,6 +14,7 @@ bool RelativePoseOptions::Check() const {
   CHECK_OPTION_GE(refine_num_iterations, 1);
   CHECK_OPTION_GE(refine_max_num_matches, 10);
   CHECK_OPTION_GT(refine_loss_scale, 0.0);
+  CHECK_OPTION_GT(refine_max_error, refine_loss_scale);
   CHECK_OPTION_GE(replace_min_support_fraction, 0.0);
   CHECK_OPTION_LE(replace_min_support_fraction, 1.0);
   return true;
@@ -55,15 +56,77 @@ int CountSupport(const RelativePoseCandidate& c, const ImagePair& pair,
   return support;
 }
 
-// Robust cost sum rho(r) of the Cauchy loss at scale s.
-double CauchyCost(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const std::vector<Eigen::Vector3d>& x1,
-                  const std::vector<Eigen::Vector3d>& x2, double s) {
-  double cost = 0;
+// Sampson distance of a match under E on the normalised image plane, and its
+// derivative with respect to E: the first-order distance of (a, b) to the
+// nearest match that fits E exactly. Unlike the unit-sphere error x2 . (t x R x1),
+// whose scale varies with each ray's angle to the translation, it weighs every
+// match by its image-plane distance, which is what the keypoint noise is.
+double SampsonDistance(const Eigen::Matrix3d& E, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                       Eigen::Matrix3d* d_dE) {
+  const Eigen::Vector3d p = E * a;
+  const Eigen::Vector3d q = E.transpose() * b;
+  const double n = b.dot(p);
+  const double s2 = p(0) * p(0) + p(1) * p(1) + q(0) * q(0) + q(1) * q(1);
+  if (s2 <= 1e-30) {
+    if (d_dE != nullptr) d_dE->setZero();
+    return 0;
+  }
+  const double s = std::sqrt(s2);
+  if (d_dE != nullptr) {
+    Eigen::Matrix3d half_ds2 = Eigen::Matrix3d::Zero();  // d(s2)/dE / 2
+    half_ds2.row(0) += p(0) * a.transpose();
+    half_ds2.row(1) += p(1) * a.transpose();
+    half_ds2.col(0) += q(0) * b;
+    half_ds2.col(1) += q(1) * b;
+    *d_dE = (b * a.transpose()) / s - (n / (s2 * s)) * half_ds2;
+  }
+  return n / s;
+}
+
+// Bearings on the normalised image plane (z = 1); bearings at or behind the
+// image plane are dropped with their partner.
+void ToImagePlane(const std::vector<Eigen::Vector3d>& x1, const std::vector<Eigen::Vector3d>& x2,
+                  std::vector<Eigen::Vector3d>* a, std::vector<Eigen::Vector3d>* b) {
+  a->clear();
+  b->clear();
   for (size_t k = 0; k < x1.size(); ++k) {
-    const double r = x2[k].dot(t.cross(R * x1[k])) / s;
-    cost += std::log1p(r * r);
+    if (x1[k](2) < 1e-6 || x2[k](2) < 1e-6) continue;
+    a->push_back(x1[k] / x1[k](2));
+    b->push_back(x2[k] / x2[k](2));
+  }
+}
+
+double CauchySampsonCost(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const std::vector<Eigen::Vector3d>& a,
+                         const std::vector<Eigen::Vector3d>& b, double scale) {
+  const Eigen::Matrix3d E = Skew(t) * R;
+  double cost = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const double u = SampsonDistance(E, a[k], b[k], nullptr) / scale;
+    cost += std::log1p(u * u);
   }
   return cost;
+}
+
+// The choice among refined poses: the Cauchy cost of the Sampson distances,
+// capped at that of max_error, with every match whose rays do not meet in
+// front of both cameras at the cap. Counting supporters within a threshold
+// instead cannot tell apart poses that fit every match within it, which a
+// short baseline and a narrow field of view make common.
+double PoseScore(const RelativePoseCandidate& c, const std::vector<Eigen::Vector3d>& x1,
+                 const std::vector<Eigen::Vector3d>& x2, double scale, double max_error) {
+  const double cap = std::log1p((max_error / scale) * (max_error / scale));
+  if (c.translation.squaredNorm() == 0) return cap * static_cast<double>(x1.size());
+  const Eigen::Matrix3d E = Skew(c.translation) * c.rotation;
+  double score = 0;
+  for (size_t k = 0; k < x1.size(); ++k) {
+    if (x1[k](2) < 1e-6 || x2[k](2) < 1e-6 || !RaysCheiral(c.rotation * x1[k], x2[k], c.translation)) {
+      score += cap;
+      continue;
+    }
+    const double u = SampsonDistance(E, x1[k] / x1[k](2), x2[k] / x2[k](2), nullptr) / scale;
+    score += std::min(cap, std::log1p(u * u));
+  }
+  return score;
 }
 
 }  // namespace
@@ -72,31 +135,37 @@ RelativePoseCandidate RefineRelativePose(const RelativePoseCandidate& start, con
                                          const std::vector<Eigen::Vector3d>& x2, double loss_scale,
                                          int num_iterations) {
   if (start.translation.squaredNorm() == 0 || x1.size() < 5) return start;
+  std::vector<Eigen::Vector3d> a, b;
+  ToImagePlane(x1, x2, &a, &b);
+  if (a.size() < 5) return start;
   Eigen::Matrix3d R = start.rotation;
   Eigen::Vector3d t = start.translation.normalized();
-  double cost = CauchyCost(R, t, x1, x2, loss_scale);
+  double cost = CauchySampsonCost(R, t, a, b, loss_scale);
   double lambda = 1e-4;
   for (int it = 0; it < num_iterations; ++it) {
     // Tangent basis of the unit sphere at t.
-    Eigen::Vector3d b1 = t.unitOrthogonal();
+    const Eigen::Vector3d b1 = t.unitOrthogonal();
     const Eigen::Vector3d b2 = t.cross(b1);
+    const Eigen::Matrix3d E = Skew(t) * R;
+    // dE / d(parameter): rotation R <- Exp(w) R, translation t <- normalise(t + b1 d1 + b2 d2).
+    std::array<Eigen::Matrix3d, 5> dE;
+    for (int k = 0; k < 3; ++k) dE[k] = Skew(t) * Skew(Eigen::Vector3d::Unit(k)) * R;
+    dE[3] = Skew(b1) * R;
+    dE[4] = Skew(b2) * R;
     Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
     Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
-    for (size_t k = 0; k < x1.size(); ++k) {
-      const Eigen::Vector3d y = R * x1[k];
-      const double r = x2[k].dot(t.cross(y));
-      // Rotation update R <- Exp(w) R, translation t <- normalise(t + b1 d1 + b2 d2).
+    Eigen::Matrix3d d_dE;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const double r = SampsonDistance(E, a[k], b[k], &d_dE);
       Eigen::Matrix<double, 5, 1> J;
-      J.head<3>() = t.dot(y) * x2[k] - x2[k].dot(y) * t;
-      const Eigen::Vector3d dt = y.cross(x2[k]);
-      J(3) = b1.dot(dt);
-      J(4) = b2.dot(dt);
+      for (int j = 0; j < 5; ++j) J(j) = d_dE.cwiseProduct(dE[j]).sum();
       const double u = r / loss_scale;
       const double w = 1.0 / (1.0 + u * u);  // IRLS weight of the Cauchy loss
       H.noalias() += w * J * J.transpose();
       g.noalias() += w * r * J;
     }
     bool improved = false;
+    bool converged = false;
     for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
       Eigen::Matrix<double, 5, 5> A = H;
       A.diagonal() += lambda * (H.diagonal().array() + 1e-12).matrix();
@@ -104,20 +173,19 @@ RelativePoseCandidate RefineRelativePose(const RelativePoseCandidate& start, con
       if (!delta.allFinite()) break;
       const Eigen::Matrix3d R_new = RotationExp(delta.head<3>()) * R;
       const Eigen::Vector3d t_new = (t + delta(3) * b1 + delta(4) * b2).normalized();
-      const double cost_new = CauchyCost(R_new, t_new, x1, x2, loss_scale);
+      const double cost_new = CauchySampsonCost(R_new, t_new, a, b, loss_scale);
       if (cost_new < cost) {
         improved = true;
-        const bool converged = cost - cost_new < 1e-9 * cost;
+        converged = cost - cost_new < 1e-10 * cost || delta.norm() < 1e-10;
         R = R_new;
         t = t_new;
         cost = cost_new;
         lambda = std::max(1e-8, 0.1 * lambda);
-        if (converged) it = num_iterations;
       } else {
         lambda *= 10;
       }
     }
-    if (!improved) break;
+    if (!improved || converged) break;
   }
   return {ProjectToRotation(R), t};
 }
@@ -168,7 +236,10 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
     }
     RelativePoseCandidate chosen = candidates[best];
     if (options.refine) {
-      const double max_error = options.max_epipolar_error;
+      // Sampson distances in pixels: the normalised plane scaled by the pair's mean focal length.
+      const double focal = std::sqrt(g1.focal_length * g2.focal_length);
+      const double scale = options.refine_loss_scale / focal;
+      const double max_error = options.refine_max_error / focal;
       std::vector<Eigen::Vector3d> x1, x2;
       const size_t step = std::max<size_t>(1, pair.matches.size() / options.refine_max_num_matches);
       for (size_t k = 0; k < pair.matches.size(); k += step) {
@@ -176,17 +247,18 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
         x2.push_back(bearings[i2][pair.matches[k](1)]);
       }
       const auto refine = [&](const RelativePoseCandidate& c) {
-        return RefineRelativePose(c, x1, x2, options.refine_loss_scale, options.refine_num_iterations);
+        return RefineRelativePose(c, x1, x2, scale, options.refine_num_iterations);
       };
-      int support = CountSupport(chosen, pair, bearings, max_error);
+      double score = PoseScore(chosen, x1, x2, scale, max_error);
       const RelativePoseCandidate refined = refine(chosen);
-      const int refined_support = CountSupport(refined, pair, bearings, max_error);
-      if (refined_support >= support) {
-        num_refined += refined_support > support ? 1 : 0;
+      const double refined_score = PoseScore(refined, x1, x2, scale, max_error);
+      if (refined_score <= score) {
+        num_refined += refined_score < score ? 1 : 0;
         chosen = refined;
-        support = refined_support;
+        score = refined_score;
       }
-      if (support < options.replace_min_support_fraction * static_cast<double>(pair.matches.size())) {
+      if (CountSupport(chosen, pair, bearings, options.max_epipolar_error) <
+          options.replace_min_support_fraction * static_cast<double>(pair.matches.size())) {
         // Starts from the other decompositions and from the other two-view model.
         std::vector<Eigen::Vector2d> p1, p2;
         for (size_t k = 0; k < pair.matches.size(); k += step) {
@@ -212,9 +284,9 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
         for (const RelativePoseCandidate& start : starts) {
           if (!start.rotation.allFinite() || !start.translation.allFinite()) continue;
           const RelativePoseCandidate c = refine(start);
-          const int s = CountSupport(c, pair, bearings, max_error);
-          if (s > support) {
-            support = s;
+          const double s = PoseScore(c, x1, x2, scale, max_error);
+          if (s < score) {
+            score = s;
             chosen = c;
             replaced = true;
           }

@@ -19,18 +19,20 @@ struct RelativePoseOptions {
   // apart and the support is then counted on all matches once.
   int max_num_selection_matches = 100;
 
-  // Calibrated refinement of the chosen pose (5 degrees of freedom, robust
-  // Gauss-Newton on the unit-sphere epipolar error, on at most
+  // Calibrated refinement of the chosen pose (5 degrees of freedom,
+  // Levenberg-Marquardt on the Cauchy loss of the Sampson distances, on at most
   // refine_max_num_matches evenly strided matches). A fundamental matrix fitted
   // with 7 degrees of freedom is ill-conditioned when the matches nearly fit a
   // homography (short baselines, compact objects seen from afar: orbit
   // captures), and decomposing a homography fitted to a non-planar scene gives
   // a wrong rotation; with the intrinsics known the 5-dof pose is well posed.
-  // The refined pose is kept only when it has at least as many supporters.
+  // The refined pose is kept when it scores at least as well (PoseScore: the
+  // capped robust cost, matches behind a camera at the cap).
   bool refine = true;
-  int refine_num_iterations = 10;
+  int refine_num_iterations = 30;
   int refine_max_num_matches = 300;
-  double refine_loss_scale = 0.0025;  // Cauchy scale on the unit-sphere error
+  double refine_loss_scale = 1.0;  // pixels: Cauchy scale on the Sampson distance
+  double refine_max_error = 4.0;   // pixels: a match farther counts as an outlier in the score
   // Pairs whose chosen pose is supported by less than this fraction of their
   // matches are also refined from the candidates of the other two-view model
   // (E of a re-fitted F for homography pairs, H for epipolar pairs) and from
@@ -55,8 +57,9 @@ void EstimateRelativePoses(const RelativePoseOptions& options,
                            const std::vector<std::vector<Eigen::Vector3d>>& bearings, ViewGraph* graph,
                            RelativePoseSummary* summary = nullptr);
 
-// Robust Gauss-Newton refinement of a calibrated relative pose (x2 ~ R x1 + t,
-// |t| = 1) on unit bearings; Cauchy weights at loss_scale (unit-sphere error).
+// Robust Levenberg-Marquardt refinement of a calibrated relative pose (x2 ~ R x1 + t,
+// |t| = 1) on unit bearings: Cauchy loss at loss_scale on the Sampson distance on
+// the normalised image plane (z = 1; bearings at or behind it are ignored).
 // Exposed for tests.
 RelativePoseCandidate RefineRelativePose(const RelativePoseCandidate& start, const std::vector<Eigen::Vector3d>& x1,
                                          const std::vector<Eigen::Vector3d>& x2, double loss_scale,

@@ -214,12 +214,14 @@ bool AverageRotations(const RotationAveragingOptions& options, ViewGraph* graph,
   s.num_iterations += RefineRotations(options, options.gate_convergence_threshold, used, active, graph);
 
   // Angle gating: re-select the pairs near the solution while the graph stays connected.
+  const int gate_min_inliers =
+      options.gate_at_connected_inlier_threshold ? s.inlier_threshold : options.min_inlier_threshold;
   for (double gate = options.max_angle_gate; gate >= options.min_angle_gate - 1e-9; gate -= options.angle_gate_step) {
     std::vector<int> gated;
     for (int p = 0; p < static_cast<int>(graph->pairs.size()); ++p) {
       const ImagePair& pair = graph->pairs[p];
       if (!pair.valid_rotation || !active[pair.image_idx1] || !active[pair.image_idx2]) continue;
-      if (pair.num_inliers < options.min_inlier_threshold) continue;
+      if (pair.num_inliers < gate_min_inliers) continue;
       if (PairAngle(*graph, pair) <= gate * kDegToRad) gated.push_back(p);
     }
     gated = Strongest(*graph, gated, options.max_num_pairs_per_image);

@@ -18,6 +18,11 @@ struct RotationAveragingOptions {
   double angle_gate_step = 10.0;
   // Smoothing of the L1 geodesic loss sqrt(theta^2 + delta^2), degrees.
   double loss_smoothing = 0.1;
+  // The angle-gated rounds keep only the pairs with at least the inlier
+  // threshold at which the graph first connected (false: min_inlier_threshold).
+  // From a few dozen matches a narrow view's relative rotation can be degrees
+  // off, more than the L1 loss absorbs when such pairs are many.
+  bool gate_at_connected_inlier_threshold = false;
   int max_num_iterations = 50;     // Gauss-Newton steps per gate
   // Each image keeps its pairs with most inliers, at most this many (0 = all).
   int max_num_pairs_per_image = 50;

@@ -55,6 +55,25 @@ TEST(FirstOrderMapper, ExactSceneRegistersEverythingAccurately) {
   EXPECT_LT(run.model.ComputeMeanReprojectionError(), 1.0);
 }
 
+// The centres from the tracks' camera-to-point rays, with the rounds that re-position from
+// the adjusted rotations: as accurate as from the pairs' directions.
+TEST(FirstOrderMapper, PositionsFromPointsRegisterEverythingAccurately) {
+  SyntheticDatabaseOptions options;  // scene A
+  FirstOrderMapperOptions mapper;
+  mapper.position_from_points = true;
+  const MapperRun run = RunOnSyntheticScene(options, mapper);
+  EXPECT_EQ(run.eval.num_registered, options.num_images);
+  EXPECT_LT(run.eval.median_rotation_error, 0.05);
+  EXPECT_LT(run.eval.median_relative_translation_error, 0.1);
+  EXPECT_NEAR(FocalOfImage(run.model, run.scene.images[0].name), options.focal_length, 0.005 * options.focal_length);
+  EXPECT_TRUE(run.summary.suspect_reasons.empty());
+  bool positioned = false;
+  for (const auto& [stage, seconds] : run.summary.stage_seconds) {
+    positioned = positioned || stage.find("global positioning with the adjusted rotations") != std::string::npos;
+  }
+  EXPECT_TRUE(positioned) << "the second positioning round did not run";
+}
+
 TEST(FirstOrderMapper, ThreadCountIsTheCallersAgainAfterwards) {
   const SyntheticDatabaseOptions options;  // scene A
   FirstOrderMapperOptions mapper;
