@@ -227,6 +227,17 @@ std::map<std::string, std::string> OptionManager::PassThroughValues(const std::s
   return values;
 }
 
+void OptionManager::SetPassThroughArgs(const std::string& section, const std::vector<std::string>& args) {
+  THROW_CHECK_MSG(args.size() % 2 == 0, "--" << section << ".* arguments come as option, value pairs");
+  for (size_t i = 0; i < args.size(); i += 2) {
+    const std::string name = StartsWith(args[i], "--") ? args[i].substr(2) : "";
+    THROW_CHECK_MSG(SectionOf(name) == section && impl_->IsPassThrough(name),
+                    "'" << args[i] << "' is no option of the pass-through section " << section);
+    const std::string err = impl_->Set(name, args[i + 1], "pass-through");
+    THROW_CHECK_MSG(err.empty(), err);
+  }
+}
+
 bool OptionManager::Parse(int argc, char** argv) {
   std::vector<std::string> args;
   for (int i = 1; i < argc; ++i) args.emplace_back(argv[i]);

@@ -44,6 +44,10 @@ class OptionManager {
   std::vector<std::string> PassThroughArgs(const std::string& section) const;
   // The pass-through values of a section as key -> value.
   std::map<std::string, std::string> PassThroughValues(const std::string& section) const;
+  // Keeps ["--Section.key", "value", ...] (as PassThroughArgs returns them) as if they had
+  // been given, e.g. for WriteIni from typed options; throws salientgs::Error for an
+  // argument outside the pass-through `section` or one without a value.
+  void SetPassThroughArgs(const std::string& section, const std::vector<std::string>& args);
 
   // Parses argv (argv[0] is the command name, as in `colmap <command> ...`).
   // Returns false when help was printed or an error was reported (to stderr,

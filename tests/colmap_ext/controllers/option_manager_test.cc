@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/util/logging.h"
 #include "tests/testing/testing.h"
 
 namespace salientgs {
@@ -95,6 +96,34 @@ TEST(OptionManager, IniRoundTripAndCommandLineOverrides) {
   EXPECT_EQ(o.num_neighbors, 7);
   EXPECT_DOUBLE_EQ(o.ratio, 0.25);
   EXPECT_EQ(m.PassThroughValues("SiftMatching").at("max_error"), "2");
+}
+
+// Typed options back to an INI: what a parse of the same command line writes.
+TEST(OptionManager, SetPassThroughArgsWritesTheSameIniAsAParse) {
+  testing::TempDir dir;
+  const std::vector<std::string> sift = {"--SiftMatching.max_error", "2", "--SiftMatching.max_ratio", "0.7"};
+  ToyOptions parsed;
+  OptionManager m("toy");
+  Register(&m, &parsed);
+  std::vector<std::string> args = {"--database_path", "a.db", "--Toy.num_neighbors", "7"};
+  args.insert(args.end(), sift.begin(), sift.end());
+  ASSERT_TRUE(m.Parse(args));
+  m.WriteIni(dir.File("parsed.ini"));
+
+  ToyOptions typed;
+  typed.database_path = "a.db";
+  typed.num_neighbors = 7;
+  OptionManager t("toy");
+  Register(&t, &typed);
+  t.SetPassThroughArgs("SiftMatching", sift);
+  EXPECT_EQ(t.PassThroughArgs("SiftMatching"), sift);
+  t.WriteIni(dir.File("typed.ini"));
+  EXPECT_EQ(ReadTextFile(dir.File("typed.ini")), ReadTextFile(dir.File("parsed.ini")));
+
+  EXPECT_THROW(t.SetPassThroughArgs("SiftMatching", {"--Toy.num_neighbors", "3"}), Error);
+  EXPECT_THROW(t.SetPassThroughArgs("SiftMatching", {"--SiftMatching.max_error"}), Error);
+  EXPECT_THROW(t.SetPassThroughArgs("SiftExtraction", {"--SiftExtraction.num_threads", "1"}), Error);
+  EXPECT_EQ(typed.num_neighbors, 7);
 }
 
 TEST(OptionManager, BadIniNamesFileAndLine) {
