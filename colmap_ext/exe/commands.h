@@ -2,9 +2,6 @@
 // parses its options with OptionManager and returns the process exit code.
 #pragma once
 
-#include <string>
-#include <vector>
-
 namespace salientgs {
 
 int RunFvMstMatcher(int argc, char** argv);      // fv_mst_matcher.cc
@@ -14,11 +11,7 @@ int RunSalientGs(int argc, char** argv);         // salientgs.cc
 int RunSynthesizeScene(int argc, char** argv);   // synthesize_scene.cc
 int RunEvaluatePoses(int argc, char** argv);     // evaluate_poses.cc
 
-// Whether a stage's forwarded options (["--Section.option", "value", ...]) parse and pass
-// Check() for that command, without running it; errors are printed naming the option.
-// salientgs checks every stage this way before the first one runs.
-bool CheckFvMstMatcherOptions(const std::vector<std::string>& args);
-bool CheckFirstOrderMapperOptions(const std::vector<std::string>& args);
-bool CheckGsTrainOptions(const std::vector<std::string>& args);
+// The typed entry points of fv_mst_matcher, first_order_mapper and gs_train (what their
+// mains run once argv is parsed, and what salientgs runs) are in <command>_command.h.
 
 }  // namespace salientgs

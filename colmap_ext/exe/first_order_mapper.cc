@@ -2,11 +2,13 @@
 // first-order global mapper (colmap_ext/global_sfm) on a COLMAP database and
 // writes one model per view-graph component, output_path/{0,1,...}/{cameras,images,
 // points3D}.bin, largest first.
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/first_order_mapper_command.h"
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 #include "colmap_ext/global_sfm/point_colors.h"
 #include "colmap_ext/util/file.h"
@@ -131,76 +133,100 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
                       "auto: dense_schur up to 150 images, iterative_schur beyond");
 }
 
+// The thresholds as --FirstOrderMapper.ea_prune_thresholds text: each in the fewest digits
+// that read back as the same number ("0.01,0.005" for the defaults).
 std::string JoinThresholds(const std::vector<double>& v) {
   std::ostringstream out;
-  for (size_t k = 0; k < v.size(); ++k) out << (k ? "," : "") << v[k];
+  for (size_t k = 0; k < v.size(); ++k) {
+    std::string text;
+    for (int digits = 6; digits <= 17; ++digits) {
+      std::ostringstream one;
+      one.precision(digits);
+      one << v[k];
+      text = one.str();
+      if (std::strtod(text.c_str(), nullptr) == v[k]) break;
+    }
+    out << (k ? "," : "") << text;
+  }
   return out.str();
 }
 
-// The command's options and their registration, shared by the run and the check.
-struct FirstOrderMapperCommand {
-  std::string database_path, image_path, output_path;
-  FirstOrderMapperOptions options;
-  std::string prune_thresholds = JoinThresholds(options.epipolar_adjustment.prune_thresholds);
-  OptionManager om{"first_order_mapper"};
-  FirstOrderMapperCommand() {
-    om.AddRequiredOption("database_path", &database_path, "COLMAP 3.8 database with verified two-view geometries");
-    om.AddDefaultOption("image_path", &image_path, "image folder (point colours); optional");
-    om.AddRequiredOption("output_path", &output_path,
-                         "sparse folder; models are written to output_path/0, /1, ... (largest first)");
-    AddMapperOptions(&om, &options, &prune_thresholds);
-  }
-  // The parsed thresholds and Check(); throws salientgs::Error for a malformed list.
-  bool Check() {
-    options.epipolar_adjustment.prune_thresholds.clear();
-    for (const std::string& field : Split(prune_thresholds, ",", /*skip_empty=*/true)) {
-      try {
-        options.epipolar_adjustment.prune_thresholds.push_back(std::stod(Trim(field)));
-      } catch (const std::exception&) {
-        THROW_ERROR("--FirstOrderMapper.ea_prune_thresholds: '" << field << "' is not a number");
-      }
+// --FirstOrderMapper.ea_prune_thresholds into the options; throws salientgs::Error for a malformed list.
+void SetPruneThresholds(const std::string& text, FirstOrderMapperOptions* options) {
+  std::vector<double>& thresholds = options->epipolar_adjustment.prune_thresholds;
+  thresholds.clear();
+  for (const std::string& field : Split(text, ",", /*skip_empty=*/true)) {
+    try {
+      thresholds.push_back(std::stod(Trim(field)));
+    } catch (const std::exception&) {
+      THROW_ERROR("--FirstOrderMapper.ea_prune_thresholds: '" << field << "' is not a number");
     }
-    if (!options.Check()) {
-      std::cerr << "first_order_mapper: invalid options (see the message above)" << std::endl;
-      return false;
-    }
-    return true;
   }
-};
+}
+
+// The command line of `options`: its paths and its section. The option manager binds text, so
+// --FirstOrderMapper.ea_prune_thresholds goes through `prune_thresholds` (SetPruneThresholds).
+void RegisterCommandOptions(OptionManager* om, FirstOrderMapperCommandOptions* options,
+                            std::string* prune_thresholds) {
+  om->AddRequiredOption("database_path", &options->database_path,
+                        "COLMAP 3.8 database with verified two-view geometries");
+  om->AddDefaultOption("image_path", &options->image_path, "image folder (point colours); optional");
+  om->AddRequiredOption("output_path", &options->output_path,
+                        "sparse folder; models are written to output_path/0, /1, ... (largest first)");
+  AddMapperOptions(om, &options->mapper, prune_thresholds);
+}
+
+// Check(); the messages name the option.
+bool CheckMapperOptions(const FirstOrderMapperOptions& options) {
+  if (!options.Check()) {
+    std::cerr << "first_order_mapper: invalid options (see the message above)" << std::endl;
+    return false;
+  }
+  return true;
+}
+
+// Every option of `options`, as the command's INI file.
+void WriteCommandIni(const std::string& path, const FirstOrderMapperCommandOptions& options) {
+  FirstOrderMapperCommandOptions values = options;
+  std::string prune_thresholds = JoinThresholds(values.mapper.epipolar_adjustment.prune_thresholds);
+  OptionManager om("first_order_mapper");
+  RegisterCommandOptions(&om, &values, &prune_thresholds);
+  om.WriteIni(path);
+}
 
 }  // namespace
 
-bool CheckFirstOrderMapperOptions(const std::vector<std::string>& args) {
-  FirstOrderMapperCommand c;
-  std::vector<std::string> a = {"--database_path", "(checked later)", "--output_path", "(checked later)"};
-  a.insert(a.end(), args.begin(), args.end());
-  if (!c.om.Parse(a)) return false;
+bool ParseFirstOrderMapperSectionOptions(const std::vector<std::string>& section_args,
+                                         FirstOrderMapperCommandOptions* options) {
+  FirstOrderMapperCommandOptions parsed = *options;
+  std::string prune_thresholds = JoinThresholds(parsed.mapper.epipolar_adjustment.prune_thresholds);
+  OptionManager om("first_order_mapper");
+  AddMapperOptions(&om, &parsed.mapper, &prune_thresholds);
+  if (!om.Parse(section_args)) return false;
   try {
-    return c.Check();
+    SetPruneThresholds(prune_thresholds, &parsed.mapper);
+    if (!CheckMapperOptions(parsed.mapper)) return false;
   } catch (const Error& e) {
     std::cerr << "first_order_mapper: " << e.what() << std::endl;
     return false;
   }
+  *options = parsed;
+  return true;
 }
 
-int RunFirstOrderMapper(int argc, char** argv) {
-  FirstOrderMapperCommand c;
-  if (!c.om.Parse(argc, argv)) return c.om.HelpRequested() ? 0 : 1;
-  const std::string& database_path = c.database_path;
-  const std::string& image_path = c.image_path;
-  const std::string& output_path = c.output_path;
-  const FirstOrderMapperOptions& options = c.options;
+int RunFirstOrderMapperCommand(const FirstOrderMapperCommandOptions& command) {
+  const std::string& output_path = command.output_path;
   try {
-    if (!c.Check()) return 1;
-    RequireFile(database_path, "--database_path");
+    if (!CheckMapperOptions(command.mapper)) return 1;
+    RequireFile(command.database_path, "--database_path");
     FirstOrderMapperSummary summary;
-    std::vector<Reconstruction> models = RunFirstOrderMappingComponents(database_path, options, &summary);
-    if (!image_path.empty()) {
-      for (Reconstruction& model : models) AssignPointColors(image_path, &model);
+    std::vector<Reconstruction> models = RunFirstOrderMappingComponents(command.database_path, command.mapper, &summary);
+    if (!command.image_path.empty()) {
+      for (Reconstruction& model : models) AssignPointColors(command.image_path, &model);
     }
     WriteFirstOrderModels(output_path, models);
     WriteSuspectReasons(output_path, summary.suspect_reasons);
-    c.om.WriteIni(JoinPaths(output_path, "first_order_mapper.ini"));  // the options this model came from
+    WriteCommandIni(JoinPaths(output_path, "first_order_mapper.ini"), command);  // the options this model came from
     std::ostringstream stages;
     for (const auto& [name, seconds] : summary.stage_seconds) stages << "\n  " << name << ": " << seconds << " s";
     LOG(INFO) << "first_order_mapper summary: " << summary.num_registered_images << " / " << summary.num_images
@@ -229,6 +255,21 @@ int RunFirstOrderMapper(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int RunFirstOrderMapper(int argc, char** argv) {
+  FirstOrderMapperCommandOptions options;
+  std::string prune_thresholds = JoinThresholds(options.mapper.epipolar_adjustment.prune_thresholds);
+  OptionManager om("first_order_mapper");
+  RegisterCommandOptions(&om, &options, &prune_thresholds);
+  if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
+  try {
+    SetPruneThresholds(prune_thresholds, &options.mapper);
+  } catch (const Error& e) {
+    std::cerr << "first_order_mapper: " << e.what() << std::endl;
+    return 1;
+  }
+  return RunFirstOrderMapperCommand(options);
 }
 
 }  // namespace salientgs

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "colmap_ext/controllers/colmap_runner.h"
-#include "colmap_ext/exe/commands.h"
 #include "colmap_ext/exe/pipeline_photos.h"
 #include "colmap_ext/exe/pipeline_report.h"
 #include "colmap_ext/global_sfm/first_order_mapper.h"
@@ -84,14 +83,9 @@ void WriteStamp(const std::string& path, const std::string& fingerprint) {
   });
 }
 
-// Runs one of our in-process commands with an argv built from strings.
-void RunOurCommand(int (*run)(int, char**), const std::string& name, const std::vector<std::string>& args) {
-  std::vector<std::string> storage = {name};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : storage) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  const int rc = run(static_cast<int>(storage.size()), argv.data());
+// The exit code of one of our commands, run in-process through its typed entry point
+// (which printed why it failed).
+void RequireSuccess(const std::string& name, int rc) {
   if (rc != 0) THROW_ERROR("colmap " << name << " failed (exit code " << rc << "); see the messages above");
 }
 
@@ -117,7 +111,7 @@ void RemoveStaleTemporaries(const std::string& ws) {
 
 struct Stage {
   std::string name;
-  std::vector<std::string> args;                  // what defines its result
+  std::vector<std::string> args;                  // what defines its result (its fingerprint)
   std::function<bool()> outputs_exist;
   std::function<void()> run;
   std::function<std::string()> summarize;
@@ -196,10 +190,10 @@ bool RunPipeline(const PipelineOptions& options) {
                         // Match on a copy so a failure leaves the extracted database intact.
                         const std::string tmp = TemporarySiblingPath(database);
                         fs::copy_file(database, tmp, fs::copy_options::overwrite_existing);
-                        std::vector<std::string> a = {"--database_path", tmp};
-                        a.insert(a.end(), args.begin(), args.end());
+                        FvMstMatcherCommandOptions matcher = options.fv_mst_matcher;
+                        matcher.database_path = tmp;
                         try {
-                          RunOurCommand(&RunFvMstMatcher, "fv_mst_matcher", a);
+                          RequireSuccess("fv_mst_matcher", RunFvMstMatcherCommand(matcher));
                         } catch (...) {
                           RemoveDatabaseFiles(tmp);
                           throw;
@@ -212,11 +206,12 @@ bool RunPipeline(const PipelineOptions& options) {
     std::vector<std::string> args = options.Forwarded({"FirstOrderMapper"});
     stages.push_back({"first_order_mapper", args, [=] { return ExistsDir(model); },
                       [=] {
-                        std::vector<std::string> a = {"--database_path", database, "--image_path",
-                                                      options.image_path, "--output_path", sparse};
-                        a.insert(a.end(), args.begin(), args.end());
+                        FirstOrderMapperCommandOptions mapper = options.first_order_mapper;
+                        mapper.database_path = database;
+                        mapper.image_path = options.image_path;
+                        mapper.output_path = sparse;
                         CreateDirIfNotExists(sparse);
-                        RunOurCommand(&RunFirstOrderMapper, "first_order_mapper", a);
+                        RequireSuccess("first_order_mapper", RunFirstOrderMapperCommand(mapper));
                       },
                       [=] { return SummarizeModels(sparse, static_cast<int>(photos.size())); }});
   }
@@ -247,12 +242,11 @@ bool RunPipeline(const PipelineOptions& options) {
     stages.push_back({"gs_train", args, [=] { return ExistsFile(JoinPaths(gs, "metrics.json")); },
                       [=] {
                         const bool undistort = needs_undistortion();
-                        std::vector<std::string> a = {
-                            "--image_path", undistort ? JoinPaths(undistorted, "images") : options.image_path,
-                            "--input_path", undistort ? JoinPaths(undistorted, "sparse") : model,
-                            "--output_path", gs};
-                        a.insert(a.end(), args.begin(), args.end());
-                        RunOurCommand(&RunGsTrain, "gs_train", a);
+                        GsTrainCommandOptions train = options.gs_train;
+                        train.image_path = undistort ? JoinPaths(undistorted, "images") : options.image_path;
+                        train.input_path = undistort ? JoinPaths(undistorted, "sparse") : model;
+                        train.output_path = gs;
+                        RequireSuccess("gs_train", RunGsTrainCommand(train));
                       },
                       [=] { return SummarizeTraining(gs); }});
   }

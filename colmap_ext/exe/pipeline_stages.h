@@ -5,6 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "colmap_ext/exe/first_order_mapper_command.h"
+#include "colmap_ext/exe/fv_mst_matcher_command.h"
+#include "colmap_ext/exe/gs_train_command.h"
 #include "colmap_ext/exe/report_options.h"
 
 namespace salientgs {
@@ -23,9 +26,17 @@ struct PipelineOptions {
   // report.html's ground truth, comparison and viewer.
   ReportOptions report;
 
-  // Pass-through sections and the stage each goes to.
+  // The stages' sections, taken by salientgs as given: ImageReader and SiftExtraction
+  // go to COLMAP's feature_extractor; the others are parsed into the typed options below.
   static const std::vector<std::string> kForwardedSections;
   std::map<std::string, std::vector<std::string>> forwarded;  // section -> ["--S.k", "v", ...]
+
+  // Our stages' options, parsed from `forwarded` once (salientgs.cc) and passed to their
+  // typed entry points; the paths are filled in by the pipeline. Their stage fingerprints
+  // are still made of `forwarded`, so a workspace stays current across versions.
+  FvMstMatcherCommandOptions fv_mst_matcher;          // FvMstMatching, SiftMatching
+  FirstOrderMapperCommandOptions first_order_mapper;  // FirstOrderMapper
+  GsTrainCommandOptions gs_train;                     // GsTrain (unparsed with --skip_training 1)
 
   bool Check() const;
   // The forwarded arguments of these sections, concatenated.

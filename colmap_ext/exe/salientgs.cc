@@ -1,9 +1,11 @@
 // `colmap salientgs`: the whole pipeline in one command, as
 // `automatic_reconstructor` is for COLMAP's own commands:
 //   feature_extractor (COLMAP) -> fv_mst_matcher -> first_order_mapper -> gs_train
-// Each stage's options are accepted as --Section.option and forwarded to it;
-// all of them are saved to <workspace>/project.ini. A stage whose outputs
-// exist and whose inputs and options are unchanged is skipped.
+// Each stage's options are accepted as --Section.option: COLMAP's are forwarded
+// to it, ours are parsed once into the stage's typed options, which the pipeline
+// hands to the command's typed entry point (in-process, no argv). All of them are
+// saved to <workspace>/project.ini. A stage whose outputs exist and whose inputs
+// and options are unchanged is skipped.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +18,9 @@
 #include "colmap_ext/controllers/colmap_runner.h"
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/first_order_mapper_command.h"
+#include "colmap_ext/exe/fv_mst_matcher_command.h"
+#include "colmap_ext/exe/gs_train_command.h"
 #include "colmap_ext/exe/pipeline_stages.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -60,12 +65,13 @@ int RunSalientGs(int argc, char** argv) {
     options.forwarded["GsTrain"].insert(options.forwarded["GsTrain"].end(),
                                         {"--GsTrain.eval_every", std::to_string(every)});
   }
-  // Every stage's options, before the first stage starts: a typo in the last stage's
-  // section must not wait for the SfM stages to finish.
+  // Every stage's options, parsed and checked before the first stage starts: a typo in
+  // the last stage's section must not wait for the SfM stages to finish.
   CheckColmapOptions("feature_extractor", options.Forwarded({"ImageReader", "SiftExtraction"}));
-  if (!CheckFvMstMatcherOptions(options.Forwarded({"FvMstMatching", "SiftMatching"})) ||
-      !CheckFirstOrderMapperOptions(options.Forwarded({"FirstOrderMapper"})) ||
-      (!options.skip_training && !CheckGsTrainOptions(options.Forwarded({"GsTrain"})))) {
+  if (!ParseFvMstMatcherSectionOptions(options.Forwarded({"FvMstMatching", "SiftMatching"}),
+                                       &options.fv_mst_matcher) ||
+      !ParseFirstOrderMapperSectionOptions(options.Forwarded({"FirstOrderMapper"}), &options.first_order_mapper) ||
+      (!options.skip_training && !ParseGsTrainSectionOptions(options.Forwarded({"GsTrain"}), &options.gs_train))) {
     std::cerr << "ERROR: salientgs: invalid stage options (see above); nothing was run" << std::endl;
     return 1;
   }
