@@ -42,6 +42,23 @@ FrontEndRun RunFrontEnd(const std::vector<std::string>& args, const std::string&
   return {result.exit_code, ReadTextFile(log)};
 }
 
+// The stages' options of the shared run and its reruns: besides the training schedule, a
+// non-default option of every section (thread counts: the results do not change) that each
+// stage's INI must show.
+std::vector<std::string> StageOptions(const std::string& iterations) {
+  return {"--SiftExtraction.num_threads", "2", "--SiftMatching.num_threads", "2", "--FvMstMatching.num_threads", "2",
+          "--FirstOrderMapper.num_threads", "2", "--GsTrain.iterations", iterations, "--GsTrain.device", "cpu",
+          "--GsTrain.log_every", "10"};
+}
+
+// `salientgs ARGS` with the image folder and workspace of `dir`.
+std::vector<std::string> SalientGsArgs(const testing::TempDir& dir, const std::vector<std::string>& args) {
+  std::vector<std::string> all = {"salientgs", "--image_path", dir.File("scene/images"), "--workspace_path",
+                                  dir.File("ws")};
+  all.insert(all.end(), args.begin(), args.end());
+  return all;
+}
+
 // One small scene and one pipeline run shared by the tests of this file.
 class SalientGsPipeline : public ::testing::Test {
  protected:
@@ -53,12 +70,10 @@ class SalientGsPipeline : public ::testing::Test {
          "--SyntheticScene.width", "320", "--SyntheticScene.height", "240"},
         dir_->File("scene.log"));
     ASSERT_EQ(scene.exit_code, 0) << scene.output;
-    first_run_ = new FrontEndRun(RunFrontEnd(
-        {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
-         "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu",
-         "--GsTrain.log_every", "10", "--gt_path", dir_->File("scene/gt"), "--compare_model", dir_->File("scene/gt"),
-         "--compare_seconds", "12"},
-        dir_->File("first.log")));
+    std::vector<std::string> args = StageOptions("60");
+    args.insert(args.end(), {"--gt_path", dir_->File("scene/gt"), "--compare_model", dir_->File("scene/gt"),
+                             "--compare_seconds", "12"});
+    first_run_ = new FrontEndRun(RunFrontEnd(SalientGsArgs(*dir_, args), dir_->File("first.log")));
     if (first_run_->exit_code == 0) first_report_ = new std::string(ReadTextFile(Ws("report.html")));
   }
   static void TearDownTestSuite() {
@@ -104,23 +119,47 @@ TEST_F(SalientGsPipeline, WritesTheUsualColmapLayout) {
   EXPECT_NE(first_run_->output.find("9 images registered"), std::string::npos) << first_run_->output;
 }
 
+// salientgs parses each stage's section once and calls the stage in-process with typed
+// options: every option given reaches its stage, as the stage's own INI shows, and the
+// stage writes the same INI as its command run alone with the same options.
+TEST_F(SalientGsPipeline, StageOptionsReachTheirStages) {
+  const std::string fv_ini = ReadTextFile(Ws("fv_mst_matcher.ini"));
+  EXPECT_NE(fv_ini.find("\nnum_threads=2\n", fv_ini.find("[FvMstMatching]")), std::string::npos) << fv_ini;
+  EXPECT_NE(fv_ini.find("[SiftMatching]\nnum_threads=2\n"), std::string::npos) << fv_ini;
+  const std::string mapper_ini = ReadTextFile(Ws("sparse/first_order_mapper.ini"));
+  EXPECT_NE(mapper_ini.find("[FirstOrderMapper]\nnum_threads=2\n"), std::string::npos) << mapper_ini;
+  EXPECT_NE(mapper_ini.find("\nea_prune_thresholds=0.01,0.005\n"), std::string::npos) << mapper_ini;
+  const std::string gs_ini = ReadTextFile(Ws("gs/gs_train.ini"));
+  const size_t gs_section = gs_ini.find("[GsTrain]");
+  // Given, and the two salientgs adds for the report (every 8th image held out, 20 evaluations).
+  for (const char* line : {"\niterations=60\n", "\nlog_every=10\n", "\ndevice=cpu\n", "\neval=1\n",
+                           "\neval_every=3\n"}) {
+    EXPECT_NE(gs_ini.find(line, gs_section), std::string::npos) << line << " in " << gs_ini;
+  }
+  // The mapper alone, on the same database with the same options: the same INI but for its output path.
+  const FrontEndRun alone = RunFrontEnd({"first_order_mapper", "--database_path", Ws("database.db"), "--image_path",
+                                         dir_->File("scene/images"), "--output_path", dir_->File("alone"),
+                                         "--FirstOrderMapper.num_threads", "2"},
+                                        dir_->File("alone.log"));
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  std::string alone_ini = ReadTextFile(JoinPaths(dir_->File("alone"), "first_order_mapper.ini"));
+  const std::string alone_output = "output_path=" + dir_->File("alone") + "\n";
+  ASSERT_NE(alone_ini.find(alone_output), std::string::npos) << alone_ini;
+  alone_ini.replace(alone_ini.find(alone_output), alone_output.size(), "output_path=" + Ws("sparse") + "\n");
+  EXPECT_EQ(alone_ini, mapper_ini);
+}
+
 TEST_F(SalientGsPipeline, SecondRunSkipsCurrentStagesAndOverwriteRedoesThem) {
-  const FrontEndRun again = RunFrontEnd(
-      {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
-       "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "60", "--GsTrain.device", "cpu",
-       "--GsTrain.log_every", "10"},
-      dir_->File("second.log"));
+  const FrontEndRun again = RunFrontEnd(SalientGsArgs(*dir_, StageOptions("60")), dir_->File("second.log"));
   ASSERT_EQ(again.exit_code, 0) << again.output;
   const std::regex skipped("skipped; --overwrite 1 redoes it");
   const auto count = std::distance(std::sregex_iterator(again.output.begin(), again.output.end(), skipped),
                                    std::sregex_iterator());
   EXPECT_EQ(count, 5) << again.output;
   // A changed training option reruns only the training stage.
-  const FrontEndRun changed = RunFrontEnd(
-      {"salientgs", "--image_path", dir_->File("scene/images"), "--workspace_path", dir_->File("ws"),
-       "--SiftExtraction.num_threads", "2", "--GsTrain.iterations", "40", "--GsTrain.device", "cpu",
-       "--GsTrain.log_every", "10", "--skip_training", "0"},
-      dir_->File("third.log"));
+  std::vector<std::string> changed_args = StageOptions("40");
+  changed_args.insert(changed_args.end(), {"--skip_training", "0"});
+  const FrontEndRun changed = RunFrontEnd(SalientGsArgs(*dir_, changed_args), dir_->File("third.log"));
   ASSERT_EQ(changed.exit_code, 0) << changed.output;
   const auto count2 = std::distance(std::sregex_iterator(changed.output.begin(), changed.output.end(), skipped),
                                     std::sregex_iterator());
