@@ -15,7 +15,7 @@
 namespace salientgs {
 namespace {
 
-enum class OptionType { kBool, kInt, kDouble, kString };
+enum class OptionType { kBool, kInt, kDouble, kString, kNamed };
 
 struct OptionEntry {
   std::string name;
@@ -24,17 +24,29 @@ struct OptionEntry {
   std::string default_value;
   std::string help;
   bool required = false;
-  std::vector<std::string> choices;
+  // kNamed (an enum field, AddEnumOption): its names, and the field spelled and set by name.
+  std::vector<std::string> names;
+  std::function<std::string()> get_name;
+  std::function<bool(const std::string&)> set_by_name;
   bool is_set = false;
 };
 
-std::string ValueToString(OptionType type, const void* field) {
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : " | ") + n;
+  return list;
+}
+
+std::string ValueToString(const OptionEntry& entry) {
+  const OptionType type = entry.type;
+  const void* field = entry.field;
   std::ostringstream ss;
   switch (type) {
     case OptionType::kBool: ss << (*static_cast<const bool*>(field) ? 1 : 0); break;
     case OptionType::kInt: ss << *static_cast<const int*>(field); break;
     case OptionType::kDouble: ss.precision(17); ss << *static_cast<const double*>(field); break;
     case OptionType::kString: ss << *static_cast<const std::string*>(field); break;
+    case OptionType::kNamed: ss << entry.get_name(); break;
   }
   return ss.str();
 }
@@ -72,13 +84,10 @@ std::string AssignValue(const OptionEntry& entry, const std::string& value) {
       return "";
     }
     case OptionType::kString:
-      if (!entry.choices.empty() &&
-          std::find(entry.choices.begin(), entry.choices.end(), value) == entry.choices.end()) {
-        std::string list;
-        for (const auto& c : entry.choices) list += (list.empty() ? "" : ", ") + c;
-        return "expected one of {" + list + "}, got '" + value + "'";
-      }
       *static_cast<std::string*>(entry.field) = value;
+      return "";
+    case OptionType::kNamed:
+      if (!entry.set_by_name(value)) return "'" + value + "' is not one of " + JoinNames(entry.names);
       return "";
   }
   return "unsupported option type";
@@ -113,7 +122,7 @@ struct OptionManager::Impl {
   }
   void Add(OptionEntry entry) {
     THROW_CHECK_MSG(Find(entry.name) == nullptr, "option " << entry.name << " registered twice");
-    entry.default_value = ValueToString(entry.type, entry.field);
+    entry.default_value = ValueToString(entry);
     entries.push_back(std::move(entry));
   }
   // Sets one option; returns an error message or "".
@@ -196,12 +205,29 @@ void OptionManager::AddRequiredOption(const std::string& name, std::string* opti
   e.required = true;
   impl_->Add(std::move(e));
 }
+void OptionManager::AddNamedOption(const std::string& name, std::vector<std::string> names,
+                                   std::function<std::string()> get, std::function<bool(const std::string&)> set,
+                                   const std::string& help) {
+  OptionEntry e = MakeEntry(name, OptionType::kNamed, nullptr, help);
+  e.names = std::move(names);
+  e.get_name = std::move(get);
+  e.set_by_name = std::move(set);
+  const std::string current = e.get_name();
+  THROW_CHECK_MSG(std::find(e.names.begin(), e.names.end(), current) != e.names.end(),
+                  "option " << name << ": the default is not one of " << JoinNames(e.names));
+  impl_->Add(std::move(e));
+}
+
 void OptionManager::AddChoiceOption(const std::string& name, std::string* option,
                                     const std::vector<std::string>& choices, const std::string& help) {
-  THROW_CHECK(std::find(choices.begin(), choices.end(), *option) != choices.end());
-  OptionEntry e = MakeEntry(name, OptionType::kString, option, help);
-  e.choices = choices;
-  impl_->Add(std::move(e));
+  AddNamedOption(
+      name, choices, [option] { return *option; },
+      [option, choices](const std::string& value) {
+        if (std::find(choices.begin(), choices.end(), value) == choices.end()) return false;
+        *option = value;
+        return true;
+      },
+      help);
 }
 
 void OptionManager::AddPassThroughSection(const std::string& section, const std::string& help) {
@@ -319,7 +345,7 @@ void OptionManager::WriteIni(const std::string& path) const {
     for (const auto& e : impl_->entries) {
       if (SectionOf(e.name) != section) continue;
       const std::string key = section.empty() ? e.name : e.name.substr(section.size() + 1);
-      block << key << "=" << ValueToString(e.type, e.field) << "\n";
+      block << key << "=" << ValueToString(e) << "\n";
     }
     for (const auto& [name, value] : impl_->pass_values) {
       if (SectionOf(name) == section) block << name.substr(section.size() + 1) << "=" << value << "\n";
@@ -348,11 +374,7 @@ std::string OptionManager::HelpText() const {
       out << " [" << e.default_value << "]";
     }
     out << "\n      " << e.help;
-    if (!e.choices.empty()) {
-      out << " {";
-      for (size_t i = 0; i < e.choices.size(); ++i) out << (i ? ", " : "") << e.choices[i];
-      out << "}";
-    }
+    if (!e.names.empty()) out << " {" << JoinNames(e.names) << "}";
     out << "\n";
   }
   for (const auto& [section, help] : impl_->pass_sections) {

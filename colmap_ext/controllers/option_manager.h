@@ -3,16 +3,22 @@
 //   --database_path, --image_path, --output_path, ... (top-level options)
 //   --project_path file.ini     ([Section] blocks with option=value lines)
 //   -h / --help                 lists every option with its default
+// An option that chooses among names binds to an enum field (AddEnumOption): the
+// enum's one name table (colmap_ext/util/enum_names.h) is parsed, listed in -h,
+// named in errors and written to INI files here, and nowhere else.
 // Options bind to fields of the commands' option structs. Sections declared
 // as pass-through (e.g. SiftMatching) are accepted verbatim and forwarded to
 // COLMAP. Command-line values override the INI file.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "colmap_ext/util/enum_names.h"
 
 namespace boost {
 namespace program_options {
@@ -34,9 +40,20 @@ class OptionManager {
   void AddDefaultOption(const std::string& name, double* option, const std::string& help);
   void AddDefaultOption(const std::string& name, std::string* option, const std::string& help);
   void AddRequiredOption(const std::string& name, std::string* option, const std::string& help);
-  // An option restricted to `choices` (an enum's names); checked by Parse.
+  // An option restricted to `choices`; checked by Parse (being replaced by AddEnumOption).
   void AddChoiceOption(const std::string& name, std::string* option,
                        const std::vector<std::string>& choices, const std::string& help);
+  // An option whose value is one of the names of Enum's table (EnumNames, found by
+  // argument-dependent lookup); -h lists them, any other name is an error naming the
+  // option and the allowed names, WriteIni writes the name.
+  template <typename Enum>
+  void AddEnumOption(const std::string& name, Enum* option, const std::string& help) {
+    std::vector<std::string> names;
+    for (const EnumName<Enum>& e : EnumNames(Enum{})) names.emplace_back(e.name);
+    AddNamedOption(
+        name, std::move(names), [option] { return std::string(EnumToName(*option)); },
+        [option](const std::string& value) { return EnumFromName(value, option); }, help);
+  }
 
   // Accepts any --Section.* option and keeps it, in order, for forwarding.
   void AddPassThroughSection(const std::string& section, const std::string& help);
@@ -61,6 +78,11 @@ class OptionManager {
   std::string HelpText() const;
 
  private:
+  // The type-erased half of AddEnumOption: `get` spells the field's value, `set`
+  // assigns the value named (false when it is not one of `names`).
+  void AddNamedOption(const std::string& name, std::vector<std::string> names, std::function<std::string()> get,
+                      std::function<bool(const std::string&)> set, const std::string& help);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   bool help_requested_ = false;

@@ -10,12 +10,19 @@
 namespace salientgs {
 namespace {
 
+enum class ToyIndex { kFlat, kHnsw, kIvfPq };
+inline const auto& EnumNames(ToyIndex) {
+  static constexpr EnumName<ToyIndex> kNames[] = {
+      {ToyIndex::kFlat, "flat"}, {ToyIndex::kHnsw, "hnsw"}, {ToyIndex::kIvfPq, "ivf_pq"}};
+  return kNames;
+}
+
 struct ToyOptions {
   std::string database_path;
   int num_neighbors = 20;
   double ratio = 0.8;
   bool pairs_only = false;
-  std::string index = "flat";
+  ToyIndex index = ToyIndex::kFlat;
 };
 
 void Register(OptionManager* m, ToyOptions* o) {
@@ -23,7 +30,7 @@ void Register(OptionManager* m, ToyOptions* o) {
   m->AddDefaultOption("Toy.num_neighbors", &o->num_neighbors, "neighbours per image");
   m->AddDefaultOption("Toy.ratio", &o->ratio, "a ratio");
   m->AddDefaultOption("Toy.pairs_only", &o->pairs_only, "only write pairs");
-  m->AddChoiceOption("Toy.index", &o->index, {"flat", "hnsw"}, "index type");
+  m->AddEnumOption("Toy.index", &o->index, "index type");
   m->AddPassThroughSection("SiftMatching", "forwarded to COLMAP");
 }
 
@@ -37,7 +44,7 @@ TEST(OptionManager, ParsesColmapStyleFlags) {
   EXPECT_EQ(o.num_neighbors, 5);
   EXPECT_DOUBLE_EQ(o.ratio, 0.5);
   EXPECT_TRUE(o.pairs_only);
-  EXPECT_EQ(o.index, "hnsw");
+  EXPECT_EQ(o.index, ToyIndex::kHnsw);
   EXPECT_TRUE(m.IsSet("Toy.num_neighbors"));
   EXPECT_EQ(m.PassThroughArgs("SiftMatching"),
             (std::vector<std::string>{"--SiftMatching.max_ratio", "0.7"}));
@@ -95,6 +102,102 @@ TEST(OptionManager, IniRoundTripAndCommandLineOverrides) {
   EXPECT_EQ(o.num_neighbors, 7);
   EXPECT_DOUBLE_EQ(o.ratio, 0.25);
   EXPECT_EQ(m.PassThroughValues("SiftMatching").at("max_error"), "2");
+}
+
+TEST(OptionManager, EnumOptionParsesEveryName) {
+  for (const EnumName<ToyIndex>& e : EnumNames(ToyIndex{})) {
+    for (const bool joined : {false, true}) {
+      ToyOptions o;
+      OptionManager m("toy");
+      Register(&m, &o);
+      const std::vector<std::string> args =
+          joined ? std::vector<std::string>{"--database_path", "d", std::string("--Toy.index=") + e.name}
+                 : std::vector<std::string>{"--database_path", "d", "--Toy.index", e.name};
+      ASSERT_TRUE(m.Parse(args)) << e.name;
+      EXPECT_EQ(o.index, e.value) << e.name;
+      EXPECT_TRUE(m.IsSet("Toy.index"));
+    }
+  }
+  // The name helpers agree with the table.
+  EXPECT_STREQ(EnumToName(ToyIndex::kIvfPq), "ivf_pq");
+  EXPECT_EQ(EnumNameList<ToyIndex>(), "flat | hnsw | ivf_pq");
+  EXPECT_TRUE(IsNamedEnum(ToyIndex::kHnsw));
+  EXPECT_FALSE(IsNamedEnum(static_cast<ToyIndex>(3)));
+  EXPECT_STREQ(EnumToName(static_cast<ToyIndex>(3)), "");
+}
+
+TEST(OptionManager, EnumOptionRejectsOtherNamesNamingOptionAndChoices) {
+  // Names are exact: no other spelling, case or the enumerator's C++ name.
+  for (const std::string bad : {"ivf", "HNSW", "kHnsw", "", "flat "}) {
+    ToyOptions o;
+    OptionManager m("toy");
+    Register(&m, &o);
+    ::testing::internal::CaptureStderr();
+    EXPECT_FALSE(m.Parse({"--database_path", "d", "--Toy.index", bad})) << bad;
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_FALSE(m.HelpRequested());
+    EXPECT_NE(err.find("--Toy.index"), std::string::npos) << err;
+    EXPECT_NE(err.find("'" + bad + "' is not one of flat | hnsw | ivf_pq"), std::string::npos) << err;
+    EXPECT_EQ(o.index, ToyIndex::kFlat);  // left at its default
+  }
+  // In an INI file too, with the file and line.
+  testing::TempDir dir;
+  const std::string ini = dir.File("bad_choice.ini");
+  std::ofstream(ini) << "database_path=x\n[Toy]\nindex=annoy\n";
+  ToyOptions o;
+  OptionManager m("toy");
+  Register(&m, &o);
+  ::testing::internal::CaptureStderr();
+  EXPECT_FALSE(m.Parse({"--project_path", ini}));
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("--Toy.index (" + ini + ":3): 'annoy' is not one of flat | hnsw | ivf_pq"), std::string::npos)
+      << err;
+}
+
+TEST(OptionManager, EnumOptionHelpListsNamesAndDefault) {
+  ToyOptions o;
+  o.index = ToyIndex::kHnsw;  // the field's value is the default
+  OptionManager m("toy");
+  Register(&m, &o);
+  const std::string help = m.HelpText();
+  EXPECT_NE(help.find("--Toy.index arg [hnsw]\n      index type {flat | hnsw | ivf_pq}\n"), std::string::npos)
+      << help;
+}
+
+TEST(OptionManager, EnumOptionWithoutANamedDefaultIsRefused) {
+  ToyOptions o;
+  o.index = static_cast<ToyIndex>(3);
+  OptionManager m("toy");
+  EXPECT_THROW(m.AddEnumOption("Toy.index", &o.index, "index type"), Error);
+}
+
+TEST(OptionManager, EnumOptionRoundTripsThroughIni) {
+  for (const EnumName<ToyIndex>& e : EnumNames(ToyIndex{})) {
+    testing::TempDir dir;
+    const std::string ini = dir.File("project.ini");
+    {
+      ToyOptions o;
+      OptionManager m("toy");
+      Register(&m, &o);
+      ASSERT_TRUE(m.Parse({"--database_path", "a.db", "--Toy.index", e.name}));
+      m.WriteIni(ini);
+    }
+    const std::string text = ReadTextFile(ini);
+    EXPECT_NE(text.find(std::string("\nindex=") + e.name + "\n"), std::string::npos) << text;
+    ToyOptions o;
+    o.index = e.value == ToyIndex::kFlat ? ToyIndex::kHnsw : ToyIndex::kFlat;  // a different default
+    OptionManager m("toy");
+    Register(&m, &o);
+    ASSERT_TRUE(m.Parse({"--project_path", ini})) << text;
+    EXPECT_EQ(o.index, e.value) << e.name;
+    EXPECT_TRUE(m.IsSet("Toy.index"));
+    // And the command line still overrides the file.
+    ToyOptions p;
+    OptionManager n("toy");
+    Register(&n, &p);
+    ASSERT_TRUE(n.Parse({"--project_path", ini, "--Toy.index", "ivf_pq"}));
+    EXPECT_EQ(p.index, ToyIndex::kIvfPq);
+  }
 }
 
 TEST(OptionManager, BadIniNamesFileAndLine) {
