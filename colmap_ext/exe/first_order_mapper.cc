@@ -61,8 +61,8 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "rotation_angle_gate_step", &o->rotation_averaging.angle_gate_step, "degrees");
   om->AddDefaultOption(s + "rotation_max_num_pairs_per_image", &o->rotation_averaging.max_num_pairs_per_image, "pairs kept per image (0 = all)");
   om->AddDefaultOption(s + "rotation_loss_smoothing", &o->rotation_averaging.loss_smoothing, "degrees (L1 smoothing)");
-  om->AddChoiceOption(s + "track_conflict_policy", &o->tracks.conflict_policy, {"split", "drop"},
-                      "split: refuse conflicting matches; drop: the reference (drop the whole track)");
+  om->AddEnumOption(s + "track_conflict_policy", &o->tracks.conflict_policy,
+                    "split: refuse conflicting matches; drop: the reference (drop the whole track)");
   om->AddDefaultOption(s + "min_track_size", &o->tracks.min_track_size, "observations per track");
   om->AddDefaultOption(s + "translation_max_epipolar_error", &o->relative_translation.max_epipolar_error, "inlier threshold of the relative translations");
   om->AddDefaultOption(s + "min_ray_angle", &o->relative_translation.min_ray_angle, "degrees of parallax for a voting match");
@@ -85,8 +85,8 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
   om->AddDefaultOption(s + "refine_prior_focal_length", &o->epipolar_adjustment.refine_prior_focal_length, "also for cameras with a prior");
   om->AddDefaultOption(s + "max_reprojection_error", &o->triangulation.max_reprojection_error, "pixels");
   om->AddDefaultOption(s + "min_triangulation_angle", &o->triangulation.min_triangulation_angle, "degrees");
-  om->AddChoiceOption(s + "camera_model", &o->triangulation.camera_model, {"auto", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL"},
-                      "model of the written cameras (auto: SIMPLE_RADIAL, SIMPLE_PINHOLE when distortion is negligible)");
+  om->AddEnumOption(s + "camera_model", &o->triangulation.camera_model,
+                    "model of the written cameras (auto: SIMPLE_RADIAL, SIMPLE_PINHOLE when distortion is negligible)");
   om->AddDefaultOption(s + "resection", &o->resection.enabled, "register left-over images by resection (P3P RANSAC) before BA");
   om->AddDefaultOption(s + "resection_min_num_inliers", &o->resection.min_num_inliers, "inliers of an accepted pose (COLMAP's abs_pose_min_num_inliers)");
   om->AddDefaultOption(s + "resection_min_inlier_ratio", &o->resection.min_inlier_ratio, "inlier ratio of an accepted pose");
@@ -115,20 +115,20 @@ void AddMapperOptions(OptionManager* om, FirstOrderMapperOptions* o, std::string
                        "suspect: fewer images registered (in all, or in the largest model)");
   om->AddDefaultOption(s + "min_model_size", &o->min_model_size, "smaller view-graph components are not reconstructed (except the largest)");
   om->AddDefaultOption(s + "max_num_models", &o->max_num_models, "models written at most (largest components first)");
-  om->AddChoiceOption(s + "device", &o->device, {"auto", "cpu", "cuda"},
-                      "per-pair reductions on CUDA or the CPU (auto: CUDA when built with it and a GPU answers)");
+  om->AddEnumOption(s + "device", &o->device,
+                    "per-pair reductions on CUDA or the CPU (auto: CUDA when built with it and a GPU answers)");
   om->AddDefaultOption(s + "skip_bundle_adjustment", &o->skip_bundle_adjustment, "stop after triangulation");
   BundleAdjustmentOptions* ba = &o->bundle_adjustment;
   om->AddDefaultOption(s + "ba_max_num_iterations", &ba->max_num_iterations, "LM iterations per bundle adjustment solve");
-  om->AddChoiceOption(s + "ba_loss", &ba->loss, {"cauchy", "huber", "trivial"}, "robust loss on the pixel residual");
+  om->AddEnumOption(s + "ba_loss", &ba->loss, "robust loss on the pixel residual");
   om->AddDefaultOption(s + "ba_loss_scale", &ba->loss_scale, "pixels");
-  om->AddChoiceOption(s + "ba_principal_point", &ba->principal_point, {"auto", "fixed", "refine"},
-                      "auto: freed only when the likelihood-ratio test asks for it; fixed: COLMAP's behaviour");
+  om->AddEnumOption(s + "ba_principal_point", &ba->principal_point,
+                    "auto: freed only when the likelihood-ratio test asks for it; fixed: COLMAP's behaviour");
   om->AddDefaultOption(s + "ba_max_reprojection_error", &ba->max_reprojection_error, "pixels; 0 = no filtering, one solve");
   om->AddDefaultOption(s + "ba_refine_focal_length", &ba->refine_focal_length, "refine focal lengths in bundle adjustment");
   om->AddDefaultOption(s + "ba_refine_extra_params", &ba->refine_extra_params, "refine radial distortion in bundle adjustment");
-  om->AddChoiceOption(s + "ba_linear_solver", &ba->linear_solver, {"auto", "dense_schur", "sparse_schur", "iterative_schur"},
-                      "auto: dense_schur up to 150 images, iterative_schur beyond");
+  om->AddEnumOption(s + "ba_linear_solver", &ba->linear_solver,
+                    "auto: dense_schur up to 150 images, iterative_schur beyond");
 }
 
 std::string JoinThresholds(const std::vector<double>& v) {

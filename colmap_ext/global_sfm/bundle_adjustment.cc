@@ -20,22 +20,17 @@ namespace salientgs {
 
 bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GE(max_num_iterations, 1);
-  CHECK_OPTION_IMPL(loss == "cauchy" || loss == "huber" || loss == "trivial", "loss",
-                    "'" << loss << "' is not one of cauchy, huber, trivial");
+  CHECK_OPTION_ENUM(loss);
   CHECK_OPTION_GT(loss_scale, 0.0);
-  CHECK_OPTION_IMPL(principal_point == "fixed" || principal_point == "refine" || principal_point == "auto",
-                    "principal_point", "'" << principal_point << "' is not one of fixed, refine, auto");
+  CHECK_OPTION_ENUM(principal_point);
   CHECK_OPTION_GE(principal_point_min_statistic, 0.0);
   CHECK_OPTION_GE(principal_point_test_observations, size_t(100));
   CHECK_OPTION_GE(max_reprojection_error, 0.0);
   CHECK_OPTION_GE(max_num_observations, size_t(100));
   CHECK_OPTION_GE(num_refinement_rounds, 0);
-  CHECK_OPTION_IMPL(linear_solver == "auto" || linear_solver == "dense_schur" || linear_solver == "sparse_schur" ||
-                        linear_solver == "iterative_schur",
-                    "linear_solver", "'" << linear_solver << "' is not one of auto, dense_schur, sparse_schur, iterative_schur");
+  CHECK_OPTION_ENUM(linear_solver);
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
-  CHECK_OPTION_IMPL(preconditioner == "schur_jacobi" || preconditioner == "jacobi", "preconditioner",
-                    "'" << preconditioner << "' is not one of schur_jacobi, jacobi");
+  CHECK_OPTION_ENUM(preconditioner);
   CHECK_OPTION_GT(function_tolerance, 0.0);
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
   return true;
@@ -133,18 +128,30 @@ std::vector<char> SelectSolvePoints(const Reconstruction& model, const Variables
 }
 
 std::unique_ptr<ceres::LossFunction> MakeLoss(const BundleAdjustmentOptions& options) {
-  if (options.loss == "cauchy") return std::make_unique<ceres::CauchyLoss>(options.loss_scale);
-  if (options.loss == "huber") return std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  switch (options.loss) {
+    case BundleAdjustmentLoss::kCauchy: return std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+    case BundleAdjustmentLoss::kHuber: return std::make_unique<ceres::HuberLoss>(options.loss_scale);
+    case BundleAdjustmentLoss::kTrivial: break;
+  }
   return nullptr;
 }
 
 ceres::LinearSolverType ChooseLinearSolver(const BundleAdjustmentOptions& options, int num_images) {
-  std::string name = options.linear_solver;
-  if (name == "auto") name = num_images <= options.max_num_images_direct_solver ? "dense_schur" : "iterative_schur";
-  if (name == "sparse_schur" && !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
-    name = "iterative_schur";
+  using Solver = BundleAdjustmentLinearSolver;
+  Solver solver = options.linear_solver;
+  if (solver == Solver::kAuto) {
+    solver = num_images <= options.max_num_images_direct_solver ? Solver::kDenseSchur : Solver::kIterativeSchur;
   }
-  return name == "dense_schur" ? ceres::DENSE_SCHUR : name == "sparse_schur" ? ceres::SPARSE_SCHUR : ceres::ITERATIVE_SCHUR;
+  if (solver == Solver::kSparseSchur && !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    solver = Solver::kIterativeSchur;
+  }
+  switch (solver) {
+    case Solver::kDenseSchur: return ceres::DENSE_SCHUR;
+    case Solver::kSparseSchur: return ceres::SPARSE_SCHUR;
+    case Solver::kAuto:
+    case Solver::kIterativeSchur: break;
+  }
+  return ceres::ITERATIVE_SCHUR;
 }
 
 // The joint problem over the points flagged in_solve, built once and solved
@@ -233,7 +240,7 @@ class JointProblem {
     }
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ChooseLinearSolver(options_, num_images_);
-    solver_options.preconditioner_type = options_.preconditioner == "jacobi" ? ceres::JACOBI : ceres::SCHUR_JACOBI;
+    solver_options.preconditioner_type = options_.preconditioner == BundleAdjustmentPreconditioner::kJacobi ? ceres::JACOBI : ceres::SCHUR_JACOBI;
     solver_options.linear_solver_ordering = ordering;
     solver_options.max_num_iterations = max_num_iterations;
     solver_options.function_tolerance = options_.function_tolerance;
@@ -601,7 +608,7 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
       WriteBack(joint->x, reconstruction);
     }
   };
-  const bool free_pp = options.principal_point == "refine";
+  const bool free_pp = options.principal_point == PrincipalPointMode::kRefine;
   const size_t max_solve_observations =
       std::max(options.max_num_observations, options.max_num_observations_per_image * reconstruction->NumImages());
   std::unique_ptr<Joint> joint = build(max_solve_observations);
@@ -618,7 +625,7 @@ void RunBundleAdjustment(const BundleAdjustmentOptions& options, Reconstruction*
       write_back(joint.get());
     }
   }
-  if (options.principal_point == "auto" && reconstruction->NumPoints3D() > 0) {
+  if (options.principal_point == PrincipalPointMode::kAuto && reconstruction->NumPoints3D() > 0) {
     // Likelihood-ratio test at the converged fixed-centre solution: the
     // principal point stays free only when freeing it lowers the cost far
     // beyond what 2 extra parameters per camera fit out of pure noise (the

@@ -11,26 +11,61 @@
 // solved once more.
 #pragma once
 
-#include <string>
-
 #include "colmap_ext/io/reconstruction.h"
+#include "colmap_ext/util/enum_names.h"
 
 namespace salientgs {
+
+// Robust loss on the pixel residual; kTrivial is the plain square.
+enum class BundleAdjustmentLoss { kCauchy, kHuber, kTrivial };
+inline const auto& EnumNames(BundleAdjustmentLoss) {
+  static constexpr EnumName<BundleAdjustmentLoss> kNames[] = {
+      {BundleAdjustmentLoss::kCauchy, "cauchy"}, {BundleAdjustmentLoss::kHuber, "huber"},
+      {BundleAdjustmentLoss::kTrivial, "trivial"}};
+  return kNames;
+}
+
+// Whether the principal point is refined (BundleAdjustmentOptions::principal_point).
+enum class PrincipalPointMode { kAuto, kFixed, kRefine };
+inline const auto& EnumNames(PrincipalPointMode) {
+  static constexpr EnumName<PrincipalPointMode> kNames[] = {
+      {PrincipalPointMode::kAuto, "auto"}, {PrincipalPointMode::kFixed, "fixed"}, {PrincipalPointMode::kRefine, "refine"}};
+  return kNames;
+}
+
+// Linear solver of the reduced camera system (BundleAdjustmentOptions::linear_solver).
+enum class BundleAdjustmentLinearSolver { kAuto, kDenseSchur, kSparseSchur, kIterativeSchur };
+inline const auto& EnumNames(BundleAdjustmentLinearSolver) {
+  static constexpr EnumName<BundleAdjustmentLinearSolver> kNames[] = {
+      {BundleAdjustmentLinearSolver::kAuto, "auto"},
+      {BundleAdjustmentLinearSolver::kDenseSchur, "dense_schur"},
+      {BundleAdjustmentLinearSolver::kSparseSchur, "sparse_schur"},
+      {BundleAdjustmentLinearSolver::kIterativeSchur, "iterative_schur"}};
+  return kNames;
+}
+
+// Preconditioner of iterative_schur (BundleAdjustmentOptions::preconditioner).
+enum class BundleAdjustmentPreconditioner { kSchurJacobi, kJacobi };
+inline const auto& EnumNames(BundleAdjustmentPreconditioner) {
+  static constexpr EnumName<BundleAdjustmentPreconditioner> kNames[] = {
+      {BundleAdjustmentPreconditioner::kSchurJacobi, "schur_jacobi"}, {BundleAdjustmentPreconditioner::kJacobi, "jacobi"}};
+  return kNames;
+}
 
 struct BundleAdjustmentOptions {
   // LM iterations per solve: the start is already close, and further
   // iterations only creep along the robust loss's tail.
   int max_num_iterations = 10;
-  // Robust loss on the pixel residual: "cauchy", "huber" or "trivial" (squared).
-  std::string loss = "cauchy";
+  // Robust loss on the pixel residual: cauchy, huber or trivial (squared).
+  BundleAdjustmentLoss loss = BundleAdjustmentLoss::kCauchy;
   // A scale of a few pixels keeps sub-pixel Gaussian noise nearly least
   // squares while real matches' outliers are still down-weighted.
   double loss_scale = 2.0;  // pixels
   bool refine_focal_length = true;
   bool refine_extra_params = true;  // radial distortion
   bool refine_prior_focal_length = false;  // cameras with a trusted prior keep their focal
-  // "fixed" (COLMAP's default: the DB value, usually the image centre),
-  // "refine", or "auto": after the fixed solve converged, the solve goes on
+  // fixed (COLMAP's default: the DB value, usually the image centre),
+  // refine, or auto: after the fixed solve converged, the solve goes on
   // with the principal point free, kept only when the likelihood-ratio statistic
   // 2 (cost_fixed - cost_free) / sigma^2 exceeds principal_point_min_statistic
   // per camera (chi-square with 2 dof per camera under the null: 18 is p = 1e-4),
@@ -39,9 +74,9 @@ struct BundleAdjustmentOptions {
   // Neither fixed choice suits all cameras: a real camera's off-centre
   // principal point costs rotation accuracy when fixed, and a centred camera
   // loses accuracy when it is freed.
-  std::string principal_point = "auto";
+  PrincipalPointMode principal_point = PrincipalPointMode::kAuto;
   double principal_point_min_statistic = 50;
-  // The "auto" test continues the last joint solve unless that holds more
+  // The auto test continues the last joint solve unless that holds more
   // observations than this, then it re-solves a point subset of this size
   // (continuing saves re-converging a subset, hence a large default).
   size_t principal_point_test_observations = 300000;
@@ -62,20 +97,20 @@ struct BundleAdjustmentOptions {
   size_t max_num_observations = 100000;
   size_t max_num_observations_per_image = 300;
   int num_refinement_rounds = 3;
-  // Linear solver of the reduced camera system: "dense_schur",
-  // "sparse_schur" (SuiteSparse), "iterative_schur" (conjugate gradients,
-  // Schur-Jacobi preconditioner) or "auto": dense up to
+  // Linear solver of the reduced camera system: dense_schur,
+  // sparse_schur (SuiteSparse), iterative_schur (conjugate gradients,
+  // Schur-Jacobi preconditioner) or auto: dense up to
   // max_num_images_direct_solver images (the shared intrinsics couple all
   // cameras), iterative beyond. Dense is the fastest on small scenes; on
   // large ones the direct solvers' explicit Schur complement (the squared
   // track length per point) makes conjugate gradients much cheaper.
-  std::string linear_solver = "auto";
+  BundleAdjustmentLinearSolver linear_solver = BundleAdjustmentLinearSolver::kAuto;
   int max_num_images_direct_solver = 150;
-  // Preconditioner of iterative_schur: "schur_jacobi" (block diagonal of the
-  // Schur complement) or "jacobi" (of the camera blocks of J^T J: no
+  // Preconditioner of iterative_schur: schur_jacobi (block diagonal of the
+  // Schur complement) or jacobi (of the camera blocks of J^T J: no
   // elimination). Jacobi saves time on some scenes but makes less progress
   // per iteration on others, so schur_jacobi stays the default.
-  std::string preconditioner = "schur_jacobi";
+  BundleAdjustmentPreconditioner preconditioner = BundleAdjustmentPreconditioner::kSchurJacobi;
   double function_tolerance = 1e-6;
   int num_threads = -1;  // -1 = all OpenMP threads
 
@@ -90,7 +125,7 @@ struct BundleAdjustmentSummary {
   size_t num_deleted_points = 0;
   int num_solves = 0;
   bool principal_point_refined = false;
-  double principal_point_statistic = 0;  // the "auto" test's statistic
+  double principal_point_statistic = 0;  // the auto test's statistic
   int num_iterations = 0;
   double initial_mean_error = 0;  // pixels, before any change
   double final_mean_error = 0;

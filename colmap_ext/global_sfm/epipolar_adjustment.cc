@@ -28,7 +28,7 @@ bool EpipolarAdjustmentOptions::Check() const {
   CHECK_OPTION_GE(max_num_images_direct_solver, 2);
   CHECK_OPTION_GT(max_direct_solver_coupling, 0.0);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
-  if (!CheckSfmDevice(device)) return false;
+  CHECK_OPTION_ENUM(device);
   return true;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "colmap_ext/global_sfm/sfm_device.h"
 #include "colmap_ext/global_sfm/view_graph.h"
 
 namespace salientgs {
@@ -54,8 +55,8 @@ struct EpipolarAdjustmentOptions {
   // that couple all images (CGNR faster).
   double max_direct_solver_coupling = 70;
   int num_threads = -1;
-  // Where the per-pair W builds and pruning run: "auto", "cpu" or "cuda" (pair_reductions.h).
-  std::string device = "auto";
+  // Where the per-pair W builds and pruning run: auto, cpu or cuda (sfm_device.h).
+  SfmDevice device = SfmDevice::kAuto;
 
   bool Check() const;
 };

@@ -33,7 +33,7 @@ bool FirstOrderMapperOptions::Check() const {
   CHECK_OPTION_GE(min_num_registered_images, 2);
   CHECK_OPTION_GE(min_model_size, 2);
   CHECK_OPTION_GE(max_num_models, 1);
-  if (!CheckSfmDevice(device)) return false;
+  CHECK_OPTION_ENUM(device);
   CHECK_OPTION_IMPL(num_threads == -1 || num_threads >= 1, "num_threads", num_threads << " must be -1 or >= 1");
   CHECK_OPTION_GE(max_num_intrinsics_passes, 1);
   CHECK_OPTION_GT(rerun_min_focal_change, 0.0);
@@ -344,13 +344,13 @@ bool FocalDegenerate(const FirstOrderMapperOptions& options, const std::vector<C
 std::vector<Reconstruction> MapOnePass(const std::string& database_path, FirstOrderMapperOptions options,
                                        FirstOrderMapperSummary& s, std::vector<PairRotation>* pair_rotations) {
   Timer total;
-  const std::string& device = options.device;
+  const SfmDevice device = options.device;
   const bool use_cuda = UseCudaForSfm(device);
   LOG(INFO) << "Per-pair reductions on " << (use_cuda ? "CUDA (" + cuda::DeviceDescription() + ")" : std::string("the CPU"))
-            << " (device " << device << ")";
+            << " (device " << EnumToName(device) << ")";
   RelativeTranslationOptions relative_translation = options.relative_translation;
   EpipolarAdjustmentOptions epipolar_adjustment = options.epipolar_adjustment;
-  relative_translation.device = epipolar_adjustment.device = use_cuda ? "cuda" : "cpu";
+  relative_translation.device = epipolar_adjustment.device = use_cuda ? SfmDevice::kCuda : SfmDevice::kCpu;
 
   ViewGraph graph;
   {
@@ -396,11 +396,12 @@ std::vector<Reconstruction> MapOnePass(const std::string& database_path, FirstOr
       c.distortion_rejected = group.distortion_rejected;
       s.camera_groups.push_back(c);
     }
-    if (FocalDegenerate(options, s.camera_groups) && options.bundle_adjustment.principal_point == "auto") {
+    if (FocalDegenerate(options, s.camera_groups) &&
+        options.bundle_adjustment.principal_point == PrincipalPointMode::kAuto) {
       LOG(INFO) << "Bundle adjustment keeps the principal point fixed: the capture is near the two-view focal "
                    "degeneracy (cameras aimed at one centre), where a free principal point trades against the "
                    "rotations";
-      options.bundle_adjustment.principal_point = "fixed";
+      options.bundle_adjustment.principal_point = PrincipalPointMode::kFixed;
     }
   }
   std::vector<std::vector<Eigen::Vector3d>> bearings;
@@ -662,8 +663,9 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
     if (pass == 1) {
       for (const CameraGroupSummary& c : pass_summary.camera_groups) distortion_rejected.push_back(c.distortion_rejected);
       // Later passes fix the focal, so the degeneracy is known from this one only.
-      if (FocalDegenerate(options, pass_summary.camera_groups) && options.bundle_adjustment.principal_point == "auto") {
-        pass_options.bundle_adjustment.principal_point = "fixed";
+      if (FocalDegenerate(options, pass_summary.camera_groups) &&
+          options.bundle_adjustment.principal_point == PrincipalPointMode::kAuto) {
+        pass_options.bundle_adjustment.principal_point = PrincipalPointMode::kFixed;
       }
     }
     s = std::move(pass_summary);

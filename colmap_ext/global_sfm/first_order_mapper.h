@@ -51,9 +51,9 @@ struct FirstOrderMapperOptions {
   int max_num_models = 50;  // largest components first (COLMAP's Mapper.max_num_models)
   int num_threads = -1;  // -1 = all cores (OpenMP default)
   // Where the per-pair reductions of relative translations and epipolar
-  // adjustment run: "auto" (CUDA when built with it and a GPU is present),
-  // "cpu" or "cuda"; overrides the stages' own device fields.
-  std::string device = "auto";
+  // adjustment run: auto (CUDA when built with it and a GPU is present),
+  // cpu or cuda; overrides the stages' own device fields.
+  SfmDevice device = SfmDevice::kAuto;
 
   // Second pass (beyond the reference). The relative poses, and all that is
   // built on them, use the focal of the vote (or of the database); bundle

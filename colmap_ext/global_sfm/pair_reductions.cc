@@ -15,16 +15,10 @@ namespace salientgs {
 
 using namespace sfm_math;  // NOLINT: the per-match terms
 
-bool CheckSfmDevice(const std::string& device) {
-  CHECK_OPTION_IMPL(device == "auto" || device == "cpu" || device == "cuda", "device",
-                    "'" << device << "' is not one of auto, cpu, cuda");
-  return true;
-}
-
-bool UseCudaForSfm(const std::string& device) {
-  if (device == "cpu") return false;
+bool UseCudaForSfm(SfmDevice device) {
+  if (device == SfmDevice::kCpu) return false;
   const bool available = cuda::BuiltWithCuda() && cuda::DeviceAvailable();
-  if (device == "cuda" && !available) {
+  if (device == SfmDevice::kCuda && !available) {
     THROW_ERROR("first-order mapper device 'cuda': no usable GPU (" << cuda::DeviceDescription() << ")");
   }
   return available;

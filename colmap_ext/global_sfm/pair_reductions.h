@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "colmap_ext/global_sfm/sfm_device.h"
 #include "colmap_ext/global_sfm/view_graph.h"
 
 namespace salientgs {
@@ -20,10 +21,9 @@ namespace cuda {
 class SfmPairReducer;
 }
 
-// "auto" (CUDA when built with it and a GPU is present), "cpu" or "cuda".
-bool CheckSfmDevice(const std::string& device);
-// Resolves "auto"; throws salientgs::Error for "cuda" without a usable GPU.
-bool UseCudaForSfm(const std::string& device);
+// Whether the reductions run on CUDA: resolves kAuto (CUDA when built with it and
+// a GPU is present); throws salientgs::Error for kCuda without a usable GPU.
+bool UseCudaForSfm(SfmDevice device);
 
 // The matches of a list of pairs: global keypoint indices into the flat
 // bearings (image offsets), CSR over the pairs.

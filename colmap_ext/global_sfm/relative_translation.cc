@@ -20,7 +20,7 @@ bool RelativeTranslationOptions::Check() const {
   CHECK_OPTION_GE(max_num_fit_matches, 10);
   CHECK_OPTION_GE(max_num_pairs_per_image, 0);
   CHECK_OPTION_GE(min_num_valid_pairs_per_image, 0);
-  if (!CheckSfmDevice(device)) return false;
+  CHECK_OPTION_ENUM(device);
   return true;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "colmap_ext/global_sfm/sfm_device.h"
 #include "colmap_ext/global_sfm/view_graph.h"
 
 namespace salientgs {
@@ -32,8 +33,8 @@ struct RelativeTranslationOptions {
   // An image with fewer valid pairs among its strongest gets all its other
   // pairs estimated too (a fallback for weakly connected images).
   int min_num_valid_pairs_per_image = 10;
-  // Where the per-pair reductions run: "auto", "cpu" or "cuda" (pair_reductions.h).
-  std::string device = "auto";
+  // Where the per-pair reductions run: auto, cpu or cuda (sfm_device.h).
+  SfmDevice device = SfmDevice::kAuto;
 
   bool Check() const;
 };

@@ -9,14 +9,9 @@
 namespace salientgs {
 
 bool TrackOptions::Check() const {
-  CHECK_OPTION_IMPL(conflict_policy == "split" || conflict_policy == "drop", "conflict_policy",
-                    "'" << conflict_policy << "' is not one of split, drop");
+  CHECK_OPTION_ENUM(conflict_policy);
   CHECK_OPTION_GE(min_track_size, 2);
   return true;
-}
-
-TrackConflictPolicy TrackOptions::Policy() const {
-  return conflict_policy == "drop" ? TrackConflictPolicy::kDrop : TrackConflictPolicy::kSplit;
 }
 
 namespace {
@@ -93,7 +88,7 @@ Tracks BuildTracks(const TrackOptions& options, ViewGraph* graph, TrackSummary* 
   }
 
   ConflictFreeUnionFind uf(image_of);
-  if (options.Policy() == TrackConflictPolicy::kSplit) {
+  if (options.conflict_policy == TrackConflictPolicy::kSplit) {
     // Best matches first: error buckets (an O(M) stand-in for a full sort).
     const std::array<float, 5> bucket_limits{{1e-3f, 3e-3f, 1e-2f, 3e-2f, 1e30f}};
     float lower = -1.0f;
@@ -114,7 +109,7 @@ Tracks BuildTracks(const TrackOptions& options, ViewGraph* graph, TrackSummary* 
   }
 
   UnionFind plain(offset[n]);
-  const bool drop = options.Policy() == TrackConflictPolicy::kDrop;
+  const bool drop = options.conflict_policy == TrackConflictPolicy::kDrop;
   if (drop) {
     for (int p : used_pairs) {
       const ImagePair& pair = graph->pairs[p];

@@ -6,21 +6,25 @@
 // wrong ones tend to be the refused ones.
 #pragma once
 
-#include <string>
 #include <vector>
 
 #include "colmap_ext/global_sfm/view_graph.h"
+#include "colmap_ext/util/enum_names.h"
 
 namespace salientgs {
 
 enum class TrackConflictPolicy { kSplit, kDrop };
+inline const auto& EnumNames(TrackConflictPolicy) {
+  static constexpr EnumName<TrackConflictPolicy> kNames[] = {{TrackConflictPolicy::kSplit, "split"},
+                                                             {TrackConflictPolicy::kDrop, "drop"}};
+  return kNames;
+}
 
 struct TrackOptions {
-  std::string conflict_policy = "split";  // "split" or "drop"
+  TrackConflictPolicy conflict_policy = TrackConflictPolicy::kSplit;
   int min_track_size = 2;
 
   bool Check() const;
-  TrackConflictPolicy Policy() const;
 };
 
 struct TrackObservation {

@@ -13,9 +13,7 @@ bool TriangulationOptions::Check() const {
   CHECK_OPTION_GT(max_reprojection_error, 0.0);
   CHECK_OPTION_GE(min_triangulation_angle, 0.0);
   CHECK_OPTION_GE(num_refinement_iterations, 0);
-  CHECK_OPTION_IMPL(camera_model == "auto" || camera_model == "SIMPLE_PINHOLE" || camera_model == "SIMPLE_RADIAL" ||
-                        camera_model == "RADIAL",
-                    "camera_model", "'" << camera_model << "' is not one of auto, SIMPLE_PINHOLE, SIMPLE_RADIAL, RADIAL");
+  CHECK_OPTION_ENUM(camera_model);
   CHECK_OPTION_GE(negligible_distortion, 0.0);
   return true;
 }
@@ -45,21 +43,33 @@ Camera GroupToCamera(const CameraGroup& group, const TriangulationOptions& optio
       b_simple += j1.dot(d);
     }
   }
-  std::string model = options.camera_model;
-  if (model == "auto") model = max_shift < options.negligible_distortion ? "SIMPLE_PINHOLE" : "SIMPLE_RADIAL";
+  OutputCameraModel model = options.camera_model;
+  if (model == OutputCameraModel::kAuto) {
+    model = max_shift < options.negligible_distortion ? OutputCameraModel::kSimplePinhole
+                                                      : OutputCameraModel::kSimpleRadial;
+  }
   Camera camera;
   camera.camera_id = group.camera_id;
   camera.width = group.width;
   camera.height = group.height;
   camera.has_prior_focal_length = group.has_prior_focal_length;
-  camera.model_id = CameraModelIdFromName(model);
-  if (model == "SIMPLE_PINHOLE") {
-    camera.params = {f, group.cx, group.cy};
-  } else if (model == "SIMPLE_RADIAL") {
-    camera.params = {f, group.cx, group.cy, a_simple > 0 ? b_simple / a_simple : 0.0};
-  } else {
-    const Eigen::Vector2d k = A1.determinant() > 1e-300 ? Eigen::Vector2d(A1.ldlt().solve(b1)) : Eigen::Vector2d::Zero();
-    camera.params = {f, group.cx, group.cy, k(0), k(1)};
+  switch (model) {
+    case OutputCameraModel::kSimplePinhole:
+      camera.model_id = CameraModelId::kSimplePinhole;
+      camera.params = {f, group.cx, group.cy};
+      break;
+    case OutputCameraModel::kSimpleRadial:
+      camera.model_id = CameraModelId::kSimpleRadial;
+      camera.params = {f, group.cx, group.cy, a_simple > 0 ? b_simple / a_simple : 0.0};
+      break;
+    case OutputCameraModel::kAuto:  // resolved above
+    case OutputCameraModel::kRadial: {
+      camera.model_id = CameraModelId::kRadial;
+      const Eigen::Vector2d k =
+          A1.determinant() > 1e-300 ? Eigen::Vector2d(A1.ldlt().solve(b1)) : Eigen::Vector2d::Zero();
+      camera.params = {f, group.cx, group.cy, k(0), k(1)};
+      break;
+    }
   }
   return camera;
 }

@@ -14,16 +14,27 @@
 #include "colmap_ext/global_sfm/view_graph.h"
 #include "colmap_ext/io/camera.h"
 #include "colmap_ext/io/reconstruction.h"
+#include "colmap_ext/util/enum_names.h"
 
 namespace salientgs {
+
+// The COLMAP model of the written cameras (TriangulationOptions::camera_model).
+enum class OutputCameraModel { kAuto, kSimplePinhole, kSimpleRadial, kRadial };
+inline const auto& EnumNames(OutputCameraModel) {
+  static constexpr EnumName<OutputCameraModel> kNames[] = {{OutputCameraModel::kAuto, "auto"},
+                                                           {OutputCameraModel::kSimplePinhole, "SIMPLE_PINHOLE"},
+                                                           {OutputCameraModel::kSimpleRadial, "SIMPLE_RADIAL"},
+                                                           {OutputCameraModel::kRadial, "RADIAL"}};
+  return kNames;
+}
 
 struct TriangulationOptions {
   double max_reprojection_error = 4.0;  // pixels
   double min_triangulation_angle = 2.0;  // degrees, largest ray angle of a track
   int num_refinement_iterations = 5;     // Gauss-Newton steps per point
-  // "auto": SIMPLE_RADIAL, or SIMPLE_PINHOLE when the distortion moves the
-  // image corners by less than negligible_distortion px; or a model name.
-  std::string camera_model = "auto";
+  // auto: SIMPLE_RADIAL, or SIMPLE_PINHOLE when the distortion moves the
+  // image corners by less than negligible_distortion px; or that model.
+  OutputCameraModel camera_model = OutputCameraModel::kAuto;
   double negligible_distortion = 0.1;
 
   bool Check() const;

@@ -29,11 +29,12 @@ int main(int argc, char** argv) {
     const std::string arg = argv[k];
     const size_t eq = arg.find('=');
     const std::string key = arg.substr(0, eq), value = eq == std::string::npos ? "" : arg.substr(eq + 1);
+    bool ok = true;
     if (key == "max_num_iterations") options.max_num_iterations = std::atoi(value.c_str());
-    else if (key == "principal_point") options.principal_point = value;
-    else if (key == "linear_solver") options.linear_solver = value;
+    else if (key == "principal_point") ok = EnumFromName(value, &options.principal_point);
+    else if (key == "linear_solver") ok = EnumFromName(value, &options.linear_solver);
     else if (key == "function_tolerance") options.function_tolerance = std::atof(value.c_str());
-    else if (key == "preconditioner") options.preconditioner = value;
+    else if (key == "preconditioner") ok = EnumFromName(value, &options.preconditioner);
     else if (key == "num_threads") options.num_threads = std::atoi(value.c_str());
     else if (key == "num_refinement_rounds") options.num_refinement_rounds = std::atoi(value.c_str());
     else if (key == "max_num_observations") options.max_num_observations = std::strtoull(value.c_str(), nullptr, 10);
@@ -42,6 +43,10 @@ int main(int argc, char** argv) {
     }
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
+      return 2;
+    }
+    if (!ok) {
+      std::fprintf(stderr, "%s: '%s' is not a valid value\n", key.c_str(), value.c_str());
       return 2;
     }
   }

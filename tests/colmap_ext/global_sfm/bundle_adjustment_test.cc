@@ -142,7 +142,9 @@ TEST(BundleAdjustment, AutoPrincipalPointFreesOnlyAnOffCentreOne) {
 TEST(BundleAdjustment, LinearSolversAgree) {
   const SyntheticDatabase scene = SmallScene();
   std::vector<double> errors, rotation_errors;
-  for (const std::string solver : {"dense_schur", "sparse_schur", "iterative_schur"}) {
+  for (const BundleAdjustmentLinearSolver solver :
+       {BundleAdjustmentLinearSolver::kDenseSchur, BundleAdjustmentLinearSolver::kSparseSchur,
+        BundleAdjustmentLinearSolver::kIterativeSchur}) {
     Reconstruction model = PerturbedModel(scene, 5);
     BundleAdjustmentOptions options;
     options.linear_solver = solver;
@@ -150,14 +152,14 @@ TEST(BundleAdjustment, LinearSolversAgree) {
     RunBundleAdjustment(options, &model, &summary);
     errors.push_back(summary.final_mean_error);
     rotation_errors.push_back(EvaluatePoses(model, scene.ground_truth).median_rotation_error);
-    EXPECT_LT(rotation_errors.back(), 0.02) << solver;
+    EXPECT_LT(rotation_errors.back(), 0.02) << EnumToName(solver);
   }
   for (size_t k = 1; k < errors.size(); ++k) {
     EXPECT_NEAR(errors[k], errors[0], 1e-4);
     EXPECT_NEAR(rotation_errors[k], rotation_errors[0], 1e-3);
   }
   BundleAdjustmentOptions bad;
-  bad.linear_solver = "cholesky";
+  bad.linear_solver = static_cast<BundleAdjustmentLinearSolver>(9);  // no name: only a cast makes one
   EXPECT_FALSE(bad.Check());
 }
 

@@ -169,11 +169,14 @@ TEST(PairReductions, EstimateTranslationsEqualsTheChainedReductions) {
 }
 
 TEST(PairReductions, DeviceOption) {
-  EXPECT_TRUE(CheckSfmDevice("auto"));
-  EXPECT_TRUE(CheckSfmDevice("cpu"));
-  EXPECT_TRUE(CheckSfmDevice("cuda"));
-  EXPECT_FALSE(CheckSfmDevice("gpu"));
-  EXPECT_FALSE(UseCudaForSfm("cpu"));
+  SfmDevice device = SfmDevice::kCpu;
+  for (const char* name : {"auto", "cpu", "cuda"}) {
+    EXPECT_TRUE(EnumFromName(name, &device)) << name;
+    EXPECT_STREQ(EnumToName(device), name);
+  }
+  EXPECT_FALSE(EnumFromName("gpu", &device));
+  EXPECT_EQ(EnumNameList<SfmDevice>(), "auto | cpu | cuda");
+  EXPECT_FALSE(UseCudaForSfm(SfmDevice::kCpu));
 }
 
 }  // namespace

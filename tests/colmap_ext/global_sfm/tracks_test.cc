@@ -51,7 +51,7 @@ TEST(Tracks, SplitRefusesTheConflictingMatch) {
 TEST(Tracks, DropPolicyDiscardsTheMergedTrack) {
   ViewGraph graph = MakeTrackGraph();
   TrackOptions options;
-  options.conflict_policy = "drop";
+  options.conflict_policy = TrackConflictPolicy::kDrop;
   TrackSummary summary;
   const Tracks tracks = BuildTracks(options, &graph, &summary);
   EXPECT_EQ(tracks.NumTracks(), 2u);  // points 0 and 1 merged and dropped
@@ -60,7 +60,7 @@ TEST(Tracks, DropPolicyDiscardsTheMergedTrack) {
 
 TEST(Tracks, InvalidPolicyIsRejected) {
   TrackOptions options;
-  options.conflict_policy = "merge";
+  options.conflict_policy = static_cast<TrackConflictPolicy>(7);  // no name: only a cast makes one
   EXPECT_FALSE(options.Check());
 }
 
