@@ -38,8 +38,8 @@ void AddFvMstMatchingOptions(OptionManager* om, FvMstMatchingOptions* o) {
                        "extra pairs with the next N images in name order (video; 0 = off)");
   om->AddDefaultOption(s + "seed", &o->seed, "random seed (sampling, GMM initialisation)");
   om->AddDefaultOption(s + "pairs_only", &o->pairs_only, "only write the pair list, do not match");
-  om->AddChoiceOption(s + "descriptor_matcher", &o->descriptor_matcher, {"salientgs", "colmap"},
-                      "who matches the pairs' descriptors (COLMAP verifies either way)");
+  om->AddEnumOption(s + "descriptor_matcher", &o->descriptor_matcher,
+                    "who matches the pairs' descriptors (COLMAP verifies either way)");
   om->AddDefaultOption(s + "pair_list_path", &o->pair_list_path,
                        "pair list output (default: <database folder>/fv_mst_pairs.txt)");
   om->AddDefaultOption(s + "num_threads", &o->num_threads, "CPU threads (-1 = all)");
@@ -97,7 +97,7 @@ FvMstMatchingSummary RunFvMstMatching(const std::string& database_path, const Fv
 
   // With raw matches in the database, matches_importer only verifies them (and,
   // with guided matching, re-matches each verified pair under its geometry).
-  const bool ours = options.descriptor_matcher == "salientgs";
+  const bool ours = options.descriptor_matcher == DescriptorMatcher::kSalientgs;
   if (ours) {
     std::vector<std::pair<image_t, image_t>> id_pairs;
     id_pairs.reserve(retrieval.pairs.size());

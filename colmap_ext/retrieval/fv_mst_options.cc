@@ -17,7 +17,7 @@ bool FvMstMatchingOptions::Check() const {
   CHECK_OPTION_GE(extra_edges_per_image, 0);
   CHECK_OPTION_GE(sequential_overlap, 0);
   CHECK_OPTION(num_threads, num_threads == -1 || num_threads >= 1);
-  CHECK_OPTION(descriptor_matcher, descriptor_matcher == "salientgs" || descriptor_matcher == "colmap");
+  CHECK_OPTION_ENUM(descriptor_matcher);
   return true;
 }
 

@@ -4,7 +4,17 @@
 
 #include <string>
 
+#include "colmap_ext/util/enum_names.h"
+
 namespace salientgs {
+
+// Who matches the descriptors of the selected pairs (FvMstMatchingOptions::descriptor_matcher).
+enum class DescriptorMatcher { kSalientgs, kColmap };
+inline const auto& EnumNames(DescriptorMatcher) {
+  static constexpr EnumName<DescriptorMatcher> kNames[] = {{DescriptorMatcher::kSalientgs, "salientgs"},
+                                                           {DescriptorMatcher::kColmap, "colmap"}};
+  return kNames;
+}
 
 struct FvMstMatchingOptions {
   // Number of diagonal Gaussian components M of the visual vocabulary.
@@ -45,12 +55,12 @@ struct FvMstMatchingOptions {
   // Only write the pair list; do not match.
   bool pairs_only = false;
   // Who matches the descriptors of the selected pairs (COLMAP verifies either way):
-  // "salientgs": our matcher (colmap_ext/matching: COLMAP 3.8's CPU matches,
+  // salientgs: our matcher (colmap_ext/matching: COLMAP 3.8's CPU matches,
   //   found ~10x faster), then `matches_importer` only verifies;
-  // "colmap": COLMAP's `matches_importer` matches and verifies.
+  // colmap: COLMAP's `matches_importer` matches and verifies.
   // Either way COLMAP's verification does the guided re-matching
   // (--SiftMatching.guided_matching).
-  std::string descriptor_matcher = "salientgs";
+  DescriptorMatcher descriptor_matcher = DescriptorMatcher::kSalientgs;
   // Where the pair list is written; empty = "<database_path>.fv_mst_pairs.txt".
   std::string pair_list_path;
   // Threads for encoding and search (-1 = all cores).

@@ -133,7 +133,7 @@ TEST(FvMstMatching, OptionsParseFromTheCommandLine) {
   EXPECT_TRUE(o.pairs_only);
   EXPECT_EQ(o.num_components, 64);
   EXPECT_EQ(om.PassThroughArgs("SiftMatching"), (std::vector<std::string>{"--SiftMatching.max_ratio", "0.7"}));
-  EXPECT_EQ(o.descriptor_matcher, "salientgs");
+  EXPECT_EQ(o.descriptor_matcher, DescriptorMatcher::kSalientgs);
   EXPECT_FALSE(om.Parse({"--FvMstMatching.descriptor_matcher", "flann"}));
 }
 
@@ -233,7 +233,7 @@ TEST(FvMstMatching, ColmapMatchesAndVerifiesTheSelectedPairs) {
       const std::string path = dir.File(matcher + (guided ? "_guided.db" : ".db"));
       WriteSyntheticDatabase(path, places);
       FvMstMatchingOptions c = o;
-      c.descriptor_matcher = matcher;
+      ASSERT_TRUE(EnumFromName(matcher, &c.descriptor_matcher)) << matcher;
       const FvMstMatchingSummary sc = RunFvMstMatching(
           path, c, {"--SiftMatching.num_threads", "1", "--SiftMatching.guided_matching", guided ? "1" : "0"});
       EXPECT_EQ(sc.descriptor_matcher.rfind(matcher, 0), 0u) << sc.descriptor_matcher;
