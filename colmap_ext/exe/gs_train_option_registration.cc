@@ -13,7 +13,7 @@ void RegisterGsTrainOptions(OptionManager* om, GsTrainOptions* o) {
   om->AddDefaultOption("GsTrain.iterations", &o->iterations, "training iterations");
   om->AddDefaultOption("GsTrain.sh_degree", &o->sh_degree, "maximum spherical-harmonics degree (0-3)");
   om->AddDefaultOption("GsTrain.sh_degree_interval", &o->sh_degree_interval, "iterations per added SH band");
-  om->AddChoiceOption("GsTrain.device", &o->device, {"auto", "cpu", "cuda"}, "compute backend");
+  om->AddEnumOption("GsTrain.device", &o->device, "compute backend");
   om->AddDefaultOption("GsTrain.seed", &o->seed, "random seed (image order, sampling, noise)");
   om->AddDefaultOption("GsTrain.init_opacity", &o->init_opacity, "initial opacity of every Gaussian");
   om->AddDefaultOption("GsTrain.init_scale", &o->init_scale, "initial scale factor on the 3-NN RMS distance");
@@ -48,8 +48,8 @@ void RegisterGsTrainOptions(OptionManager* om, GsTrainOptions* o) {
                        "importance-weighted relocation targets; relocate redundancy > tau_red");
   om->AddDefaultOption("GsTrain.footprint_normalization", &o->footprint_normalization,
                        "normalise per-Gaussian error sums by the projected footprint");
-  om->AddChoiceOption("GsTrain.importance_attribution", &o->importance_attribution, {"hits", "blend_weight"},
-                      "a pixel's weight to every Gaussian it composites (hits) or scaled by T*alpha (blend_weight)");
+  om->AddEnumOption("GsTrain.importance_attribution", &o->importance_attribution,
+                    "a pixel's weight to every Gaussian it composites (hits) or scaled by T*alpha (blend_weight)");
   om->AddDefaultOption("GsTrain.importance_interval", &o->importance_interval, "iterations between importance passes");
   om->AddDefaultOption("GsTrain.pose_warmup", &o->pose_warmup, "iteration of the first importance pass");
   om->AddDefaultOption("GsTrain.importance_views", &o->importance_views, "training views rendered per importance pass");
@@ -57,29 +57,29 @@ void RegisterGsTrainOptions(OptionManager* om, GsTrainOptions* o) {
   om->AddDefaultOption("GsTrain.lambda_mix", &o->lambda_mix, "opacity-independent share of the sampling weight");
   om->AddDefaultOption("GsTrain.tau_red", &o->tau_red, "redundancy above which a Gaussian is relocated");
   om->AddDefaultOption("GsTrain.pose_opt", &o->pose_opt, "refine the training poses jointly (see pose_gauge)");
-  om->AddChoiceOption("GsTrain.pose_optimizer", &o->pose_optimizer, {"shared", "per_view"},
-                      "one dense Adam over all poses (shared) or one Adam per view");
-  om->AddChoiceOption("GsTrain.pose_gauge", &o->pose_gauge, {"first_image", "first_train"},
-                      "the fixed pose: the first image by name, or the first training view");
+  om->AddEnumOption("GsTrain.pose_optimizer", &o->pose_optimizer,
+                    "one dense Adam over all poses (shared) or one Adam per view");
+  om->AddEnumOption("GsTrain.pose_gauge", &o->pose_gauge,
+                    "the fixed pose: the first image by name, or the first training view");
   om->AddDefaultOption("GsTrain.pose_lr", &o->pose_lr, "pose Adam lr: radians / times the scene extent");
   om->AddDefaultOption("GsTrain.pose_lr_final", &o->pose_lr_final, "pose lr at the last iteration");
   om->AddDefaultOption("GsTrain.pose_opt_start", &o->pose_opt_start, "first iteration with pose updates");
   om->AddDefaultOption("GsTrain.ba_loss", &o->ba_loss,
                        "add the reprojection BA loss of the SfM tracks to pose refinement");
   om->AddDefaultOption("GsTrain.ba_lambda", &o->ba_lambda, "weight of the BA loss (mean penalty of the residuals, px)");
-  om->AddChoiceOption("GsTrain.ba_robust", &o->ba_robust, {"huber", "l2"},
-                      "BA penalty: per-coordinate Huber (huber) or Euclidean distance (l2)");
+  om->AddEnumOption("GsTrain.ba_robust", &o->ba_robust,
+                    "BA penalty: per-coordinate Huber (huber) or Euclidean distance (l2)");
   om->AddDefaultOption("GsTrain.ba_huber_delta", &o->ba_huber_delta, "Huber width of the BA penalty (pixels)");
-  om->AddChoiceOption("GsTrain.ba_points", &o->ba_points, {"free", "fixed"},
-                      "BA track points refined by their own Adam (free) or held at SfM's (fixed)");
+  om->AddEnumOption("GsTrain.ba_points", &o->ba_points,
+                    "BA track points refined by their own Adam (free) or held at SfM's (fixed)");
   om->AddDefaultOption("GsTrain.ba_points_lr", &o->ba_points_lr, "track points' Adam lr (times the scene extent)");
   om->AddDefaultOption("GsTrain.intrinsics_opt", &o->intrinsics_opt,
                        "refine each camera's focal length and principal point with the poses");
   om->AddDefaultOption("GsTrain.focal_lr", &o->focal_lr, "Adam lr of the log focal length");
   om->AddDefaultOption("GsTrain.principal_point_lr", &o->principal_point_lr,
                        "Adam lr of the principal point (pixels at the training resolution)");
-  om->AddChoiceOption("GsTrain.test_pose_fit", &o->test_pose_fit, {"during", "after"},
-                      "fit held-out poses on frozen Gaussians during training (each epoch) or after it");
+  om->AddEnumOption("GsTrain.test_pose_fit", &o->test_pose_fit,
+                    "fit held-out poses on frozen Gaussians during training (each epoch) or after it");
   om->AddDefaultOption("GsTrain.test_pose_steps", &o->test_pose_steps,
                        "steps per view of the held-out pose fit after training (0: off)");
   om->AddDefaultOption("GsTrain.test_pose_lr", &o->test_pose_lr, "lr of the held-out pose fit");

@@ -48,25 +48,28 @@ void CheckTrackPointsCoverObservations(int64_t num_points, int64_t points_observ
                                                      << " track points, only " << num_points << " are set now");
 }
 
-std::unique_ptr<Backend> CreateBackend(const std::string& device) {
-  if (device == "cpu") return CreateCpuBackend(false);
-  if (device == "cuda" || device == "auto") {
+std::unique_ptr<Backend> CreateBackend(BackendDevice device) {
+  switch (device) {
+    case BackendDevice::kCpu: return CreateCpuBackend(false);
+    case BackendDevice::kCuda:
+    case BackendDevice::kAuto: {
 #ifdef SALIENTGS_CUDA_ENABLED
-    if (cuda::DeviceAvailable()) return CreateCudaBackend();
-    if (device == "cuda") {
-      THROW_ERROR("--GsTrain.device cuda: no usable CUDA device (" << cuda::DeviceDescription()
-                                                                   << "); use --GsTrain.device cpu");
-    }
+      if (cuda::DeviceAvailable()) return CreateCudaBackend();
+      if (device == BackendDevice::kCuda) {
+        THROW_ERROR("--GsTrain.device cuda: no usable CUDA device (" << cuda::DeviceDescription()
+                                                                     << "); use --GsTrain.device cpu");
+      }
 #else
-    if (device == "cuda") {
-      THROW_ERROR("--GsTrain.device cuda: this build has no CUDA backend (configure with "
-                  "-DSALIENTGS_CUDA=ON); use --GsTrain.device cpu");
-    }
+      if (device == BackendDevice::kCuda) {
+        THROW_ERROR("--GsTrain.device cuda: this build has no CUDA backend (configure with "
+                    "-DSALIENTGS_CUDA=ON); use --GsTrain.device cpu");
+      }
 #endif
-    LOG(INFO) << "No CUDA device available; training on the CPU backend";
-    return CreateCpuBackend(false);
+      LOG(INFO) << "No CUDA device available; training on the CPU backend";
+      return CreateCpuBackend(false);
+    }
   }
-  THROW_ERROR("--GsTrain.device must be auto, cpu or cuda, got '" << device << "'");
+  THROW_ERROR("--GsTrain.device: value " << static_cast<int>(device) << " is not one of auto | cpu | cuda");
 }
 
 }  // namespace salientgs

@@ -285,9 +285,13 @@ class Backend {
   virtual int64_t PeakDeviceMemoryBytes() const = 0;
 };
 
-// `device`: "auto" (CUDA when built with it and a device exists, else CPU),
-// "cpu" or "cuda" (throws salientgs::Error when unavailable).
-std::unique_ptr<Backend> CreateBackend(const std::string& device);
+// Which backend CreateBackend makes: kAuto (CUDA when built with it and a device
+// exists, else the CPU), kCpu or kCuda. Its names (--GsTrain.device) are
+// gs_trainer/train/gs_train_options.h's.
+enum class BackendDevice { kAuto, kCpu, kCuda };
+
+// Throws salientgs::Error for kCuda when CUDA is unavailable.
+std::unique_ptr<Backend> CreateBackend(BackendDevice device);
 
 // The CPU reference (cpu_backend.cc). `double_precision` runs the same math in
 // double (finite-difference tests, the fp64 side of CPU-vs-CUDA parity tests);

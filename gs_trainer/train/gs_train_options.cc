@@ -40,14 +40,6 @@ std::array<float, 3> GsTrainOptions::BackgroundColor() const {
   return rgb;
 }
 
-ImportanceAttribution GsTrainOptions::ImportanceAttributionType() const {
-  return importance_attribution == "blend_weight" ? ImportanceAttribution::kBlendWeight : ImportanceAttribution::kHits;
-}
-
-ReprojectionLossType GsTrainOptions::BaRobustType() const {
-  return ba_robust == "l2" ? ReprojectionLossType::kL2 : ReprojectionLossType::kHuber;
-}
-
 bool GsTrainOptions::Check() const {
   CHECK_OPTION(downscale, downscale == 1 || downscale == 2 || downscale == 4 || downscale == 8);
   CHECK_OPTION_GE(test_every, 2);
@@ -57,7 +49,7 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_GE(sh_degree, 0);
   CHECK_OPTION_LE(sh_degree, 3);
   CHECK_OPTION_GE(sh_degree_interval, 1);
-  CHECK_OPTION(device, device == "auto" || device == "cpu" || device == "cuda");
+  CHECK_OPTION_ENUM(device);
   CHECK_OPTION_GT(init_opacity, 0.0);
   CHECK_OPTION_LT(init_opacity, 1.0);
   CHECK_OPTION_GT(init_scale, 0.0);
@@ -85,7 +77,7 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_LT(min_opacity, 1.0);
   CHECK_OPTION_GE(growth_rate, 0.0);
   CHECK_OPTION_GE(noise_lr, 0.0);
-  CHECK_OPTION(importance_attribution, importance_attribution == "hits" || importance_attribution == "blend_weight");
+  CHECK_OPTION_ENUM(importance_attribution);
   CHECK_OPTION_GE(importance_interval, 1);
   CHECK_OPTION_GE(pose_warmup, 0);
   CHECK_OPTION_GE(importance_views, 1);
@@ -95,13 +87,13 @@ bool GsTrainOptions::Check() const {
   CHECK_OPTION_GE(tau_red, 0.0);
   CHECK_OPTION_LE(tau_red, 1.0);
   CHECK_OPTION_GE(ba_lambda, 0.0);
-  CHECK_OPTION(ba_robust, ba_robust == "l2" || ba_robust == "huber");
+  CHECK_OPTION_ENUM(ba_robust);
   CHECK_OPTION_GT(ba_huber_delta, 0.0);
-  CHECK_OPTION(ba_points, ba_points == "fixed" || ba_points == "free");
+  CHECK_OPTION_ENUM(ba_points);
   CHECK_OPTION_GE(ba_points_lr, 0.0);
-  CHECK_OPTION(pose_optimizer, pose_optimizer == "shared" || pose_optimizer == "per_view");
-  CHECK_OPTION(pose_gauge, pose_gauge == "first_image" || pose_gauge == "first_train");
-  CHECK_OPTION(test_pose_fit, test_pose_fit == "during" || test_pose_fit == "after");
+  CHECK_OPTION_ENUM(pose_optimizer);
+  CHECK_OPTION_ENUM(pose_gauge);
+  CHECK_OPTION_ENUM(test_pose_fit);
   CHECK_OPTION_GE(pose_lr, 0.0);
   CHECK_OPTION_GE(pose_lr_final, 0.0);
   CHECK_OPTION_LE(pose_lr_final, pose_lr);

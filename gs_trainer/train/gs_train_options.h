@@ -7,9 +7,57 @@
 #include <array>
 #include <string>
 
+#include "colmap_ext/util/enum_names.h"
 #include "gs_trainer/render/backend.h"
 
 namespace salientgs {
+
+// The choices among the options below: each enum with its one name table (the
+// names of --GsTrain.<option> and of INI files). Render's enums are named here,
+// where they become options (render knows nothing of the command line).
+inline const auto& EnumNames(BackendDevice) {
+  static constexpr EnumName<BackendDevice> kNames[] = {
+      {BackendDevice::kAuto, "auto"}, {BackendDevice::kCpu, "cpu"}, {BackendDevice::kCuda, "cuda"}};
+  return kNames;
+}
+inline const auto& EnumNames(ImportanceAttribution) {
+  static constexpr EnumName<ImportanceAttribution> kNames[] = {{ImportanceAttribution::kHits, "hits"},
+                                                               {ImportanceAttribution::kBlendWeight, "blend_weight"}};
+  return kNames;
+}
+inline const auto& EnumNames(ReprojectionLossType) {
+  static constexpr EnumName<ReprojectionLossType> kNames[] = {{ReprojectionLossType::kHuber, "huber"},
+                                                              {ReprojectionLossType::kL2, "l2"}};
+  return kNames;
+}
+// How the poses are optimised: one dense Adam over all of them, or one Adam per view.
+enum class PoseOptimizerKind { kShared, kPerView };
+inline const auto& EnumNames(PoseOptimizerKind) {
+  static constexpr EnumName<PoseOptimizerKind> kNames[] = {{PoseOptimizerKind::kShared, "shared"},
+                                                           {PoseOptimizerKind::kPerView, "per_view"}};
+  return kNames;
+}
+// The pose that never moves: the first image by name, or the first training view.
+enum class PoseGauge { kFirstImage, kFirstTrain };
+inline const auto& EnumNames(PoseGauge) {
+  static constexpr EnumName<PoseGauge> kNames[] = {{PoseGauge::kFirstImage, "first_image"},
+                                                   {PoseGauge::kFirstTrain, "first_train"}};
+  return kNames;
+}
+// The BA term's track points: refined by their own Adam, or SfM's, fixed.
+enum class TrackPointMode { kFree, kFixed };
+inline const auto& EnumNames(TrackPointMode) {
+  static constexpr EnumName<TrackPointMode> kNames[] = {{TrackPointMode::kFree, "free"},
+                                                        {TrackPointMode::kFixed, "fixed"}};
+  return kNames;
+}
+// When the held-out poses are fitted: during training (each epoch) or after it.
+enum class HeldOutPoseFit { kDuring, kAfter };
+inline const auto& EnumNames(HeldOutPoseFit) {
+  static constexpr EnumName<HeldOutPoseFit> kNames[] = {{HeldOutPoseFit::kDuring, "during"},
+                                                        {HeldOutPoseFit::kAfter, "after"}};
+  return kNames;
+}
 
 struct GsTrainOptions {
   // --- Input -------------------------------------------------------------
@@ -22,7 +70,7 @@ struct GsTrainOptions {
   int iterations = 30000;
   int sh_degree = 3;              // max SH degree
   int sh_degree_interval = 1000;  // one more band every this many iterations
-  std::string device = "auto";    // auto, cpu, cuda
+  BackendDevice device = BackendDevice::kAuto;  // auto, cpu, cuda
   int seed = 0;
 
   // --- Initialisation (MCMC) ---------------------------------------------
@@ -62,8 +110,8 @@ struct GsTrainOptions {
   bool guided_birth = true;            // birth parents drawn from the importance weights
   bool guided_relocation = true;       // importance-weighted targets + redundancy > tau_red is dead
   bool footprint_normalization = true; // divide per-Gaussian sums by the projected footprint
-  std::string importance_attribution = "hits";  // hits: a pixel's full weight to each Gaussian it composites;
-                                                // blend_weight: scaled by that Gaussian's T * alpha
+  // hits: a pixel's full weight to each Gaussian it composites; blend_weight: scaled by that Gaussian's T * alpha
+  ImportanceAttribution importance_attribution = ImportanceAttribution::kHits;
   int importance_interval = 500;       // iterations between importance passes
   int pose_warmup = 3000;              // first importance pass (the paper's pose warm-up)
   int importance_views = 10;           // K training views rendered per pass
@@ -73,17 +121,20 @@ struct GsTrainOptions {
 
   // --- Joint pose refinement (paper section 3.4; docs/paper_parity.md) -------
   bool pose_opt = true;            // refine the training poses jointly (see pose_gauge)
-  std::string pose_optimizer = "shared";  // shared: one dense Adam over all poses; per_view: one Adam per view
-  std::string pose_gauge = "first_image"; // the pose that never moves: the first image by name (a held-out
-                                          // view when it is held out), or first_train (the first training view)
+  PoseOptimizerKind pose_optimizer = PoseOptimizerKind::kShared;  // shared: one dense Adam over all poses;
+                                                                  // per_view: one Adam per view
+  // The pose that never moves: first_image, the first image by name (a held-out view when it is held
+  // out), or first_train (the first training view).
+  PoseGauge pose_gauge = PoseGauge::kFirstImage;
   double pose_lr = 1e-4;           // Adam lr: radians (rotation), times the scene extent (translation)
   double pose_lr_final = 1e-6;     // decays log-linearly to this at the last iteration
   int pose_opt_start = 0;          // first iteration with pose updates
   bool ba_loss = true;             // + ba_lambda * mean penalty of the SfM tracks' reprojection residuals
   double ba_lambda = 0.01;
-  std::string ba_robust = "huber"; // huber: per-coordinate Huber of width ba_huber_delta; l2: Euclidean distance
+  // huber: per-coordinate Huber of width ba_huber_delta; l2: Euclidean distance
+  ReprojectionLossType ba_robust = ReprojectionLossType::kHuber;
   double ba_huber_delta = 1.0;     // pixels at the training resolution
-  std::string ba_points = "free";  // free: track points refined by their own Adam; fixed: SfM's points
+  TrackPointMode ba_points = TrackPointMode::kFree;  // free: track points refined by their own Adam; fixed: SfM's
   double ba_points_lr = 1e-4;      // their Adam lr, times the scene extent, decaying 100x over the run
   // Focal length (one scale for fx, fy) and principal point of every COLMAP camera, refined
   // with the poses (same start and decay; the views of one camera share them; BA term included).
@@ -93,7 +144,7 @@ struct GsTrainOptions {
   // Held-out views: their poses fitted to their photos on frozen Gaussians, during training
   // (one step per held-out view after every epoch, photometric + BA term) or after it
   // (test_pose_steps steps per view, photometric only).
-  std::string test_pose_fit = "during";
+  HeldOutPoseFit test_pose_fit = HeldOutPoseFit::kDuring;
   int test_pose_steps = 200;       // steps per view of the fit after training (0: no fit)
   double test_pose_lr = 1e-4;      // its lr, decaying 100x over its updates
 
@@ -107,13 +158,6 @@ struct GsTrainOptions {
   bool Check() const;
   // The background colour parsed from `background` (Check() validates it).
   std::array<float, 3> BackgroundColor() const;
-  // The choices above as the enums they name (Check() validates them).
-  ImportanceAttribution ImportanceAttributionType() const;
-  ReprojectionLossType BaRobustType() const;
-  bool FreeTrackPoints() const { return ba_points == "free"; }
-  bool SharedPoseOptimizer() const { return pose_optimizer == "shared"; }
-  bool GaugeIsFirstImage() const { return pose_gauge == "first_image"; }
-  bool HeldOutPosesDuringTraining() const { return test_pose_fit == "during"; }
 };
 
 }  // namespace salientgs

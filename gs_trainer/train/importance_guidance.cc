@@ -26,7 +26,7 @@ std::unique_ptr<ImportanceSampler> MakeGuidedSampler(const GsTrainOptions& optio
   auto sampler = std::make_unique<ImportanceSampler>(sampler_options);
   ImportanceOptions score_options;
   score_options.footprint_normalization = options.footprint_normalization;
-  score_options.attribution = options.ImportanceAttributionType();
+  score_options.attribution = options.importance_attribution;
   const std::array<float, 3> background = options.BackgroundColor();
   const int max_sh = options.sh_degree, sh_interval = options.sh_degree_interval, k = options.importance_views;
   sampler->SetRefresh(options.pose_warmup, options.importance_interval,

@@ -54,7 +54,7 @@ GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, 
   for (const TrainingView& v : scene_->test) held_out_poses_.push_back(PoseOf(v.camera));
   // The gauge: the first image by name is held out when held-out views exist (every
   // test_every-th image from the first), so then no training view is fixed.
-  const bool gauge_held_out = options_.GaugeIsFirstImage() && !scene_->test.empty();
+  const bool gauge_held_out = options_.pose_gauge == PoseGauge::kFirstImage && !scene_->test.empty();
   if (options_.pose_opt) {
     std::vector<Rigid3d> initial;
     for (const TrainingView& v : scene_->train) initial.push_back(PoseOf(v.camera));
@@ -62,9 +62,9 @@ GsTrainer::GsTrainer(const GsTrainOptions& options, const TrainingScene* scene, 
     po.rotation_lr = options_.pose_lr;
     po.translation_lr = options_.pose_lr * scene_->extent;
     po.fixed_view = gauge_held_out ? -1 : 0;
-    po.shared = options_.SharedPoseOptimizer();
+    po.shared = options_.pose_optimizer == PoseOptimizerKind::kShared;
     poses_ = std::make_unique<PoseRefiner>(std::move(initial), po);
-    if (options_.HeldOutPosesDuringTraining() && !scene_->test.empty()) {
+    if (options_.test_pose_fit == HeldOutPoseFit::kDuring && !scene_->test.empty()) {
       PoseRefinerOptions ho = po;
       ho.rotation_lr = options_.test_pose_lr;
       ho.translation_lr = options_.test_pose_lr * scene_->extent;
@@ -190,9 +190,9 @@ double GsTrainer::TrackPointLr(int iteration) const {
 void GsTrainer::SetReprojectionTerm(int iteration, TrainStepConfig* step) const {
   const bool cameras_refined = PoseLrScale(iteration) > 0 || IntrinsicsLrScale(iteration) > 0;
   step->reprojection_weight = cameras_refined && options_.ba_loss ? static_cast<float>(options_.ba_lambda) : 0.f;
-  step->reprojection_loss = options_.BaRobustType();
+  step->reprojection_loss = options_.ba_robust;
   step->huber_delta = static_cast<float>(options_.ba_huber_delta);
-  step->track_point_gradients = step->reprojection_weight > 0 && options_.FreeTrackPoints();
+  step->track_point_gradients = step->reprojection_weight > 0 && options_.ba_points == TrackPointMode::kFree;
 }
 
 void GsTrainer::ApplyPoses(const std::vector<int>& views) {
@@ -591,7 +591,7 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
     return out;
   }
   // `during` without pose refinement: the reference fits no held-out pose then, and neither do we.
-  const int steps = options_.HeldOutPosesDuringTraining() ? 0 : options_.test_pose_steps;
+  const int steps = options_.test_pose_fit == HeldOutPoseFit::kDuring ? 0 : options_.test_pose_steps;
   std::vector<ViewMetrics> out = Evaluate(test, steps > 0 ? "" : render_dir);
   if (steps == 0 || test.empty()) return out;
   Timer timer;
@@ -601,7 +601,8 @@ std::vector<ViewMetrics> GsTrainer::EvaluateHeldOut(const std::string& render_di
   PoseRefinerOptions po;
   po.rotation_lr = options_.test_pose_lr;
   po.translation_lr = options_.test_pose_lr * scene_->extent;
-  po.fixed_view = options_.GaugeIsFirstImage() ? 0 : -1;  // held-out view 0 is the first image by name
+  // Held-out view 0 is the first image by name.
+  po.fixed_view = options_.pose_gauge == PoseGauge::kFirstImage ? 0 : -1;
   PoseRefiner fit(initial, po);
   TrainStepConfig step;
   step.sh_degree = options_.sh_degree;

@@ -18,7 +18,7 @@ namespace {
 GsTrainOptions GuidedOptions() {
   GsTrainOptions o;
   o.iterations = 300;
-  o.device = "cpu";
+  o.device = BackendDevice::kCpu;
   o.cap_max = 400;
   o.refine_start = 20;
   o.refine_every = 20;
@@ -51,7 +51,7 @@ TEST(ImportanceGuidance, PassesRunOnScheduleInTheCpuLoop) {
   std::unique_ptr<ImportanceSampler> owned = MakeGuidedSampler(options, &scene);
   ASSERT_NE(owned, nullptr);
   ImportanceSampler* sampler = owned.get();
-  GsTrainer trainer(options, &scene, CreateBackend("cpu"), std::move(owned));
+  GsTrainer trainer(options, &scene, CreateBackend(BackendDevice::kCpu), std::move(owned));
   trainer.Initialize();
   trainer.TrainUntil(100);
   EXPECT_EQ(sampler->num_refreshes(), 0);  // before the warm-up ends: opacity sampling

@@ -283,7 +283,7 @@ struct RecoveryCase {
 
 GsTrainOptions RecoveryOptions(const RecoveryCase& c) {
   GsTrainOptions options;
-  options.device = "cpu";
+  options.device = BackendDevice::kCpu;
   options.iterations = 600;
   options.cap_max = 4000;
   options.refine_start = 50;
@@ -299,15 +299,15 @@ GsTrainOptions RecoveryOptions(const RecoveryCase& c) {
   options.pose_lr = 1e-2;
   options.pose_lr_final = 1e-3;
   options.ba_loss = c.ba_loss;
-  options.pose_optimizer = c.released ? "shared" : "per_view";
+  options.pose_optimizer = c.released ? PoseOptimizerKind::kShared : PoseOptimizerKind::kPerView;
   // A shared optimiser keeps moving each view with its momentum between that view's gradients
   // (about 1 / (1 - beta1) = 10 steps' worth per gradient): a proportionally smaller lr.
   if (c.released) {
     options.pose_lr /= 5;
     options.pose_lr_final /= 5;
   }
-  options.ba_points = c.released ? "free" : "fixed";
-  options.ba_robust = c.released ? "huber" : "l2";
+  options.ba_points = c.released ? TrackPointMode::kFree : TrackPointMode::kFixed;
+  options.ba_robust = c.released ? ReprojectionLossType::kHuber : ReprojectionLossType::kL2;
   return options;
 }
 
@@ -342,7 +342,7 @@ TEST_P(PoseRecovery, JointTrainingUndoesPosePerturbations) {
   ASSERT_GT(scene.train[1].observations.size(), 100u);
 
   const GsTrainOptions options = RecoveryOptions(GetParam());
-  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  GsTrainer trainer(options, &scene, CreateBackend(BackendDevice::kCpu));
   trainer.Initialize();
   std::vector<Rigid3d> before;
   for (size_t i = 0; i < scene.train.size(); ++i) before.push_back(trainer.TrainingPose(static_cast<int>(i)));
@@ -435,12 +435,12 @@ TEST_P(IntrinsicsRecovery, JointTrainingUndoesIntrinsicsErrors) {
   ASSERT_FALSE(scene.test.empty());
 
   GsTrainOptions options = RecoveryOptions({ba_loss, /*released=*/false});
-  options.pose_gauge = "first_train";  // the measured setting: the first training view fixed
-  options.test_pose_fit = "after";
+  options.pose_gauge = PoseGauge::kFirstTrain;  // the measured setting: the first training view fixed
+  options.test_pose_fit = HeldOutPoseFit::kAfter;
   options.intrinsics_opt = true;
   options.focal_lr = 1e-3;
   options.principal_point_lr = 0.05;
-  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  GsTrainer trainer(options, &scene, CreateBackend(BackendDevice::kCpu));
   trainer.Initialize();
   trainer.TrainUntil(options.iterations);
   ASSERT_NE(trainer.intrinsics_refiner(), nullptr);

@@ -168,7 +168,7 @@ TEST(GsTrainOptions, CheckRejectsBadValues) {
   o.init_opacity = 1.0;
   EXPECT_FALSE(o.Check());
   o = GsTrainOptions();
-  o.device = "tpu";
+  o.device = static_cast<BackendDevice>(5);  // no name: only a cast makes one
   EXPECT_FALSE(o.Check());
 }
 

@@ -35,7 +35,7 @@ TEST(SyntheticTraining, RaisesHeldOutPsnrOnTheRayCastScene) {
   ASSERT_GT(scene.points.size(), 200u);
 
   GsTrainOptions options;
-  options.device = "cpu";
+  options.device = BackendDevice::kCpu;
   options.iterations = 300;
   options.cap_max = 4000;
   options.refine_start = 50;
@@ -43,7 +43,7 @@ TEST(SyntheticTraining, RaisesHeldOutPsnrOnTheRayCastScene) {
   options.refine_stop = 300;
   options.sh_degree_interval = 100;
   options.log_every = 50;
-  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  GsTrainer trainer(options, &scene, CreateBackend(BackendDevice::kCpu));
   trainer.Initialize();
   auto mean_psnr = [&]() {
     double s = 0;

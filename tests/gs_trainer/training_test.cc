@@ -40,7 +40,7 @@ namespace {
 GsTrainOptions TinyOptions(int iterations) {
   GsTrainOptions o;
   o.iterations = iterations;
-  o.device = "cpu";
+  o.device = BackendDevice::kCpu;
   o.cap_max = 3000;
   o.refine_start = 50;
   o.refine_every = 50;
@@ -63,7 +63,7 @@ TEST(Training, RaisesHeldOutPsnr) {
   const testing::TinyScene tiny = testing::MakeTinyScene();
   const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
   ASSERT_EQ(scene.test.size(), 2u);
-  GsTrainer trainer(TinyOptions(400), &scene, CreateBackend("cpu"));
+  GsTrainer trainer(TinyOptions(400), &scene, CreateBackend(BackendDevice::kCpu));
   trainer.Initialize();
   const double before = MeanPsnr(trainer.Evaluate(scene.test, ""));
   trainer.TrainUntil(400);
@@ -82,7 +82,7 @@ TEST(Training, EvalLogFollowsTheHeldOutPsnr) {
   options.eval_every = 100;
   options.pose_opt = false;  // held-out views stay at their SfM poses, as Evaluate renders them
   options.sh_degree = 0;     // and at Evaluate's SH degree
-  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  GsTrainer trainer(options, &scene, CreateBackend(BackendDevice::kCpu));
   trainer.Initialize();
   trainer.TrainUntil(300);
   const std::vector<HeldOutEvalRow>& log = trainer.eval_log();
@@ -100,17 +100,17 @@ TEST(Training, NoHeldOutFitWithoutPoseRefinementDuring) {
   const TrainingScene scene = testing::MakeTinyTrainingScene(tiny, /*eval=*/true);
   GsTrainOptions options = TinyOptions(30);
   options.pose_opt = false;
-  ASSERT_EQ(options.test_pose_fit, "during");
+  ASSERT_EQ(options.test_pose_fit, HeldOutPoseFit::kDuring);
   ASSERT_GT(options.test_pose_steps, 0);
-  GsTrainer trainer(options, &scene, CreateBackend("cpu"));
+  GsTrainer trainer(options, &scene, CreateBackend(BackendDevice::kCpu));
   trainer.Initialize();
   trainer.TrainUntil(30);
   const std::vector<ViewMetrics> m = trainer.EvaluateHeldOut("");
   ASSERT_EQ(m.size(), 2u);
   for (const ViewMetrics& v : m) EXPECT_TRUE(std::isnan(v.psnr_pose_fit)) << v.name;
   // The fit after training does run when asked for, and leaves the gauge (view 0) where it was.
-  options.test_pose_fit = "after";
-  GsTrainer after(options, &scene, CreateBackend("cpu"));
+  options.test_pose_fit = HeldOutPoseFit::kAfter;
+  GsTrainer after(options, &scene, CreateBackend(BackendDevice::kCpu));
   after.Initialize();
   after.TrainUntil(30);
   const std::vector<ViewMetrics> fitted = after.EvaluateHeldOut("");
@@ -129,7 +129,7 @@ TEST(Training, ResumeReproducesTheUninterruptedRun) {
   testing::TempDir dir;
   const std::string ckpt = dir.File("checkpoint");
 
-  GsTrainer a(options, &scene, CreateBackend("cpu"));
+  GsTrainer a(options, &scene, CreateBackend(BackendDevice::kCpu));
   a.Initialize();
   a.TrainUntil(60, ckpt);
   WriteCheckpoint(ckpt, a.MakeCheckpoint());
@@ -137,7 +137,7 @@ TEST(Training, ResumeReproducesTheUninterruptedRun) {
   GaussianParams pa;
   a.backend()->ReadParameters(&pa);
 
-  GsTrainer b(options, &scene, CreateBackend("cpu"));
+  GsTrainer b(options, &scene, CreateBackend(BackendDevice::kCpu));
   b.Restore(ReadCheckpoint(ckpt));
   EXPECT_EQ(b.iteration(), 60);
   b.TrainUntil(120);
@@ -238,20 +238,20 @@ void ExpectResumeReproducesHeldOutFit(bool intrinsics_opt) {
   options.importance_interval = 20;
   options.importance_views = 2;
   options.intrinsics_opt = intrinsics_opt;
-  ASSERT_EQ(options.test_pose_fit, "during");
-  ASSERT_EQ(options.ba_points, "free");
-  ASSERT_EQ(options.pose_optimizer, "shared");
+  ASSERT_EQ(options.test_pose_fit, HeldOutPoseFit::kDuring);
+  ASSERT_EQ(options.ba_points, TrackPointMode::kFree);
+  ASSERT_EQ(options.pose_optimizer, PoseOptimizerKind::kShared);
   testing::TempDir dir;
   const std::string ckpt = dir.File("checkpoint");
   const int half = 3 * n_train + 5;  // mid-epoch, after held-out fits and importance passes
 
-  GsTrainer a(options, &scene, CreateBackend("cpu"));
+  GsTrainer a(options, &scene, CreateBackend(BackendDevice::kCpu));
   a.Initialize();
   a.TrainUntil(half);
   WriteCheckpoint(ckpt, a.MakeCheckpoint());
   a.TrainUntil(options.iterations);
 
-  GsTrainer b(options, &scene, CreateBackend("cpu"));
+  GsTrainer b(options, &scene, CreateBackend(BackendDevice::kCpu));
   b.Restore(ReadCheckpoint(ckpt));
   b.TrainUntil(options.iterations);
   GaussianParams pa, pb;
@@ -312,7 +312,7 @@ TEST(ReprojectionLoss, TrackPointGradientIsPerStepAndPointsCoverObservations) {
   init.random_count = 0;
   const GaussianParams gaussians = InitializeGaussians(scene, init);
   auto moments = [&](bool extra_step) {
-    std::unique_ptr<Backend> be = CreateBackend("cpu");
+    std::unique_ptr<Backend> be = CreateBackend(BackendDevice::kCpu);
     be->Initialize(gaussians, gaussians.Size());
     be->SetTrainingImages({view.camera}, {view.rgb.data()});
     be->SetTrackPoints(points);
@@ -332,7 +332,7 @@ TEST(ReprojectionLoss, TrackPointGradientIsPerStepAndPointsCoverObservations) {
   EXPECT_GT(*std::max_element(once.begin(), once.end()), 0.f);
   EXPECT_EQ(moments(true), once);
 
-  std::unique_ptr<Backend> be = CreateBackend("cpu");
+  std::unique_ptr<Backend> be = CreateBackend(BackendDevice::kCpu);
   be->Initialize(gaussians, gaussians.Size());
   be->SetTrainingImages({view.camera}, {view.rgb.data()});
   be->SetTrackPoints(points);
