@@ -11,6 +11,7 @@
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/synthetic/synthetic_database.h"
 #include "colmap_ext/synthetic/synthetic_scene.h"
+#include "colmap_ext/util/enum_names.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/string.h"
@@ -19,10 +20,18 @@
 namespace salientgs {
 namespace {
 
-void AddSceneOptions(OptionManager* m, SyntheticSceneOptions* o, std::string* camera_path) {
+// What the command writes (--scene_type).
+enum class SyntheticSceneType { kImage, kDatabase };
+inline const auto& EnumNames(SyntheticSceneType) {
+  static constexpr EnumName<SyntheticSceneType> kNames[] = {{SyntheticSceneType::kImage, "image"},
+                                                            {SyntheticSceneType::kDatabase, "database"}};
+  return kNames;
+}
+
+void AddSceneOptions(OptionManager* m, SyntheticSceneOptions* o) {
   const std::string s = "SyntheticScene.";
-  m->AddChoiceOption(s + "camera_path", camera_path, {"ring", "grid"},
-                     "ring: an orbit around the objects; grid: a survey over a field that grows with num_views");
+  m->AddEnumOption(s + "camera_path", &o->camera_path,
+                   "ring: an orbit around the objects; grid: a survey over a field that grows with num_views");
   m->AddDefaultOption(s + "num_views", &o->num_views, "number of rendered views");
   m->AddDefaultOption(s + "width", &o->width, "image width in pixels");
   m->AddDefaultOption(s + "height", &o->height, "image height in pixels");
@@ -47,12 +56,12 @@ void AddSceneOptions(OptionManager* m, SyntheticSceneOptions* o, std::string* ca
   m->AddDefaultOption(s + "num_points", &o->num_points, "surface points drawn for the ground-truth points3D");
   m->AddDefaultOption(s + "samples_per_axis", &o->render.samples_per_axis,
                       "anti-aliasing: samples_per_axis^2 rays per pixel");
-  m->AddChoiceOption(s + "image_format", &o->image_format, {"png", "jpg"}, "image file format");
+  m->AddEnumOption(s + "image_format", &o->image_format, "image file format");
   m->AddDefaultOption(s + "jpeg_quality", &o->jpeg_quality, "JPEG quality (1-100)");
   m->AddDefaultOption(s + "seed", &o->seed, "random seed (layout, poses, points)");
 }
 
-void AddDatabaseOptions(OptionManager* m, SyntheticDatabaseOptions* o, std::string* pair_config) {
+void AddDatabaseOptions(OptionManager* m, SyntheticDatabaseOptions* o) {
   const std::string s = "SyntheticDatabase.";
   m->AddDefaultOption(s + "num_images", &o->num_images, "number of images");
   m->AddDefaultOption(s + "num_points", &o->num_points, "number of 3D points (uniform in a cube)");
@@ -67,8 +76,8 @@ void AddDatabaseOptions(OptionManager* m, SyntheticDatabaseOptions* o, std::stri
   m->AddDefaultOption(s + "second_k1", &o->second_k1, "true distortion of camera 2");
   m->AddDefaultOption(s + "prior_focal_length", &o->prior_focal_length,
                       "store the true focal as a prior (else 1.2 * max(w, h), no prior)");
-  m->AddChoiceOption(s + "pair_config", pair_config, {"AUTO", "CALIBRATED", "UNCALIBRATED"},
-                     "two_view_geometries.config (AUTO: CALIBRATED iff prior focal, as COLMAP)");
+  m->AddEnumOption(s + "pair_config", &o->pair_config,
+                   "two_view_geometries.config (AUTO: CALIBRATED iff prior focal, as COLMAP)");
   m->AddDefaultOption(s + "epipolar_outlier_fraction", &o->epipolar_outlier_fraction,
                       "fraction of matches re-pointed to a wrong keypoint near the epipolar line");
   m->AddDefaultOption(s + "epipolar_outlier_max_distance", &o->epipolar_outlier_max_distance,
@@ -84,29 +93,22 @@ void AddDatabaseOptions(OptionManager* m, SyntheticDatabaseOptions* o, std::stri
   m->AddDefaultOption(s + "seed", &o->seed, "random seed");
 }
 
-SyntheticPairConfig PairConfigFromName(const std::string& name) {
-  if (name == "CALIBRATED") return SyntheticPairConfig::kCalibrated;
-  if (name == "UNCALIBRATED") return SyntheticPairConfig::kUncalibrated;
-  return SyntheticPairConfig::kAuto;
-}
-
 }  // namespace
 
 int RunSynthesizeScene(int argc, char** argv) {
-  std::string output_path, scene_type = "image", pair_config = "AUTO", camera_path = "ring";
+  std::string output_path;
+  SyntheticSceneType scene_type = SyntheticSceneType::kImage;
   SyntheticSceneOptions scene_options;
   SyntheticDatabaseOptions database_options;
   OptionManager options("synthesize_scene");
   options.AddRequiredOption("output_path", &output_path, "output folder (images/ and gt/, or database.db and gt/)");
-  options.AddChoiceOption("scene_type", &scene_type, {"image", "database"},
-                          "image: rendered views; database: a COLMAP database with verified pairs");
-  AddSceneOptions(&options, &scene_options, &camera_path);
-  AddDatabaseOptions(&options, &database_options, &pair_config);
+  options.AddEnumOption("scene_type", &scene_type,
+                        "image: rendered views; database: a COLMAP database with verified pairs");
+  AddSceneOptions(&options, &scene_options);
+  AddDatabaseOptions(&options, &database_options);
   if (!options.Parse(argc, argv)) return options.HelpRequested() ? 0 : 1;
-  database_options.pair_config = PairConfigFromName(pair_config);
-  scene_options.camera_path = camera_path == "grid" ? SyntheticCameraPath::kGrid : SyntheticCameraPath::kRing;
 
-  const bool image_scene = scene_type == "image";
+  const bool image_scene = scene_type == SyntheticSceneType::kImage;
   if (image_scene ? !scene_options.Check() : !database_options.Check()) {
     std::cerr << "ERROR (colmap synthesize_scene): invalid options (see the message above)" << std::endl;
     return 1;

@@ -31,6 +31,7 @@
 #include "colmap_ext/io/camera.h"
 #include "colmap_ext/io/features.h"
 #include "colmap_ext/io/reconstruction.h"
+#include "colmap_ext/util/enum_names.h"
 
 namespace salientgs {
 
@@ -40,6 +41,12 @@ enum class SyntheticPairConfig {
   kCalibrated,    // always 2 (E filled)
   kUncalibrated,  // always 3 (E zero)
 };
+inline const auto& EnumNames(SyntheticPairConfig) {
+  static constexpr EnumName<SyntheticPairConfig> kNames[] = {{SyntheticPairConfig::kAuto, "AUTO"},
+                                                             {SyntheticPairConfig::kCalibrated, "CALIBRATED"},
+                                                             {SyntheticPairConfig::kUncalibrated, "UNCALIBRATED"}};
+  return kNames;
+}
 
 struct SyntheticDatabaseOptions {
   int num_images = 80;

@@ -187,8 +187,7 @@ bool SyntheticSceneOptions::Check() const {
   CHECK_OPTION_GE(num_cylinders, 0);
   CHECK_OPTION_GT(object_area_radius, 0.0);
   CHECK_OPTION_GE(num_points, 0);
-  CHECK_OPTION_IMPL(image_format == "png" || image_format == "jpg", "image_format",
-                    image_format << " must be png or jpg");
+  CHECK_OPTION_ENUM(image_format);
   CHECK_OPTION_IMPL(jpeg_quality >= 1 && jpeg_quality <= 100, "jpeg_quality",
                     jpeg_quality << " must be in [1, 100]");
   return render.Check();
@@ -227,7 +226,7 @@ SyntheticScene SynthesizeSceneLayout(const SyntheticSceneOptions& options) {
   for (int v = 0; v < n_views; ++v) {
     std::string number = std::to_string(v);
     number.insert(0, digits - static_cast<int>(number.size()), '0');
-    const std::string name = "view_" + number + "." + options.image_format;
+    const std::string name = "view_" + number + "." + EnumToName(options.image_format);
     images[v].image_id = v + 1;
     images[v].name = name;
     images[v].camera_id = camera.camera_id;

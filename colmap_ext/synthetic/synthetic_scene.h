@@ -16,6 +16,7 @@
 #include "colmap_ext/io/reconstruction.h"
 #include "colmap_ext/synthetic/ray_renderer.h"
 #include "colmap_ext/synthetic/scene_geometry.h"
+#include "colmap_ext/util/enum_names.h"
 
 namespace salientgs {
 
@@ -23,6 +24,19 @@ namespace salientgs {
 // that grows with the number of views, each view overlapping only its neighbourhood (the scaling
 // benchmark: a scene where retrieval must find the few pairs that overlap).
 enum class SyntheticCameraPath { kRing, kGrid };
+inline const auto& EnumNames(SyntheticCameraPath) {
+  static constexpr EnumName<SyntheticCameraPath> kNames[] = {{SyntheticCameraPath::kRing, "ring"},
+                                                             {SyntheticCameraPath::kGrid, "grid"}};
+  return kNames;
+}
+
+// The image files' format; its name is also their extension.
+enum class SyntheticImageFormat { kPng, kJpg };
+inline const auto& EnumNames(SyntheticImageFormat) {
+  static constexpr EnumName<SyntheticImageFormat> kNames[] = {{SyntheticImageFormat::kPng, "png"},
+                                                              {SyntheticImageFormat::kJpg, "jpg"}};
+  return kNames;
+}
 
 struct SyntheticSceneOptions {
   int num_views = 12;
@@ -72,8 +86,8 @@ struct SyntheticSceneOptions {
   int num_points = 5000;
 
   RenderOptions render;
-  // Image files: "png" or "jpg".
-  std::string image_format = "png";
+  // Image files: png or jpg.
+  SyntheticImageFormat image_format = SyntheticImageFormat::kPng;
   int jpeg_quality = 95;
 
   int seed = 0;

@@ -38,6 +38,17 @@ TEST(SynthesizeSceneCommand, WritesImagesGroundTruthAndProjectIni) {
   EXPECT_GT(gt.NumPoints3D(), 0u);
   const std::string ini = ReadTextFile(JoinPaths(out, "project.ini"));
   EXPECT_NE(ini.find("num_views=3"), std::string::npos) << ini;
+  // The choices are written by name and read back: the same scene again from project.ini alone.
+  EXPECT_NE(ini.find("scene_type=image\n"), std::string::npos) << ini;
+  EXPECT_NE(ini.find("camera_path=ring\n"), std::string::npos) << ini;
+  EXPECT_NE(ini.find("image_format=jpg\n"), std::string::npos) << ini;
+  EXPECT_NE(ini.find("pair_config=AUTO\n"), std::string::npos) << ini;
+  const std::string again = dir.File("again");
+  const SubprocessResult r2 =
+      RunFrontEnd(dir, {"--project_path", JoinPaths(out, "project.ini"), "--output_path", again}, "again.log");
+  ASSERT_EQ(r2.exit_code, 0) << r2.Tail();
+  EXPECT_EQ(ListFileNames(JoinPaths(again, "images")),
+            (std::vector<std::string>{"view_000.jpg", "view_001.jpg", "view_002.jpg"}));
 }
 
 TEST(SynthesizeSceneCommand, WritesADatabaseScene) {
@@ -71,6 +82,9 @@ TEST(SynthesizeSceneCommand, RejectsBadOptionsWithExitCodeOneAndWritesNothing) {
   EXPECT_EQ(r.exit_code, 1);
   r = RunFrontEnd(dir, {"--output_path", out, "--scene_type", "video"}, "bad3.log");
   EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(ReadTextFile(r.log_path).find("--scene_type (command line): 'video' is not one of image | database"),
+            std::string::npos)
+      << r.Tail();
   r = RunFrontEnd(dir, {"--SyntheticScene.num_views", "3"}, "bad4.log");  // no --output_path
   EXPECT_EQ(r.exit_code, 1);
   r = RunFrontEnd(dir, {"-h"}, "help.log");

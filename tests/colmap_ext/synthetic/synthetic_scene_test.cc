@@ -104,7 +104,7 @@ TEST(SceneGeometry, RayHitsBoxCylinderAndGround) {
 TEST(SyntheticScene, OptionsCheck) {
   EXPECT_TRUE(SyntheticSceneOptions().Check());
   SyntheticSceneOptions options;
-  options.image_format = "bmp";
+  options.image_format = static_cast<SyntheticImageFormat>(5);  // no name: only a cast makes one
   EXPECT_FALSE(options.Check());
   options = SyntheticSceneOptions();
   options.num_views = 1;
@@ -180,7 +180,7 @@ TEST(SyntheticScene, GroundTruthPointsProjectOntoTheirRenderedSurface) {
 TEST(SyntheticScene, WritesImagesAndTextModel) {
   testing::TempDir dir;
   SyntheticSceneOptions options = TinyOptions();
-  options.image_format = "jpg";
+  options.image_format = SyntheticImageFormat::kJpg;
   const SyntheticScene scene = SynthesizeScene(options);
   WriteSyntheticScene(scene, dir.path(), options);
   const std::vector<std::string> names = ListFileNames(dir.File("images"));
