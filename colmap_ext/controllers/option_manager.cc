@@ -218,18 +218,6 @@ void OptionManager::AddNamedOption(const std::string& name, std::vector<std::str
   impl_->Add(std::move(e));
 }
 
-void OptionManager::AddChoiceOption(const std::string& name, std::string* option,
-                                    const std::vector<std::string>& choices, const std::string& help) {
-  AddNamedOption(
-      name, choices, [option] { return *option; },
-      [option, choices](const std::string& value) {
-        if (std::find(choices.begin(), choices.end(), value) == choices.end()) return false;
-        *option = value;
-        return true;
-      },
-      help);
-}
-
 void OptionManager::AddPassThroughSection(const std::string& section, const std::string& help) {
   impl_->pass_sections.emplace_back(section, help);
 }

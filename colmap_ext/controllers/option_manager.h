@@ -40,9 +40,6 @@ class OptionManager {
   void AddDefaultOption(const std::string& name, double* option, const std::string& help);
   void AddDefaultOption(const std::string& name, std::string* option, const std::string& help);
   void AddRequiredOption(const std::string& name, std::string* option, const std::string& help);
-  // An option restricted to `choices`; checked by Parse (being replaced by AddEnumOption).
-  void AddChoiceOption(const std::string& name, std::string* option,
-                       const std::vector<std::string>& choices, const std::string& help);
   // An option whose value is one of the names of Enum's table (EnumNames, found by
   // argument-dependent lookup); -h lists them, any other name is an error naming the
   // option and the allowed names, WriteIni writes the name.

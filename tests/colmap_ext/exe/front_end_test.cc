@@ -136,6 +136,33 @@ TEST(FrontEnd, MatcherChecksForwardedColmapOptionsFirst) {
   EXPECT_FALSE(ExistsFile(dir.File("not_there.db")));
 }
 
+TEST(FrontEnd, WrongChoiceIsAnErrorNamingTheOptionAndItsNames) {
+  testing::TempDir dir;
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"first_order_mapper", "--database_path", dir.File("db.db"), "--output_path", dir.File("sparse"),
+             "--FirstOrderMapper.ba_loss", "l1"},
+            "--FirstOrderMapper.ba_loss (command line): 'l1' is not one of cauchy | huber | trivial"},
+           {{"gs_train", "--image_path", dir.path(), "--input_path", dir.path(), "--output_path", dir.File("out"),
+             "--GsTrain.device", "tpu"},
+            "--GsTrain.device (command line): 'tpu' is not one of auto | cpu | cuda"},
+           {{"fv_mst_matcher", "--database_path", dir.File("db.db"), "--FvMstMatching.descriptor_matcher", "flann"},
+            "--FvMstMatching.descriptor_matcher (command line): 'flann' is not one of salientgs | colmap"}}) {
+    const FrontEndRun run = RunFrontEnd(c.args, dir);
+    EXPECT_EQ(run.exit_code, 1) << c.args[0] << ": " << run.output;
+    EXPECT_NE(run.output.find(c.message), std::string::npos) << c.args[0] << ": " << run.output;
+  }
+  // -h lists the names.
+  const FrontEndRun help = RunFrontEnd({"first_order_mapper", "-h"}, dir);
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--FirstOrderMapper.track_conflict_policy arg [split]"), std::string::npos)
+      << help.output;
+  EXPECT_NE(help.output.find("{split | drop}"), std::string::npos) << help.output;
+}
+
 TEST(FrontEnd, OurCommandsAnswerHelp) {
   testing::TempDir dir;
   for (const char* command : {"fv_mst_matcher", "first_order_mapper", "gs_train", "salientgs"}) {
