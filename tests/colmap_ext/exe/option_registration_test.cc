@@ -7,6 +7,7 @@
 
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
+#include "colmap_ext/exe/first_order_mapper_command.h"
 #include "colmap_ext/exe/gs_train_option_registration.h"
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 #include "colmap_ext/retrieval/fv_mst_matching.h"
@@ -91,19 +92,25 @@ TEST(OptionRegistration, GsTrainDefaultsAndNames) {
   }
 }
 
-// first_order_mapper's options are registered inside its command: CheckFirstOrderMapperOptions
-// parses them as the command would, from the command line or from an INI file.
+// first_order_mapper's options are registered inside its command:
+// ParseFirstOrderMapperSectionOptions parses them as the command would, from the
+// command line or from an INI file.
+bool ParseMapperOptions(const std::vector<std::string>& args) {
+  FirstOrderMapperCommandOptions options;
+  return ParseFirstOrderMapperSectionOptions(args, &options);
+}
+
 template <typename Enum>
 void ExpectMapperChoiceAccepted(const std::string& option) {
   for (const EnumName<Enum>& e : EnumNames(Enum{})) {
-    EXPECT_TRUE(CheckFirstOrderMapperOptions({"--" + option, e.name})) << option << " " << e.name;
+    EXPECT_TRUE(ParseMapperOptions({"--" + option, e.name})) << option << " " << e.name;
     testing::TempDir dir;
     const std::string ini = dir.File("mapper.ini");
     std::ofstream(ini) << "[FirstOrderMapper]\n" << Key(option) << "=" << e.name << "\n";
-    EXPECT_TRUE(CheckFirstOrderMapperOptions({"--project_path", ini})) << option << " " << e.name;
+    EXPECT_TRUE(ParseMapperOptions({"--project_path", ini})) << option << " " << e.name;
   }
   ::testing::internal::CaptureStderr();
-  EXPECT_FALSE(CheckFirstOrderMapperOptions({"--" + option, "no_such_choice"}));
+  EXPECT_FALSE(ParseMapperOptions({"--" + option, "no_such_choice"}));
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("--" + option + " (command line): 'no_such_choice' is not one of " + EnumNameList<Enum>()),
             std::string::npos)
