@@ -1,6 +1,7 @@
 # The `colmap` front-end: our commands in-process, every other one forwarded to COLMAP.
 salientgs_add_library(colmap_ext_exe
   SRCS command_registry.cc fv_mst_matcher.cc first_order_mapper.cc gs_train.cc gs_train_option_registration.cc
+       fv_mst_matching_option_registration.cc
        salientgs.cc
        pipeline_photos.cc pipeline_report.cc pipeline_stages.cc report_html.cc report_options.cc report_sections.cc
        report_viewer.cc

@@ -8,6 +8,7 @@
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/exe/fv_mst_matcher_command.h"
+#include "colmap_ext/exe/fv_mst_matching_option_registration.h"
 #include "colmap_ext/retrieval/fv_mst_matching.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -21,7 +22,7 @@ const char kSiftMatchingHelp[] = "COLMAP's matching + verification options, forw
 // The command line of `options`: its path and its sections.
 void RegisterCommandOptions(OptionManager* om, FvMstMatcherCommandOptions* options) {
   om->AddRequiredOption("database_path", &options->database_path, "COLMAP database with SIFT features");
-  AddFvMstMatchingOptions(om, &options->fv_mst);
+  RegisterFvMstMatchingOptions(om, &options->fv_mst);
   om->AddPassThroughSection("SiftMatching", kSiftMatchingHelp);
 }
 
@@ -55,7 +56,7 @@ bool ParseFvMstMatcherSectionOptions(const std::vector<std::string>& section_arg
                                      FvMstMatcherCommandOptions* options) {
   FvMstMatcherCommandOptions parsed = *options;
   OptionManager om("fv_mst_matcher");
-  AddFvMstMatchingOptions(&om, &parsed.fv_mst);
+  RegisterFvMstMatchingOptions(&om, &parsed.fv_mst);
   om.AddPassThroughSection("SiftMatching", kSiftMatchingHelp);
   if (!om.Parse(section_args)) return false;
   parsed.sift_matching = om.PassThroughArgs("SiftMatching");

@@ -13,11 +13,6 @@
 
 namespace salientgs {
 
-class OptionManager;
-
-// Registers every field as --FvMstMatching.<field>.
-void AddFvMstMatchingOptions(OptionManager* options, FvMstMatchingOptions* fv_mst);
-
 struct FvMstMatchingSummary {
   int num_images = 0;
   int num_images_without_features = 0;

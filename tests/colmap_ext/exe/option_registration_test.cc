@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "colmap_ext/exe/fv_mst_matching_option_registration.h"
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/exe/commands.h"
 #include "colmap_ext/exe/first_order_mapper_command.h"
@@ -141,7 +142,7 @@ TEST(OptionRegistration, FvMstMatchingChoiceRoundTrips) {
     {
       FvMstMatchingOptions o;
       OptionManager m("fv_mst_matcher");
-      AddFvMstMatchingOptions(&m, &o);
+      RegisterFvMstMatchingOptions(&m, &o);
       ASSERT_TRUE(m.Parse({"--FvMstMatching.descriptor_matcher", e.name}));
       EXPECT_EQ(o.descriptor_matcher, e.value);
       m.WriteIni(ini);
@@ -149,7 +150,7 @@ TEST(OptionRegistration, FvMstMatchingChoiceRoundTrips) {
     FvMstMatchingOptions o;
     o.descriptor_matcher = e.value == DescriptorMatcher::kColmap ? DescriptorMatcher::kSalientgs : DescriptorMatcher::kColmap;
     OptionManager m("fv_mst_matcher");
-    AddFvMstMatchingOptions(&m, &o);
+    RegisterFvMstMatchingOptions(&m, &o);
     ASSERT_TRUE(m.Parse({"--project_path", ini})) << ReadTextFile(ini);
     EXPECT_EQ(o.descriptor_matcher, e.value) << e.name;
   }

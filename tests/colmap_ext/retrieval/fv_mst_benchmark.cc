@@ -13,6 +13,7 @@
 #include <iostream>
 #include <map>
 
+#include "colmap_ext/exe/fv_mst_matching_option_registration.h"
 #include "colmap_ext/controllers/option_manager.h"
 #include "colmap_ext/io/database.h"
 #include "colmap_ext/retrieval/collection_reader.h"
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   om.AddDefaultOption("descriptors", &descriptors, "synthetic descriptors per image");
   om.AddDefaultOption("images_per_place", &images_per_place, "synthetic images per place");
   om.AddDefaultOption("run_matcher", &run_matcher, "run the full matcher on --database_path");
-  AddFvMstMatchingOptions(&om, &options);
+  RegisterFvMstMatchingOptions(&om, &options);
   om.AddPassThroughSection("SiftMatching", "forwarded to COLMAP with --run_matcher 1");
   if (!om.Parse(argc, argv)) return om.HelpRequested() ? 0 : 1;
   try {

@@ -1,3 +1,4 @@
+#include "colmap_ext/exe/fv_mst_matching_option_registration.h"
 #include "colmap_ext/retrieval/fv_mst_matching.h"
 
 #include <sys/stat.h>
@@ -123,7 +124,7 @@ TEST(FvMstMatching, BadInputGivesClearErrors) {
 TEST(FvMstMatching, OptionsParseFromTheCommandLine) {
   FvMstMatchingOptions o;
   OptionManager om("fv_mst_matcher");
-  AddFvMstMatchingOptions(&om, &o);
+  RegisterFvMstMatchingOptions(&om, &o);
   om.AddPassThroughSection("SiftMatching", "forwarded");
   EXPECT_EQ(o.extra_edges_per_image, 3);
   ASSERT_TRUE(om.Parse({"--FvMstMatching.num_neighbors", "7", "--FvMstMatching.pairs_only",
