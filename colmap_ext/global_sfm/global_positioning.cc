@@ -7,6 +7,7 @@
 #include <ceres/ceres.h>
 #include <omp.h>
 
+#include "colmap_ext/global_sfm/bata_cost.h"
 #include "colmap_ext/util/logging.h"
 
 namespace salientgs {
@@ -21,20 +22,6 @@ bool GlobalPositioningOptions::Check() const {
 }
 
 namespace {
-
-// r = v - s (X - c): the world ray v from centre c should point at X.
-struct RayToPointCost {
-  explicit RayToPointCost(const Eigen::Vector3d& v) : v_(v) {}
-  template <typename T>
-  bool operator()(const T* c, const T* X, const T* s, T* r) const {
-    for (int k = 0; k < 3; ++k) r[k] = T(v_(k)) - s[0] * (X[k] - c[k]);
-    return true;
-  }
-  static ceres::CostFunction* Create(const Eigen::Vector3d& v) {
-    return new ceres::AutoDiffCostFunction<RayToPointCost, 3, 3, 3, 1>(new RayToPointCost(v));
-  }
-  Eigen::Vector3d v_;
-};
 
 // The tracks the solve uses: at least min_track_size registered observations,
 // and among each image's tracks its longest max_num_tracks_per_image (a track
@@ -124,6 +111,7 @@ bool PositionFromPoints(const GlobalPositioningOptions& options, const Tracks& t
       }
     }
   }
+  // Reserved for every observation, so that the scales never move while the problem points at them.
   std::vector<double> scales;
   scales.reserve(tracks.NumObservations());
 
@@ -138,21 +126,11 @@ bool PositionFromPoints(const GlobalPositioningOptions& options, const Tracks& t
       const TrackObservation& obs = tracks.observations[o];
       const SfmImage& image = graph->images[obs.image_idx];
       if (!image.registered) continue;
-      scales.push_back(1.0);
-    }
-  }
-  size_t next_scale = 0;
-  for (size_t q = 0; q < selected.size(); ++q) {
-    const int t = selected[q];
-    for (size_t o = tracks.offsets[t]; o < tracks.offsets[t + 1]; ++o) {
-      const TrackObservation& obs = tracks.observations[o];
-      const SfmImage& image = graph->images[obs.image_idx];
-      if (!image.registered) continue;
       const Eigen::Vector3d v = image.rotation.transpose() * bearings[obs.image_idx][obs.keypoint_idx];
-      double* scale = &scales[next_scale++];
       const double distance = (points[q] - centers[obs.image_idx]).norm();
-      if (start_from_current_centers && distance > 1e-9) *scale = 1.0 / distance;
-      problem.AddResidualBlock(RayToPointCost::Create(v), &loss, centers[obs.image_idx].data(), points[q].data(),
+      scales.push_back(start_from_current_centers && distance > 1e-9 ? 1.0 / distance : 1.0);
+      double* scale = &scales.back();
+      problem.AddResidualBlock(BataCost::Create(v), &loss, centers[obs.image_idx].data(), points[q].data(),
                                scale);
       problem.SetParameterLowerBound(scale, 0, 1e-5);
       ordering->AddElementToGroup(scale, 0);

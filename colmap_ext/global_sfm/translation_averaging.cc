@@ -7,6 +7,7 @@
 #include <ceres/ceres.h>
 #include <omp.h>
 
+#include "colmap_ext/global_sfm/bata_cost.h"
 #include "colmap_ext/global_sfm/graph_utils.h"
 #include "colmap_ext/util/logging.h"
 
@@ -25,20 +26,6 @@ bool TranslationAveragingOptions::Check() const {
 }
 
 namespace {
-
-// r = u - s (c2 - c1).
-struct BataDirectionCost {
-  explicit BataDirectionCost(const Eigen::Vector3d& u) : u_(u) {}
-  template <typename T>
-  bool operator()(const T* c1, const T* c2, const T* s, T* r) const {
-    for (int k = 0; k < 3; ++k) r[k] = T(u_(k)) - s[0] * (c2[k] - c1[k]);
-    return true;
-  }
-  static ceres::CostFunction* Create(const Eigen::Vector3d& u) {
-    return new ceres::AutoDiffCostFunction<BataDirectionCost, 3, 3, 3, 1>(new BataDirectionCost(u));
-  }
-  Eigen::Vector3d u_;
-};
 
 // World direction from centre 1 to centre 2: -R_2^T t_12.
 Eigen::Vector3d PairDirection(const ViewGraph& graph, const ImagePair& pair) {
@@ -62,7 +49,7 @@ double Solve(const TranslationAveragingOptions& options, double function_toleran
     // A start for s that matches the current centres.
     const double d = ((*centers)[pair.image_idx2] - (*centers)[pair.image_idx1]).norm();
     scales[q] = d > 1e-9 ? 1.0 / d : 1.0;
-    problem.AddResidualBlock(BataDirectionCost::Create(u), &loss, c1, c2, &scales[q]);
+    problem.AddResidualBlock(BataCost::Create(u), &loss, c1, c2, &scales[q]);
     problem.SetParameterLowerBound(&scales[q], 0, 1e-5);
     ordering->AddElementToGroup(&scales[q], 0);
     ordering->AddElementToGroup(c1, 1);
