@@ -7,6 +7,7 @@
 #include <random>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include "colmap_ext/global_sfm/geometry.h"
@@ -67,16 +68,31 @@ std::vector<double> RealRoots(Poly p) {
   return roots;
 }
 
-// R, t with q[k] = R p[k] + t for three point pairs (Kabsch).
-AbsolutePose AlignPoints(const std::array<Eigen::Vector3d, 3>& p, const std::array<Eigen::Vector3d, 3>& q) {
+// The transform with q[k] = R p[k] + t for three point pairs (Kabsch): R from
+// the SVD, turned into the pose's quaternion once.
+Rigid3d AlignPoints(const std::array<Eigen::Vector3d, 3>& p, const std::array<Eigen::Vector3d, 3>& q) {
   const Eigen::Vector3d pc = (p[0] + p[1] + p[2]) / 3.0;
   const Eigen::Vector3d qc = (q[0] + q[1] + q[2]) / 3.0;
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
   for (int k = 0; k < 3; ++k) h += (q[k] - qc) * (p[k] - pc).transpose();
-  AbsolutePose pose;
-  pose.rotation = ProjectToRotation(h);
-  pose.translation = qc - pose.rotation * pc;
-  return pose;
+  const Eigen::Matrix3d rotation = ProjectToRotation(h);
+  return Rigid3d(Eigen::Quaterniond(rotation).normalized(), qc - rotation * pc);
+}
+
+// exp([w]x) as a unit quaternion.
+Eigen::Quaterniond QuaternionExp(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-15) return Eigen::Quaterniond(1.0, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle));
+}
+
+// The loops over correspondences apply a pose's rotation as a matrix,
+// expanded once per pose.
+double ReprojectionError(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation,
+                         const Eigen::Vector2d& normalized, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d x = rotation * point + translation;
+  if (x.z() <= 1e-12 * x.norm()) return std::numeric_limits<double>::infinity();
+  return (x.head<2>() / x.z() - normalized).norm();
 }
 
 }  // namespace
@@ -86,8 +102,8 @@ AbsolutePose AlignPoints(const std::array<Eigen::Vector3d, 3>& p, const std::arr
 // K(x) = 1 + x^2 - 2 x c12. Eliminating d1 leaves two conics in (x, y); their
 // difference is linear in y, so y = N(x) / M(x), and substituting it into the
 // first conic gives a quartic in x.
-std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearings,
-                                   const std::array<Eigen::Vector3d, 3>& points) {
+std::vector<Rigid3d> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearings,
+                              const std::array<Eigen::Vector3d, 3>& points) {
   std::array<Eigen::Vector3d, 3> f;
   for (int k = 0; k < 3; ++k) f[k] = bearings[k].normalized();
   const double c12 = f[0].dot(f[1]), c13 = f[0].dot(f[2]), c23 = f[1].dot(f[2]);
@@ -109,7 +125,7 @@ std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearing
   quartic = Add(quartic, Multiply(n_poly, m_poly), -2.0 * a * c13);
   quartic = Add(quartic, Multiply(Add({a}, k_poly, -b), Multiply(m_poly, m_poly)), 1.0);
 
-  std::vector<AbsolutePose> poses;
+  std::vector<Rigid3d> poses;
   for (double x : RealRoots(quartic)) {
     const double m = Evaluate(m_poly, x);
     const double k = Evaluate(k_poly, x);
@@ -128,15 +144,13 @@ std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearing
   return poses;
 }
 
-double NormalizedReprojectionError(const AbsolutePose& pose, const Eigen::Vector2d& normalized,
+double NormalizedReprojectionError(const Rigid3d& pose, const Eigen::Vector2d& normalized,
                                    const Eigen::Vector3d& point) {
-  const Eigen::Vector3d x = pose.rotation * point + pose.translation;
-  if (x.z() <= 1e-12 * x.norm()) return std::numeric_limits<double>::infinity();
-  return (x.head<2>() / x.z() - normalized).norm();
+  return ReprojectionError(pose.rotation.toRotationMatrix(), pose.translation, normalized, point);
 }
 
 bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const std::vector<Eigen::Vector3d>& points,
-                        const std::vector<char>& mask, int num_iterations, double loss_scale, AbsolutePose* pose) {
+                        const std::vector<char>& mask, int num_iterations, double loss_scale, Rigid3d* pose) {
   // Cauchy: rho(r^2) = s^2 log(1 + r^2 / s^2), IRLS weight 1 / (1 + r^2 / s^2).
   const double s2 = loss_scale * loss_scale;
   auto rho = [&](double r2) { return s2 > 0 ? s2 * std::log1p(r2 / s2) : r2; };
@@ -144,11 +158,12 @@ bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const st
   int count = 0;
   for (char m : mask) count += m ? 1 : 0;
   if (count < 4) return false;
-  auto cost = [&](const AbsolutePose& p) {
+  auto cost = [&](const Rigid3d& p) {
+    const Eigen::Matrix3d rotation = p.rotation.toRotationMatrix();
     double sum = 0;
     for (size_t k = 0; k < points.size(); ++k) {
       if (!mask[k]) continue;
-      const Eigen::Vector3d x = p.rotation * points[k] + p.translation;
+      const Eigen::Vector3d x = rotation * points[k] + p.translation;
       if (x.z() <= 0) return std::numeric_limits<double>::infinity();
       sum += rho((x.head<2>() / x.z() - normalized[k]).squaredNorm());
     }
@@ -157,12 +172,13 @@ bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const st
   double current = cost(*pose);
   double lambda = 1e-4;
   for (int it = 0; it < num_iterations; ++it) {
-    // Left perturbation: x' = exp(w) x + v (rotation exp(w) R, translation exp(w) t + v).
+    // Left perturbation: x' = exp(w) x + v, i.e. pose' = (exp(w), v) * pose.
+    const Eigen::Matrix3d rotation = pose->rotation.toRotationMatrix();
     Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
     for (size_t k = 0; k < points.size(); ++k) {
       if (!mask[k]) continue;
-      const Eigen::Vector3d x = pose->rotation * points[k] + pose->translation;
+      const Eigen::Vector3d x = rotation * points[k] + pose->translation;
       const double iz = 1.0 / x.z();
       const Eigen::Vector2d r = x.head<2>() * iz - normalized[k];
       Eigen::Matrix<double, 2, 3> dproj;
@@ -179,10 +195,8 @@ bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const st
       Eigen::Matrix<double, 6, 6> a = jtj;
       a.diagonal() *= 1.0 + lambda;
       const Eigen::Matrix<double, 6, 1> delta = -a.ldlt().solve(jtr);
-      AbsolutePose candidate;
-      const Eigen::Matrix3d dr = RotationExp(delta.head<3>());
-      candidate.rotation = ProjectToRotation(dr * pose->rotation);
-      candidate.translation = dr * pose->translation + delta.tail<3>();
+      Rigid3d candidate = Rigid3d(QuaternionExp(delta.head<3>()), delta.tail<3>()) * *pose;
+      candidate.rotation.normalize();
       const double next = cost(candidate);
       if (next < current) {
         const bool converged = current - next < 1e-12 * current;
@@ -208,10 +222,11 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
   if (n < 4 || static_cast<int>(normalized.size()) != n) return result;
   std::vector<Eigen::Vector3d> bearings(n);
   for (int k = 0; k < n; ++k) bearings[k] = normalized[k].homogeneous().normalized();
-  auto count_inliers = [&](const AbsolutePose& pose, std::vector<char>* mask) {
+  auto count_inliers = [&](const Rigid3d& pose, std::vector<char>* mask) {
+    const Eigen::Matrix3d rotation = pose.rotation.toRotationMatrix();
     int count = 0;
     for (int k = 0; k < n; ++k) {
-      const bool inlier = NormalizedReprojectionError(pose, normalized[k], points[k]) < options.max_error;
+      const bool inlier = ReprojectionError(rotation, pose.translation, normalized[k], points[k]) < options.max_error;
       if (mask) (*mask)[k] = inlier;
       count += inlier ? 1 : 0;
     }
@@ -220,7 +235,7 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
   std::mt19937 rng(options.seed);
   std::uniform_int_distribution<int> pick(0, n - 1);
   int best_count = 0;
-  AbsolutePose best;
+  Rigid3d best;
   int max_trials = options.max_num_trials;
   int trial = 0;
   for (; trial < max_trials; ++trial) {
@@ -228,8 +243,8 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
     s[0] = pick(rng);
     do s[1] = pick(rng); while (s[1] == s[0]);
     do s[2] = pick(rng); while (s[2] == s[0] || s[2] == s[1]);
-    for (const AbsolutePose& pose : SolveP3P({bearings[s[0]], bearings[s[1]], bearings[s[2]]},
-                                             {points[s[0]], points[s[1]], points[s[2]]})) {
+    for (const Rigid3d& pose : SolveP3P({bearings[s[0]], bearings[s[1]], bearings[s[2]]},
+                                        {points[s[0]], points[s[1]], points[s[2]]})) {
       const int count = count_inliers(pose, nullptr);
       if (count <= best_count) continue;
       best_count = count;
@@ -249,7 +264,7 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
   result.inliers.assign(n, 0);
   count_inliers(best, &result.inliers);
   for (int round = 0; round < options.num_refinement_rounds; ++round) {
-    AbsolutePose refined = best;
+    Rigid3d refined = best;
     if (!RefineAbsolutePose(normalized, points, result.inliers, 20, options.refinement_loss_scale, &refined)) break;
     std::vector<char> mask(n, 0);
     const int count = count_inliers(refined, &mask);

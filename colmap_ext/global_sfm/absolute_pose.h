@@ -10,19 +10,18 @@
 
 #include <Eigen/Core>
 
+#include "colmap_ext/io/rigid3.h"
+
 namespace salientgs {
 
-// x_cam = rotation * X + translation.
-struct AbsolutePose {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-};
+// Poses are cam_from_world, as the model's images: x_cam = pose * X
+// (rotation * X + translation, a unit quaternion).
 
 // Every pose (up to four) that puts the world points X[k] on the rays of the
 // unit bearings f[k] in front of the camera. Empty for degenerate input
 // (coincident or collinear points).
-std::vector<AbsolutePose> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearings,
-                                   const std::array<Eigen::Vector3d, 3>& points);
+std::vector<Rigid3d> SolveP3P(const std::array<Eigen::Vector3d, 3>& bearings,
+                              const std::array<Eigen::Vector3d, 3>& points);
 
 struct AbsolutePoseRansacOptions {
   // Inlier threshold on the reprojection error in normalised image
@@ -40,14 +39,14 @@ struct AbsolutePoseRansacOptions {
 
 struct AbsolutePoseRansacResult {
   bool success = false;
-  AbsolutePose pose;
+  Rigid3d pose;  // cam_from_world
   std::vector<char> inliers;  // per correspondence, of the refined pose
   int num_inliers = 0;
   int num_trials = 0;
 };
 
 // Normalised reprojection error of one correspondence (infinite behind the camera).
-double NormalizedReprojectionError(const AbsolutePose& pose, const Eigen::Vector2d& normalized,
+double NormalizedReprojectionError(const Rigid3d& pose, const Eigen::Vector2d& normalized,
                                    const Eigen::Vector3d& point);
 
 // normalized[k] (x/z, y/z of the undistorted ray) sees points[k]. Needs >= 4
@@ -60,6 +59,6 @@ AbsolutePoseRansacResult EstimateAbsolutePose(const AbsolutePoseRansacOptions& o
 // when > 0) on the normalised reprojection error of the correspondences with
 // mask[k] set; returns false when fewer than 4 are set.
 bool RefineAbsolutePose(const std::vector<Eigen::Vector2d>& normalized, const std::vector<Eigen::Vector3d>& points,
-                        const std::vector<char>& mask, int num_iterations, double loss_scale, AbsolutePose* pose);
+                        const std::vector<char>& mask, int num_iterations, double loss_scale, Rigid3d* pose);
 
 }  // namespace salientgs

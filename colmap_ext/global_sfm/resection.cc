@@ -144,9 +144,10 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
         if (fit.inliers[k] && error < options.max_observation_error) by_error.emplace_back(error, k);
       }
       std::sort(by_error.begin(), by_error.end());
-      image.rotation = fit.pose.rotation;
-      image.center = -fit.pose.rotation.transpose() * fit.pose.translation;
+      image.rotation = fit.pose.rotation.toRotationMatrix();
+      image.center = fit.pose.Center();
       Image out = ModelImage(image, camera_id);
+      out.cam_from_world = fit.pose;  // the fit itself, not its round trip through the graph's (R, centre)
       std::map<point3D_t, char> point_used;
       std::vector<std::pair<point2D_t, point3D_t>> observations;
       for (const auto& [error, k] : by_error) {
@@ -162,7 +163,7 @@ void RegisterLeftOverImages(const ResectionOptions& options, ViewGraph* graph_pt
         if (point.error >= 0) {  // keep the mean reprojection error current (BA may be skipped)
           const Eigen::Vector2d xy = image.keypoints[keypoint_idx];
           const std::optional<Eigen::Vector2d> projected =
-              camera.ProjectPoint(fit.pose.rotation * point.xyz + fit.pose.translation);
+              camera.ProjectPoint(fit.pose * point.xyz);
           if (projected) {
             const double n = static_cast<double>(point.track.size());
             point.error = (point.error * n + (*projected - xy).norm()) / (n + 1);

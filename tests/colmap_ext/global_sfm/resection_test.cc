@@ -15,51 +15,53 @@
 #include "colmap_ext/global_sfm/geometry.h"
 #include "colmap_ext/global_sfm/pose_evaluation.h"
 #include "colmap_ext/io/database.h"
+#include "colmap_ext/io/rigid3.h"
 #include "colmap_ext/synthetic/synthetic_database.h"
 #include "tests/testing/testing.h"
 
 namespace salientgs {
 namespace {
 
-AbsolutePose RandomPose(std::mt19937* rng) {
+Rigid3d RandomPose(std::mt19937* rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  AbsolutePose pose;
-  pose.rotation = RotationExp(Eigen::Vector3d(normal(*rng), normal(*rng), normal(*rng)));
+  Rigid3d pose;
+  const Eigen::Vector3d w(normal(*rng), normal(*rng), normal(*rng));
+  pose.rotation = Eigen::Quaterniond(RotationExp(w)).normalized();
   pose.translation = Eigen::Vector3d(normal(*rng), normal(*rng), 6.0 + normal(*rng));
   return pose;
 }
 
 // A point in front of the camera, in world coordinates.
-Eigen::Vector3d PointSeenBy(const AbsolutePose& pose, std::mt19937* rng) {
+Eigen::Vector3d PointSeenBy(const Rigid3d& pose, std::mt19937* rng) {
   std::uniform_real_distribution<double> xy(-0.6, 0.6), depth(3.0, 9.0);
   const double z = depth(*rng);
   const Eigen::Vector3d in_camera(xy(*rng) * z, xy(*rng) * z, z);
-  return pose.rotation.transpose() * (in_camera - pose.translation);
+  return pose.Inverse() * in_camera;
 }
 
-double RotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return RotationAngle(a * b.transpose()) * 180.0 / M_PI;
+double RotationErrorDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return RotationAngle(a.toRotationMatrix() * b.toRotationMatrix().transpose()) * 180.0 / M_PI;
 }
 
 TEST(SolveP3P, OneSolutionIsTheTruePose) {
   std::mt19937 rng(1);
   for (int trial = 0; trial < 200; ++trial) {
-    const AbsolutePose truth = RandomPose(&rng);
+    const Rigid3d truth = RandomPose(&rng);
     std::array<Eigen::Vector3d, 3> points, bearings;
     for (int k = 0; k < 3; ++k) {
       points[k] = PointSeenBy(truth, &rng);
-      bearings[k] = (truth.rotation * points[k] + truth.translation).normalized();
+      bearings[k] = (truth * points[k]).normalized();
     }
-    const std::vector<AbsolutePose> poses = SolveP3P(bearings, points);
+    const std::vector<Rigid3d> poses = SolveP3P(bearings, points);
     ASSERT_FALSE(poses.empty()) << "trial " << trial;
     ASSERT_LE(poses.size(), 4u);
     double best = 1e9;
-    for (const AbsolutePose& pose : poses) {
+    for (const Rigid3d& pose : poses) {
       best = std::min(best, RotationErrorDeg(pose.rotation, truth.rotation) +
                                 (pose.translation - truth.translation).norm());
       // Every solution puts the three points on their rays.
       for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d x = pose.rotation * points[k] + pose.translation;
+        const Eigen::Vector3d x = pose * points[k];
         EXPECT_GT(x.z(), 0);
         EXPECT_NEAR(x.normalized().dot(bearings[k]), 1.0, 1e-8);
       }
@@ -80,7 +82,7 @@ TEST(EstimateAbsolutePose, FindsThePoseAmongOutliers) {
   std::mt19937 rng(2);
   const double focal = 800.0;
   for (int trial = 0; trial < 5; ++trial) {
-    const AbsolutePose truth = RandomPose(&rng);
+    const Rigid3d truth = RandomPose(&rng);
     std::normal_distribution<double> noise(0.0, 0.5 / focal);
     std::uniform_real_distribution<double> anywhere(-0.6, 0.6);
     std::vector<Eigen::Vector2d> normalized;
@@ -88,7 +90,7 @@ TEST(EstimateAbsolutePose, FindsThePoseAmongOutliers) {
     std::vector<char> is_inlier;
     for (int k = 0; k < 200; ++k) {
       points.push_back(PointSeenBy(truth, &rng));
-      const Eigen::Vector3d x = truth.rotation * points.back() + truth.translation;
+      const Eigen::Vector3d x = truth * points.back();
       const bool outlier = k % 2 == 1;  // half of them
       normalized.push_back(outlier ? Eigen::Vector2d(anywhere(rng), anywhere(rng))
                                    : Eigen::Vector2d(x.head<2>() / x.z() + Eigen::Vector2d(noise(rng), noise(rng))));
@@ -113,13 +115,13 @@ TEST(EstimateAbsolutePose, ManyCorrespondencesAtALowInlierRatio) {
   // 3000 correspondences, 12 % right: the first hypotheses have a handful of
   // inliers, whose trial count overflows an int; it must still search on.
   std::mt19937 rng(4);
-  const AbsolutePose truth = RandomPose(&rng);
+  const Rigid3d truth = RandomPose(&rng);
   std::uniform_real_distribution<double> anywhere(-0.6, 0.6);
   std::vector<Eigen::Vector2d> normalized;
   std::vector<Eigen::Vector3d> points;
   for (int k = 0; k < 3000; ++k) {
     points.push_back(PointSeenBy(truth, &rng));
-    const Eigen::Vector3d x = truth.rotation * points.back() + truth.translation;
+    const Eigen::Vector3d x = truth * points.back();
     normalized.push_back(k % 25 < 3 ? Eigen::Vector2d(x.head<2>() / x.z()) : Eigen::Vector2d(anywhere(rng), anywhere(rng)));
   }
   AbsolutePoseRansacOptions options;
@@ -142,7 +144,7 @@ TEST(EstimateAbsolutePose, TooFewCorrespondencesFail) {
 struct ResectionScene {
   ViewGraph graph;
   Reconstruction model;
-  std::vector<AbsolutePose> truth;
+  std::vector<Rigid3d> truth;  // cam_from_world
 };
 
 // Each image lists its keypoints in its own (shuffled) order. Pairs for which
@@ -170,8 +172,8 @@ ResectionScene MakeScene(const std::vector<int>& left_out, double wrong_match_fr
   std::vector<std::vector<int>> keypoint_of(num_images, std::vector<int>(num_points, -1));
   for (int i = 0; i < num_images; ++i) {
     const double angle = (i - 2.5) * 0.2;
-    AbsolutePose pose;
-    pose.rotation = RotationExp(Eigen::Vector3d(0, angle, 0));
+    Rigid3d pose;
+    pose.rotation = Eigen::Quaterniond(RotationExp(Eigen::Vector3d(0, angle, 0))).normalized();
     pose.translation = Eigen::Vector3d(0, 0, 6.0);  // centre at -R^T t: on a circle of radius 6
     scene.truth.push_back(pose);
     SfmImage image;
@@ -180,13 +182,13 @@ ResectionScene MakeScene(const std::vector<int>& left_out, double wrong_match_fr
     image.group = 0;
     const bool is_left_out = std::find(left_out.begin(), left_out.end(), i) != left_out.end();
     image.registered = !is_left_out;
-    image.rotation = pose.rotation;
-    image.center = -pose.rotation.transpose() * pose.translation;
+    image.rotation = pose.rotation.toRotationMatrix();
+    image.center = pose.Center();
     std::vector<int> order(num_points);
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
     for (int p : order) {
-      const Eigen::Vector3d x = pose.rotation * points[p] + pose.translation;
+      const Eigen::Vector3d x = pose * points[p];
       const Eigen::Vector2d xy = 600.0 * x.head<2>() / x.z() + Eigen::Vector2d(400, 300);
       keypoint_of[i][p] = static_cast<int>(image.keypoints.size());
       image.keypoints.push_back(xy + Eigen::Vector2d(noise(rng), noise(rng)));
@@ -216,7 +218,7 @@ ResectionScene MakeScene(const std::vector<int>& left_out, double wrong_match_fr
     image.image_id = i + 1;
     image.name = scene.graph.images[i].name;
     image.camera_id = 1;
-    image.cam_from_world = Rigid3d(Eigen::Quaterniond(scene.truth[i].rotation), scene.truth[i].translation);
+    image.cam_from_world = scene.truth[i];
     for (const Eigen::Vector2d& xy : scene.graph.images[i].keypoints) image.points2D.push_back({xy});
     scene.model.AddImage(image);
   }
@@ -240,7 +242,7 @@ TEST(RegisterLeftOverImages, RegistersTheLeftOutImageAccurately) {
   ASSERT_TRUE(scene.model.ExistsImage(4));
   scene.model.Verify();
   const Image& image = scene.model.GetImage(4);
-  EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[3].rotation), 0.1);
+  EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation, scene.truth[3].rotation), 0.1);
   EXPECT_LT((image.cam_from_world.translation - scene.truth[3].translation).norm(), 0.01);
   // Each of the 300 points gets one observation (the right keypoint: wrong
   // matches are outliers or lose to the right one).
@@ -248,8 +250,7 @@ TEST(RegisterLeftOverImages, RegistersTheLeftOutImageAccurately) {
   EXPECT_LE(summary.num_observations_added, 300u);
   EXPECT_EQ(image.NumPoints3D(), summary.num_observations_added);
   EXPECT_TRUE(scene.graph.images[3].registered);
-  EXPECT_NEAR((scene.graph.images[3].center - (-scene.truth[3].rotation.transpose() * scene.truth[3].translation)).norm(),
-              0.0, 0.01);
+  EXPECT_NEAR((scene.graph.images[3].center - scene.truth[3].Center()).norm(), 0.0, 0.01);
 }
 
 TEST(RegisterLeftOverImages, NeedsEnoughInliers) {
@@ -275,7 +276,7 @@ TEST(RegisterLeftOverImages, AcceptsOnlyPosesWithEnoughInlierRatio) {
     EXPECT_EQ(summary.num_registered, min_ratio < 0.25 ? 1 : 0) << "min_inlier_ratio " << min_ratio;
     if (summary.num_registered == 1) {
       const Image& image = scene.model.GetImage(4);
-      EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[3].rotation), 0.1);
+      EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation, scene.truth[3].rotation), 0.1);
       scene.model.Verify();
     }
   }
@@ -292,7 +293,7 @@ TEST(RegisterLeftOverImages, ImagesReachableOnlyThroughAResectedImageFollow) {
   scene.model.Verify();
   for (const int i : {3, 5}) {
     const Image& image = scene.model.GetImage(i + 1);
-    EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation.toRotationMatrix(), scene.truth[i].rotation), 0.1);
+    EXPECT_LT(RotationErrorDeg(image.cam_from_world.rotation, scene.truth[i].rotation), 0.1);
   }
   ResectionOptions one_round;
   one_round.max_num_rounds = 1;
