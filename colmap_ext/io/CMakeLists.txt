@@ -4,3 +4,5 @@ salientgs_add_library(colmap_ext_io
        model_io.cc model_io_binary.cc model_io_text.cc
        database.cc database_schema.cc database_statement.cc database_features.cc
   PUBLIC_LINK colmap_ext_util Eigen3::Eigen SQLite::SQLite3)
+# Held to its links: its includes and a program linked with them alone (cmake/SalientgsHelpers.cmake).
+salientgs_check_layer(colmap_ext_io .)

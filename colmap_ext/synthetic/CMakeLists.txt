@@ -6,3 +6,5 @@ salientgs_add_library(colmap_ext_synthetic
        procedural_texture.cc scene_geometry.cc ray_renderer.cc
        synthetic_scene.cc synthetic_scene_writer.cc
   PUBLIC_LINK colmap_ext_io colmap_ext_util Eigen3::Eigen OpenMP::OpenMP_CXX)
+# Held to its links: its includes and a program linked with them alone (cmake/SalientgsHelpers.cmake).
+salientgs_check_layer(colmap_ext_synthetic .)
