@@ -261,7 +261,7 @@ int RunFirstOrderMapperCommand(const FirstOrderMapperCommandOptions& command) {
                 << summary.num_images << " images (component of " << m.num_component_images << "), "
                 << m.num_points << " points" << std::endl;
     }
-    if (summary.positioned_from_points && !command.mapper.position_from_points) {
+    if (!summary.replaced_model_suspect_reasons.empty()) {
       std::cout << "The camera centres come from the tracks' camera-to-point rays: the model from the pairs' "
                    "directions was suspect ("
                 << summary.replaced_model_suspect_reasons.front() << ")" << std::endl;

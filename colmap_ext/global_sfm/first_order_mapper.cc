@@ -824,7 +824,6 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
       if (better) {
         std::vector<std::string> replaced_reasons = std::move(s.suspect_reasons);
         s = std::move(points_summary);
-        s.positioned_from_points = true;
         s.replaced_model_suspect_reasons = std::move(replaced_reasons);
         models = std::move(points_models);
       }

@@ -173,9 +173,8 @@ struct FirstOrderMapperSummary {
   double total_seconds = 0;
   std::vector<CameraGroupSummary> camera_groups;  // of the last pass
   int num_intrinsics_passes = 0;
-  // The models come from the mapping with position_from_points that followed a suspect one,
-  // whose reasons these are (position_from_points_when_suspect).
-  bool positioned_from_points = false;
+  // Not empty when the models come from the mapping with position_from_points that followed
+  // a suspect one: that model's reasons (position_from_points_when_suspect).
   std::vector<std::string> replaced_model_suspect_reasons;
   // Largest model: verified pairs with both images in it, and of them those
   // whose relative rotation is more than suspect_pair_rotation_error off the final poses.
