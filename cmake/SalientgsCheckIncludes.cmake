@@ -12,18 +12,25 @@ if(NOT RULES)
 endif()
 include(${RULES})
 
-# The library that owns a header, by its path from the repository root; empty for
-# headers that are not ours (system and third-party headers use <...> anyway).
+# The library that owns a header, by its path from the repository root: the one the
+# header map names (salientgs_own_headers), else its folder's library; empty for
+# headers that are not ours (system and third-party headers use <...> anyway). In a
+# folder of several libraries the folder's name is their umbrella target, which no
+# library of the folder links: a header its library does not claim fails every check.
 function(_salientgs_header_owner header out)
   set(owner "")
-  if(header MATCHES "^gs_trainer/([a-z_]+)/")
+  if(DEFINED "OWNER_${header}")
+    set(owner ${OWNER_${header}})
+  elseif(header MATCHES "^gs_trainer/([a-z_]+)/")
     set(owner gs_trainer_${CMAKE_MATCH_1})
-  elseif(header STREQUAL "colmap_ext/util/logging.h")
-    set(owner salientgs_base)
   elseif(header MATCHES "^colmap_ext/([a-z_]+)/")
     set(owner colmap_ext_${CMAKE_MATCH_1})
+  elseif(header MATCHES "^cuda/(raster|loss|optim|mcmc|sfm)/")
+    set(owner gs_cuda_${CMAKE_MATCH_1})
   elseif(header MATCHES "^cuda/")
-    set(owner gs_cuda_common)  # cuda/include compiles without nvcc; every kernel library links gs_cuda_common
+    # cuda/common, and the cuda/include headers of kernel families this build leaves out
+    # (no nvcc): only their callers' sources, which such a build skips, include them.
+    set(owner gs_cuda_common)
   elseif(header MATCHES "^(tests|python_bindings_off)/")
     set(owner salientgs_${CMAKE_MATCH_1})
   endif()

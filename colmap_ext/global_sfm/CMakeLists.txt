@@ -2,7 +2,8 @@
 # umbrella target colmap_ext_global_sfm that the front-end links.
 salientgs_add_library(colmap_ext_global_sfm_geometry
   SRCS geometry.cc view_graph.cc
-  PUBLIC_LINK Eigen3::Eigen OpenMP::OpenMP_CXX colmap_ext_util)
+  HEADERS graph_utils.h
+  PUBLIC_LINK Eigen3::Eigen OpenMP::OpenMP_CXX colmap_ext_io colmap_ext_util)
 salientgs_add_library(colmap_ext_global_sfm_view_graph
   SRCS view_graph_io.cc
   PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
@@ -19,9 +20,11 @@ salientgs_add_library(colmap_ext_global_sfm_tracks
 # throwing stub without CUDA).
 salientgs_add_library(colmap_ext_global_sfm_reductions
   SRCS pair_reductions.cc
+  HEADERS sfm_device.h
   PUBLIC_LINK colmap_ext_global_sfm_geometry gs_cuda_sfm gs_cuda_common)
 salientgs_add_library(colmap_ext_global_sfm_translation
   SRCS relative_translation.cc translation_averaging.cc global_positioning.cc
+  HEADERS bata_cost.h
   PUBLIC_LINK colmap_ext_global_sfm_reductions colmap_ext_global_sfm_tracks Ceres::ceres)
 salientgs_add_library(colmap_ext_global_sfm_epipolar
   SRCS epipolar_adjustment.cc
@@ -35,7 +38,9 @@ salientgs_add_library(colmap_ext_global_sfm_resection
   PUBLIC_LINK colmap_ext_global_sfm_triangulation)
 salientgs_add_library(colmap_ext_global_sfm_bundle
   SRCS bundle_adjustment.cc
+  HEADERS reprojection_cost.h
   PUBLIC_LINK colmap_ext_io colmap_ext_util Ceres::ceres OpenMP::OpenMP_CXX)
+# Pose accuracy of a model against a ground truth: the front-end's `colmap evaluate_poses`.
 salientgs_add_library(colmap_ext_global_sfm_evaluation
   SRCS pose_evaluation.cc
   PUBLIC_LINK colmap_ext_global_sfm_geometry colmap_ext_io)
@@ -46,4 +51,8 @@ salientgs_add_library(colmap_ext_global_sfm
               colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_resection colmap_ext_global_sfm_bundle
               colmap_ext_global_sfm_evaluation)
 
-# Pose accuracy of a model against a ground truth: the front-end's `colmap evaluate_poses`.
+foreach(part geometry view_graph intrinsics rotation tracks reductions translation epipolar triangulation
+             resection bundle evaluation)
+  salientgs_check_layer(colmap_ext_global_sfm_${part})
+endforeach()
+salientgs_check_layer(colmap_ext_global_sfm)

@@ -15,15 +15,7 @@ salientgs_add_test(NAME gs_trainer/pose_refinement_test SRCS pose_refinement_tes
   LINK gs_trainer colmap_ext_synthetic TIMEOUT 600)
 add_subdirectory(fuzz)
 
-# The include half of the layer check (cmake/SalientgsCheckIncludes.cmake) refuses a render
-# file that includes a strategy header, and says which.
-set(layer_fixture_rules ${CMAKE_CURRENT_BINARY_DIR}/layer_fixture_rules.cmake)
-file(CONFIGURE OUTPUT ${layer_fixture_rules} CONTENT
-  "set(LAYER gs_trainer_render)
-set(ALLOWED \"gs_trainer_render;salientgs_base;gs_cuda_common\")
-set(FILES \"${CMAKE_CURRENT_SOURCE_DIR}/layer_fixture/render_includes_strategy.h\")
-" @ONLY)
-add_test(NAME gs_trainer/layer_check_refuses_wrong_way_include
-  COMMAND ${CMAKE_COMMAND} -DRULES=${layer_fixture_rules} -P ${SALIENTGS_CHECK_INCLUDES_SCRIPT})
-set_tests_properties(gs_trainer/layer_check_refuses_wrong_way_include PROPERTIES
-  PASS_REGULAR_EXPRESSION "render_includes_strategy.h: #include \"gs_trainer/strategy/mcmc_strategy.h\" \\(gs_trainer_strategy")
+# A render file that includes a strategy header is refused, and named.
+salientgs_add_layer_refusal_test(gs_trainer/layer_check_refuses_wrong_way_include gs_trainer_render
+  layer_fixture/render_includes_strategy.h
+  "render_includes_strategy.h: #include \"gs_trainer/strategy/mcmc_strategy.h\" \\(gs_trainer_strategy")

@@ -41,3 +41,8 @@ set_target_properties(bundle_adjustment_driver PROPERTIES RUNTIME_OUTPUT_DIRECTO
 target_link_libraries(bundle_adjustment_driver PRIVATE colmap_ext_global_sfm)
 salientgs_add_test(NAME global_sfm/relative_pose_test SRCS relative_pose_test.cc
   LINK colmap_ext_global_sfm_intrinsics colmap_ext_global_sfm_geometry TIMEOUT 60)
+
+# In a folder of several libraries, each is held to its own links.
+salientgs_add_layer_refusal_test(global_sfm/layer_check_refuses_wrong_way_include colmap_ext_global_sfm_rotation
+  layer_fixture/rotation_includes_bundle.h
+  "rotation_includes_bundle.h: #include \"colmap_ext/global_sfm/bundle_adjustment.h\" \\(colmap_ext_global_sfm_bundle, which colmap_ext_global_sfm_rotation")
