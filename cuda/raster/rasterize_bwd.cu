@@ -6,6 +6,7 @@
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/rasterize.h"
+#include "cuda/raster/composite.cuh"
 
 namespace salientgs {
 namespace cuda {
@@ -78,7 +79,7 @@ __global__ void __launch_bounds__(kTileThreads)
       if (valid) {
         const float4 co = s_conic_opacity[j];
         const float dx = s_mean[j].x - pfx, dy = s_mean[j].y - pfy;
-        const float sigma = 0.5f * (co.x * dx * dx + co.z * dy * dy) + co.y * dx * dy;
+        const float sigma = ConicSigma(co, dx, dy);
         const float vis = __expf(-sigma);
         const float raw_alpha = co.w * vis;
         const float alpha = fminf(kAlphaMax, raw_alpha);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Error attribution for importance-guided MCMC: the forward compositing loop of rasterize_fwd.cu
-// again, adding per composited Gaussian w times the pixel's phi_hi / phi_lo and w itself, with
+// Error attribution for importance-guided MCMC: the forward pass's compositing walk
+// (composite.cuh), adding per composited Gaussian w times the pixel's phi_hi / phi_lo and w itself, with
 // w = 1 per hit or its blend weight T * alpha. The CPU twin is gs_trainer/render/cpu/importance.h.
 // Runs for K views every few hundred iterations, so it re-walks the lists rather than burdening
 // the training forward pass; per-Gaussian sums are warp-reduced before one atomic per value.
@@ -8,6 +8,7 @@
 #include "cuda/common/warp_reduce.cuh"
 #include "cuda/include/gs_cuda/raster_config.h"
 #include "cuda/include/gs_cuda/rasterize.h"
+#include "cuda/raster/composite.cuh"
 
 namespace salientgs {
 namespace cuda {
@@ -24,54 +25,23 @@ __global__ void __launch_bounds__(kTileThreads)
                                const float* __restrict__ phi_lo,      // [H, W]
                                float* __restrict__ sums) {            // [N, 3] added: (w phi_hi, w phi_lo, w)
   const int tile = blockIdx.y * grid_x + blockIdx.x;
-  const int tid = threadIdx.y * kTileSize + threadIdx.x;
   const int px = blockIdx.x * kTileSize + threadIdx.x;
   const int py = blockIdx.y * kTileSize + threadIdx.y;
   const bool inside = px < width && py < height;
-  const float pfx = px + 0.5f, pfy = py + 0.5f;
   const int start = tile_ranges[2 * tile], end = tile_ranges[2 * tile + 1];
   const float hi = inside ? phi_hi[py * width + px] : 0.f;
   const float lo = inside ? phi_lo[py * width + px] : 0.f;
 
   __shared__ int s_id[kTileThreads];
-  __shared__ float2 s_mean[kTileThreads];
-  __shared__ float4 s_conic_opacity[kTileThreads];
-
-  float t = 1.f;
-  bool done = !inside;
-  for (int batch = start; batch < end; batch += kTileThreads) {
-    if (__syncthreads_count(done) == kTileThreads) break;
-    const int idx = batch + tid;
-    if (idx < end) {
-      const int g = gaussian_ids[idx];
-      s_id[tid] = g;
-      s_mean[tid] = make_float2(means2d[2 * g], means2d[2 * g + 1]);
-      s_conic_opacity[tid] = make_float4(conics[3 * g], conics[3 * g + 1], conics[3 * g + 2], opacities[g]);
-    }
-    __syncthreads();
-    const int count = min(kTileThreads, end - batch);
-    // Every lane walks the whole batch (finished pixels add 0) so the warp sums stay converged.
-    for (int j = 0; j < count; ++j) {
-      float w = 0.f;
-      if (!done) {
-        const float4 co = s_conic_opacity[j];
-        const float dx = s_mean[j].x - pfx, dy = s_mean[j].y - pfy;
-        const float sigma = 0.5f * (co.x * dx * dx + co.z * dy * dy) + co.y * dx * dy;
-        const float alpha = sigma < 0.f ? 0.f : fminf(kAlphaMax, co.w * __expf(-sigma));
-        if (alpha >= kAlphaMin) {
-          const float t_next = t * (1.f - alpha);
-          if (t_next < kTransmittanceMin) {
-            done = true;  // as the forward pass: this Gaussian is not composited
-          } else {
-            w = blend_weight ? alpha * t : 1.f;
-            t = t_next;
-          }
-        }
-      }
-      float vals[3] = {w * hi, w * lo, w};
-      WarpSumAtomicAdd<3>(vals, sums + 3 * s_id[j]);
-    }
-  }
+  // Lanes stay converged (finished pixels add 0) so that the warp sums are whole.
+  CompositeTile</*kLanesStayConverged=*/true>(
+      start, end, px + 0.5f, py + 0.5f, inside, gaussian_ids, means2d, conics, opacities,
+      [&](int slot, int g) { s_id[slot] = g; },
+      [&](int slot, int /*index*/, float alpha, float t_front) {
+        const float w = alpha > 0.f ? (blend_weight ? alpha * t_front : 1.f) : 0.f;
+        float vals[3] = {w * hi, w * lo, w};
+        WarpSumAtomicAdd<3>(vals, sums + 3 * s_id[slot]);
+      });
 }
 
 }  // namespace

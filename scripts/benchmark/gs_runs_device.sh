@@ -8,7 +8,8 @@
 # Runs file lines:  NAME|IMAGES (relative to the bundle's data/)|MODEL (same)|TIMEOUT_S|FLAGS...
 # Usage (device tool, .device_bundle carried):
 #   [PARALLEL=N] scripts/benchmark/gs_runs_device.sh RUNS_FILE [SKIP_TESTS=0|1] [DEADLINE_S=560]
-# A run's guard is its own limit or the time left before DEADLINE_S (the device tool stops a call
+# COLMAP_BIN (default: the bundle's colmap) trains with another build, e.g. to time two builds
+# of the kernels on one machine. A run's guard is its own limit or the time left before DEADLINE_S (the device tool stops a call
 # at 600 s), whichever is less; a run with less than MIN_RUN_S (150) left is skipped and listed. PARALLEL (default 1) runs that
 # many trainings at once on the one GPU (small scenes leave most of it idle); their timings are
 # then not those of a lone run.
@@ -43,7 +44,7 @@ run_one() {
   local t0 t1 rc
   t0=$(date +%s.%N)
   # shellcheck disable=SC2086
-  timeout "$limit" colmap gs_train --image_path "$bundle/data/$images" --input_path "$bundle/data/$model" \
+  timeout "$limit" "${COLMAP_BIN:-colmap}" gs_train --image_path "$bundle/data/$images" --input_path "$bundle/data/$model" \
     --output_path "$dst" --GsTrain.device cuda --GsTrain.checkpoint_every 0 --GsTrain.save_renders 0 \
     $flags >"$dst.log" 2>&1
   rc=$?

@@ -1,7 +1,7 @@
 // CPU reference of the importance-score accumulation
 // (gs_trainer/strategy/importance_scores.h): after RenderForward of a view,
-// walk every pixel's front-to-back list exactly as the forward compositing does
-// and add, for each Gaussian the pixel composites, w times the pixel's
+// walk every pixel's front-to-back list through the forward pass's compositing
+// loop (CompositePixel, rasterize.h) and add, for each Gaussian the pixel composites, w times the pixel's
 // phi_hi / phi_lo, and w itself; w = 1 (a hit) or its blend weight T * alpha.
 // The GPU twin (cuda/raster/rasterize_importance.cu) walks the same lists.
 // Per-thread buffers reduced in thread order: deterministic for a thread count.
@@ -41,34 +41,17 @@ void AccumulateImportance(const RenderState<T>& st, const float* phi_hi, const f
     for (int tile = 0; tile < num_tiles; ++tile) {
       const std::vector<int32_t>& list = st.tile_lists[tile];  // depth-sorted by RenderForward
       PackTile(st.projected, list, &splats);
-      const int tx = tile % st.grid_x, ty = tile / st.grid_x;
-      for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
-        for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
-          const size_t pix = static_cast<size_t>(row) * W + col;
-          const T px = T(col) + T(0.5), py = T(row) + T(0.5);
-          const double hi = phi_hi[pix], lo = phi_lo[pix];
-          T Tr = T(1);
-          for (size_t j = 0; j < list.size(); ++j) {
-            const Splat<T>& g = splats[j];
-            const T dx = g.u - px, dy = g.v - py;
-            const T sigma = T(0.5) * (g.a * dx * dx + g.c * dy * dy) + g.b * dx * dy;
-            if (sigma < T(0) || sigma > g.sigma_cut) continue;
-            T alpha = g.opacity * std::exp(-sigma);
-            if (!st.settings.smooth) {
-              alpha = std::min(T(kAlphaMax), alpha);
-              if (alpha < T(kAlphaMin)) continue;
-            }
-            const T T_next = Tr * (T(1) - alpha);
-            if (!st.settings.smooth && T_next < T(kTransmittanceMin)) break;
-            const double w = blend_weight ? static_cast<double>(alpha * Tr) : 1.0;
-            const size_t i = static_cast<size_t>(list[j]);
-            a[3 * i] += w * hi;
-            a[3 * i + 1] += w * lo;
-            a[3 * i + 2] += w;
-            Tr = T_next;
-          }
-        }
-      }
+      ForEachTilePixel(tile, st.grid_x, W, H, [&](int row, int col) {
+        const size_t pix = static_cast<size_t>(row) * W + col;
+        const double hi = phi_hi[pix], lo = phi_lo[pix];
+        CompositePixel(splats, T(col) + T(0.5), T(row) + T(0.5), st.settings.smooth, [&](size_t j, T alpha, T Tr) {
+          const double w = blend_weight ? static_cast<double>(alpha * Tr) : 1.0;
+          const size_t i = static_cast<size_t>(list[j]);
+          a[3 * i] += w * hi;
+          a[3 * i + 1] += w * lo;
+          a[3 * i + 2] += w;
+        });
+      });
     }
   }
   out->w_phi_hi.assign(n, 0.0);

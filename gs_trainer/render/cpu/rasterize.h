@@ -61,6 +61,59 @@ void TileRect(const ProjectedGaussian<T>& g, int grid_x, int grid_y, int* x0, in
   *y1 = clampi(std::floor((v + g.radius_y + kTileSize - 1) / kTileSize), grid_y);
 }
 
+// Calls fn(row, col) for each pixel of a tile, row by row.
+template <typename Fn>
+void ForEachTilePixel(int tile, int grid_x, int width, int height, Fn&& fn) {
+  const int tx = tile % grid_x, ty = tile / grid_x;
+  for (int row = ty * kTileSize; row < std::min(height, (ty + 1) * kTileSize); ++row) {
+    for (int col = tx * kTileSize; col < std::min(width, (tx + 1) * kTileSize); ++col) fn(row, col);
+  }
+}
+
+// One splat at one pixel centre: the offset from the pixel to the splat's centre, the
+// Gaussian's value there and the alpha it composites (clamped unless smooth).
+template <typename T>
+struct SplatSample {
+  T dx, dy, gaussian, raw_alpha, alpha;
+};
+
+// False when the splat adds nothing to the pixel: behind the conic's support, or (not
+// smooth) under the alpha threshold.
+template <typename T>
+bool SampleSplat(const Splat<T>& g, T px, T py, bool smooth, SplatSample<T>* s) {
+  s->dx = g.u - px;
+  s->dy = g.v - py;
+  const T sigma = T(0.5) * (g.a * s->dx * s->dx + g.c * s->dy * s->dy) + g.b * s->dx * s->dy;
+  // Beyond sigma_cut alpha < 1/255 for sure: skipped below anyway, without the exp.
+  if (sigma < T(0) || sigma > g.sigma_cut) return false;
+  s->gaussian = std::exp(-sigma);
+  s->raw_alpha = g.opacity * s->gaussian;
+  s->alpha = s->raw_alpha;
+  if (!smooth) {
+    s->alpha = std::min(T(kAlphaMax), s->raw_alpha);
+    if (s->alpha < T(kAlphaMin)) return false;
+  }
+  return true;
+}
+
+// The front-to-back compositing of one pixel (pixel centre px, py) over its tile's
+// depth-sorted splats (§4): composite(j, alpha, Tr) receives each splat the pixel
+// composites, with Tr the transmittance in front of it; returns the transmittance left.
+// The forward pass and the importance accumulation (importance.h) both walk it.
+template <typename T, typename Composite>
+T CompositePixel(const std::vector<Splat<T>>& splats, T px, T py, bool smooth, Composite&& composite) {
+  T Tr = T(1);
+  SplatSample<T> s;
+  for (size_t j = 0; j < splats.size(); ++j) {
+    if (!SampleSplat(splats[j], px, py, smooth, &s)) continue;
+    const T T_next = Tr * (T(1) - s.alpha);
+    if (!smooth && T_next < T(kTransmittanceMin)) break;
+    composite(j, s.alpha, Tr);
+    Tr = T_next;
+  }
+  return Tr;
+}
+
 template <typename T>
 void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree,
                    const std::array<T, 3>& background, const RasterSettings& settings,
@@ -107,37 +160,20 @@ void RenderForward(const ParamArrays<T>& p, const CameraT<T>& cam, int sh_degree
       return st->projected[a].depth < st->projected[b].depth;
     });
     PackTile(st->projected, list, &splats);
-    const int tx = tile % st->grid_x, ty = tile / st->grid_x;
-    for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
-      for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
-        const T px = T(col) + T(0.5), py = T(row) + T(0.5);
-        T Tr = T(1);
-        T C[3] = {T(0), T(0), T(0)};
-        int32_t contrib = 0;
-        for (size_t j = 0; j < list.size(); ++j) {
-          const Splat<T>& g = splats[j];
-          const T dx = g.u - px, dy = g.v - py;
-          const T sigma = T(0.5) * (g.a * dx * dx + g.c * dy * dy) + g.b * dx * dy;
-          // Beyond sigma_cut alpha < 1/255 for sure: skipped below anyway, without the exp.
-          if (sigma < T(0) || sigma > g.sigma_cut) continue;
-          T alpha = g.opacity * std::exp(-sigma);
-          if (!settings.smooth) {
-            alpha = std::min(T(kAlphaMax), alpha);
-            if (alpha < T(kAlphaMin)) continue;
-          }
-          const T T_next = Tr * (T(1) - alpha);
-          if (!settings.smooth && T_next < T(kTransmittanceMin)) break;
-          for (int ch = 0; ch < 3; ++ch) C[ch] += g.color[ch] * alpha * Tr;
-          Tr = T_next;
-          contrib = static_cast<int32_t>(j + 1);
-        }
-        const size_t pix = static_cast<size_t>(row) * W + col;
-        st->final_T[pix] = Tr;
-        st->n_contrib[pix] = contrib;
-        st->alpha[pix] = T(1) - Tr;
-        for (int ch = 0; ch < 3; ++ch) st->rgb[pix * 3 + ch] = C[ch] + Tr * background[ch];
-      }
-    }
+    ForEachTilePixel(tile, st->grid_x, W, H, [&](int row, int col) {
+      T C[3] = {T(0), T(0), T(0)};
+      int32_t contrib = 0;
+      const T Tr = CompositePixel(splats, T(col) + T(0.5), T(row) + T(0.5), settings.smooth,
+                                  [&](size_t j, T alpha, T T_front) {
+                                    for (int ch = 0; ch < 3; ++ch) C[ch] += splats[j].color[ch] * alpha * T_front;
+                                    contrib = static_cast<int32_t>(j + 1);
+                                  });
+      const size_t pix = static_cast<size_t>(row) * W + col;
+      st->final_T[pix] = Tr;
+      st->n_contrib[pix] = contrib;
+      st->alpha[pix] = T(1) - Tr;
+      for (int ch = 0; ch < 3; ++ch) st->rgb[pix * 3 + ch] = C[ch] + Tr * background[ch];
+    });
   }
   }  // omp parallel
 }
@@ -167,9 +203,7 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
     for (int tile = 0; tile < num_tiles; ++tile) {
       const std::vector<int32_t>& list = st.tile_lists[tile];
       PackTile(st.projected, list, &splats);
-      const int tx = tile % st.grid_x, ty = tile / st.grid_x;
-      for (int row = ty * kTileSize; row < std::min(H, (ty + 1) * kTileSize); ++row) {
-        for (int col = tx * kTileSize; col < std::min(W, (tx + 1) * kTileSize); ++col) {
+      ForEachTilePixel(tile, st.grid_x, W, H, [&](int row, int col) {
           const size_t pix = static_cast<size_t>(row) * W + col;
           const T px = T(col) + T(0.5), py = T(row) + T(0.5);
           const T T_final = st.final_T[pix];
@@ -181,16 +215,9 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
           for (int32_t j = st.n_contrib[pix] - 1; j >= 0; --j) {
             const int32_t gi = list[j];
             const Splat<T>& g = splats[j];
-            const T dx = g.u - px, dy = g.v - py;
-            const T sigma = T(0.5) * (g.a * dx * dx + g.c * dy * dy) + g.b * dx * dy;
-            if (sigma < T(0) || sigma > g.sigma_cut) continue;
-            const T G = std::exp(-sigma);
-            const T raw_alpha = g.opacity * G;
-            T alpha = raw_alpha;
-            if (!smooth) {
-              alpha = std::min(T(kAlphaMax), raw_alpha);
-              if (alpha < T(kAlphaMin)) continue;
-            }
+            SplatSample<T> s;
+            if (!SampleSplat(g, px, py, smooth, &s)) continue;
+            const T dx = s.dx, dy = s.dy, G = s.gaussian, raw_alpha = s.raw_alpha, alpha = s.alpha;
             const T one_minus = T(1) - alpha;
             Tr = Tr / one_minus;
             ProjectedGrad<T>& a = acc[gi];
@@ -211,8 +238,7 @@ void RenderBackward(const ParamArrays<T>& p, const CameraT<T>& cam, const Render
               a.opacity += G * v_alpha_g;
             }
           }
-        }
-      }
+      });
     }
   }
 
