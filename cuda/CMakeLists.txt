@@ -60,7 +60,7 @@ else()
   salientgs_add_library(gs_cuda_sfm
     SRCS sfm/sfm_stub.cc
     HEADERS ${GS_CUDA_SFM_HEADERS}
-    PUBLIC_LINK salientgs_base)
+    PUBLIC_LINK gs_cuda_common)
 endif()
 
 salientgs_check_layer(gs_cuda_common common)
