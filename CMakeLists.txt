@@ -16,6 +16,7 @@ set(SALIENTGS_CUDA AUTO CACHE STRING "Build the CUDA backend: ON, OFF or AUTO (w
 set_property(CACHE SALIENTGS_CUDA PROPERTY STRINGS ON OFF AUTO)
 set(SALIENTGS_CUDA_ARCHS 90 CACHE STRING "CUDA architectures to build for (CMAKE_CUDA_ARCHITECTURES syntax)")
 option(SALIENTGS_TESTS "Build the GoogleTest suites" ON)
+option(SALIENTGS_TEST_PCH "Build the tests with one precompiled header (GoogleTest, Eigen)" ON)
 option(SALIENTGS_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(SALIENTGS_PYTHON "Build the Python bindings (placeholder)" OFF)
 

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake git pkg-config ca-certificates
+  build-essential cmake ninja-build git pkg-config ca-certificates
   colmap
   libeigen3-dev libceres-dev libfaiss-dev
   libboost-graph-dev libboost-program-options-dev

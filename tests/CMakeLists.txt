@@ -4,6 +4,20 @@ target_link_libraries(salientgs_testing PUBLIC colmap_ext_controllers gs_cuda_co
 target_compile_definitions(salientgs_testing PRIVATE
   SALIENTGS_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SALIENTGS_BINARY_DIR_DEFAULT="${CMAKE_BINARY_DIR}")
 
+# One precompiled header for every test program (salientgs_add_test): GoogleTest, Eigen and the
+# standard headers most tests include, parsed once instead of once per test. A precompiled header
+# serves only compilations with its flags, so the host is a program (-fPIE, as the tests) with
+# OpenMP, which salientgs_add_test gives every test; a compilation it does not fit parses the
+# headers itself (-Winvalid-pch says so).
+if(SALIENTGS_TEST_PCH)
+  add_executable(salientgs_test_pch testing/precompiled_host.cc)
+  target_link_libraries(salientgs_test_pch PRIVATE GTest::gtest glog::glog Eigen3::Eigen OpenMP::OpenMP_CXX)
+  target_precompile_headers(salientgs_test_pch PRIVATE
+    <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
+    <algorithm> <cmath> <cstdint> <fstream> <map> <random> <set> <string> <vector>)
+  target_compile_options(salientgs_test_pch PRIVATE -Winvalid-pch)
+endif()
+
 # salientgs_add_layer_refusal_test(NAME LAYER FIXTURE EXPECT): the include half of LAYER's
 # layer check (cmake/SalientgsCheckIncludes.cmake), run with LAYER's own rules (its links and
 # the header map) on FIXTURE alone, a file of this folder that includes a header LAYER may not

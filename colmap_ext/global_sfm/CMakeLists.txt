@@ -1,4 +1,4 @@
-# The first-order global mapper (issue 4): one library per concern, and the
+# The first-order global mapper: one library per concern, and the
 # umbrella target colmap_ext_global_sfm that the front-end links.
 salientgs_add_library(colmap_ext_global_sfm_geometry
   SRCS geometry.cc view_graph.cc

@@ -1,6 +1,5 @@
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 
-#include <omp.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -20,8 +19,9 @@
 #include "colmap_ext/io/model_io.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
-#include "cuda/include/gs_cuda/device.h"
+#include "colmap_ext/util/omp_threads.h"
 #include "colmap_ext/util/timer.h"
+#include "cuda/include/gs_cuda/device.h"
 
 namespace salientgs {
 
@@ -789,12 +789,7 @@ std::vector<Reconstruction> RunFirstOrderMappingComponents(const std::string& da
   FirstOrderMapperSummary local;
   FirstOrderMapperSummary& s = summary ? *summary : local;
   s = FirstOrderMapperSummary();
-  // The thread count is the caller's again when the mapper returns (or throws).
-  struct OmpThreadsRestorer {
-    int saved = omp_get_max_threads();
-    ~OmpThreadsRestorer() { omp_set_num_threads(saved); }
-  } restore_threads;
-  if (options.num_threads > 0) omp_set_num_threads(options.num_threads);
+  const ScopedOmpThreads threads(options.num_threads);
   Timer total;
   std::vector<PairRotation> pair_rotations;
   std::vector<Reconstruction> models = MapWithIntrinsicsPasses(database_path, options, s, &pair_rotations);

@@ -141,8 +141,12 @@ Tracks BuildTracks(const TrackOptions& options, ViewGraph* graph, TrackSummary* 
   for (size_t a = 0; a < by_root.size();) {
     size_t b = a;
     while (b < by_root.size() && by_root[b].first == by_root[a].first) ++b;
-    bool conflict = false;
-    for (size_t k = a + 1; k < b; ++k) conflict |= image_of[by_root[k].second] == image_of[by_root[k - 1].second];
+    // A track with two keypoints of one image: its nodes sort by image, so they are neighbours.
+    const auto group_end = by_root.begin() + static_cast<std::ptrdiff_t>(b);
+    const bool conflict =
+        std::adjacent_find(by_root.begin() + static_cast<std::ptrdiff_t>(a), group_end,
+                           [&](const auto& x, const auto& y) { return image_of[x.second] == image_of[y.second]; }) !=
+        group_end;
     if (conflict) ++s.num_dropped_tracks;
     if (!conflict && static_cast<int>(b - a) >= options.min_track_size) {
       for (size_t k = a; k < b; ++k) {

@@ -3,12 +3,12 @@
 #include <faiss/IndexFlat.h>
 #include <faiss/IndexHNSW.h>
 #include <faiss/impl/FaissException.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <memory>
 
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/omp_threads.h"
 #include "colmap_ext/util/progress.h"
 
 namespace salientgs {
@@ -17,18 +17,6 @@ namespace {
 bool UseExact(int num_rows, const KnnSearchOptions& options) {
   return num_rows <= options.exact_search_max_images;
 }
-
-// Restores OpenMP's thread count when leaving a scope.
-class ScopedOmpThreads {
- public:
-  explicit ScopedOmpThreads(int threads) : saved_(omp_get_max_threads()) {
-    if (threads > 0) omp_set_num_threads(threads);
-  }
-  ~ScopedOmpThreads() { omp_set_num_threads(saved_); }
-
- private:
-  int saved_;
-};
 
 }  // namespace
 

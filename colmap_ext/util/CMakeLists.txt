@@ -5,8 +5,8 @@ salientgs_add_library(salientgs_base
   PUBLIC_LINK glog::glog)
 salientgs_add_library(colmap_ext_util
   SRCS bitmap.cc file.cc json.cc progress.cc string.cc subprocess.cc
-  HEADERS enum_names.h timer.h
-  PUBLIC_LINK salientgs_base Threads::Threads nlohmann_json::nlohmann_json
+  HEADERS enum_names.h omp_threads.h timer.h
+  PUBLIC_LINK salientgs_base Threads::Threads OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
   PRIVATE_LINK salientgs_stb)
 salientgs_check_layer(salientgs_base)
 salientgs_check_layer(colmap_ext_util)

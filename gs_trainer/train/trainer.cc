@@ -476,8 +476,13 @@ void GsTrainer::TrainUntil(int until, const std::string& checkpoint_path) {
       if (stats.reprojection_error > 0) status << ", reproj " << stats.reprojection_error << " px";
       status << "), " << backend_->Count() << " Gaussians";
       progress.Update(iteration_, status.str());
-      TrainingLogRow row{iteration_, stats.loss, stats.l1, stats.ssim, static_cast<int64_t>(backend_->Count()),
-                         train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds};
+      TrainingLogRow row;
+      row.iteration = iteration_;
+      row.loss = stats.loss;
+      row.l1 = stats.l1;
+      row.ssim = stats.ssim;
+      row.num_gaussians = static_cast<int64_t>(backend_->Count());
+      row.seconds = train_seconds_ + timer.ElapsedSeconds() - checkpoint_seconds;
       row.reprojection_error = stats.reprojection_error;
       if (const ImportanceDiagnostics* d = strategy_.sampler()->Diagnostics()) row.importance = *d;
       // Resumed before this run's first pass: the latest pass is the one logged before.

@@ -1,4 +1,4 @@
-// Importance/redundancy scores (issue 6) on hand-made error maps and
+// Importance/redundancy scores on hand-made error maps and
 // footprints against values computed by hand, and the CPU backend's
 // per-pixel blend-weight accumulation against the render it mirrors.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Importance-guided MCMC inside the CPU training loop (issue 6): the passes
+// Importance-guided MCMC inside the CPU training loop: the passes
 // run on schedule, their scores follow the population through relocation and
 // birth, the cap holds, and training still fits the tiny scene.
 #include <gtest/gtest.h>

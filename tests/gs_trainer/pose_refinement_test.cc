@@ -1,4 +1,4 @@
-// Joint pose refinement (issue 6): the se(3) tangent gradient and the BA term
+// Joint pose refinement: the se(3) tangent gradient and the BA term
 // against finite differences, the per-view Adam (fixed view, state round
 // trip), and pose recovery while training: poses of the ray-cast synthetic
 // scene perturbed by ~1 deg / 2 % of the scene scale must come back at least

@@ -1,5 +1,5 @@
 // End-to-end: synthetic COLMAP databases (colmap_ext/synthetic) -> mapper ->
-// model, checked against the ground truth (issue 4 acceptance criteria).
+// model, checked against the ground truth (the mapper's acceptance criteria).
 #include "colmap_ext/global_sfm/first_order_mapper.h"
 
 #include <gtest/gtest.h>
