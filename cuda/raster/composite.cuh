@@ -50,25 +50,31 @@ __device__ __forceinline__ float CompositeTile(int start, int end, float pfx, fl
     }
     __syncthreads();
     const int count = min(kTileThreads, end - batch);
-    for (int j = 0; j < count; ++j) {
-      if (!kLanesStayConverged && done) break;
+    for (int j = 0; j < count && (kLanesStayConverged || !done); ++j) {
       float alpha = 0.f;
       const float t_front = t;
       if (!done) {
         const float4 co = s_conic_opacity[j];
         const float sigma = ConicSigma(co, s_mean[j].x - pfx, s_mean[j].y - pfy);
-        const float a = sigma < 0.f ? 0.f : fminf(kAlphaMax, co.w * __expf(-sigma));
-        if (a >= kAlphaMin) {
-          const float t_next = t * (1.f - a);
-          if (t_next < kTransmittanceMin) {
-            done = true;  // this Gaussian is not composited, nor any behind it
-          } else {
-            alpha = a;
-            t = t_next;
+        // The negated tests keep what the forward pass always did with a NaN (go on, as the CPU).
+        if (!(sigma < 0.f)) {
+          const float a = fminf(kAlphaMax, co.w * __expf(-sigma));
+          if (!(a < kAlphaMin)) {
+            const float t_next = t * (1.f - a);
+            if (t_next < kTransmittanceMin) {
+              done = true;  // this Gaussian is not composited, nor any behind it
+              if constexpr (!kLanesStayConverged) break;
+            } else {
+              // Called here when lanes may part, so the forward pass pays nothing for sharing.
+              if constexpr (!kLanesStayConverged) composite(j, batch + j, a, t);
+              alpha = a;
+              t = t_next;
+            }
           }
         }
       }
-      if (kLanesStayConverged || alpha > 0.f) composite(j, batch + j, alpha, t_front);
+      // Called by every lane at one place, with alpha 0 where nothing was composited.
+      if constexpr (kLanesStayConverged) composite(j, batch + j, alpha, t_front);
     }
   }
   return t;
