@@ -42,7 +42,7 @@ timed() {
   python3 -c "print($EPOCHREALTIME - $t0)"
 }
 cpu_of() { python3 -c "import sys; u, s = open('$1.cpu').read().split()[-2:]; print(round(float(u) + float(s), 1))" 2>/dev/null || echo nan; }
-json_field() { sed -n "s/.*\"$2\": \([-0-9.e+naif]*\).*/\1/p" <<< "$1"; }
+json_field() { sed -n "s/.*\"$2\": *\([-0-9.e+naif]*\).*/\1/p" <<< "$1"; }
 
 record() {  # scene mapper images seconds cpu_seconds model_dir gt_dir
   local scene=$1 mapper=$2 images=$3 seconds=$4 cpu=$5 model=$6 gt=$7 ev points

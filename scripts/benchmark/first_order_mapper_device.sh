@@ -85,8 +85,8 @@ for device in cpu cuda cpu cuda; do  # twice each: the first run also warms the 
   cpu=$(tail -n 1 "$log.cpu" 2>/dev/null | awk 'NF == 2 {printf "%.1f", $1 + $2}')
   [[ -n "$cpu" ]] || cpu=-
   ev=$("$colmap" evaluate_poses --model_path "$model/0" --gt_path "$work/gt" 2>/dev/null)
-  rot=$(sed -n 's/.*"median_rotation_error_deg": \([-0-9.e+]*\).*/\1/p' <<< "$ev")
-  auc1=$(sed -n 's/.*"auc1": \([-0-9.e+]*\).*/\1/p' <<< "$ev")
+  rot=$(sed -n 's/.*"median_rotation_error_deg": *\([-0-9.e+]*\).*/\1/p' <<< "$ev")
+  auc1=$(sed -n 's/.*"auc1": *\([-0-9.e+]*\).*/\1/p' <<< "$ev")
   total=$(sed -n 's/.*first_order_mapper summary:.*total \([0-9.]*\) s.*/\1/p' "$log" | head -1)
   printf "%s\t%s\t%s\t%.1f\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n" "$scene" "$device" "$rc" "$(awk "BEGIN {print $t1 - $t0}")" "$cpu" \
     "$(stage_seconds "$log" "relative translations")" "$(stage_seconds "$log" "epipolar adjustment")" \
