@@ -2,8 +2,8 @@
 #
 # The include half of a layer check (salientgs_check_layer in SalientgsHelpers.cmake).
 # RULES sets LAYER (a library), ALLOWED (the libraries it may use: itself and what it
-# links, followed through their public links) and FILES (every source and header of
-# its folder). Each `#include "..."` of our own code is mapped to the library that
+# links, followed through their public links) and FILES (its sources, the headers it
+# owns and, for a folder that is one library, everything under the folder). Each `#include "..."` of our own code is mapped to the library that
 # owns the header; one that LAYER does not link fails the check, naming the file.
 # STAMP is touched when every file passes.
 cmake_minimum_required(VERSION 3.25)
@@ -14,9 +14,9 @@ include(${RULES})
 
 # The library that owns a header, by its path from the repository root: the one the
 # header map names (salientgs_own_headers), else its folder's library; empty for
-# headers that are not ours (system and third-party headers use <...> anyway). In a
-# folder of several libraries the folder's name is their umbrella target, which no
-# library of the folder links: a header its library does not claim fails every check.
+# headers that are not ours (system and third-party headers use <...> anyway). In the
+# folders of several libraries every header must be claimed (salientgs_require_claimed_headers
+# stops the configuration otherwise), so the folder rule serves folders of one library.
 function(_salientgs_header_owner header out)
   set(owner "")
   if(DEFINED "OWNER_${header}")

@@ -30,18 +30,49 @@ function(salientgs_own_headers target)
       message(FATAL_ERROR "salientgs_own_headers(${target}): no header ${path}")
     endif()
     file(RELATIVE_PATH path ${CMAKE_SOURCE_DIR} ${path})
+    get_property(owners GLOBAL PROPERTY SALIENTGS_HEADER_OWNERS)
+    foreach(entry IN LISTS owners)
+      if(entry MATCHES "^([^=]+)=(.+)$" AND CMAKE_MATCH_1 STREQUAL path)
+        message(FATAL_ERROR "salientgs_own_headers(${target}): ${path} is already ${CMAKE_MATCH_2}'s")
+      endif()
+    endforeach()
     set_property(GLOBAL APPEND PROPERTY SALIENTGS_HEADER_OWNERS "${path}=${target}")
   endforeach()
+endfunction()
+
+# salientgs_require_claimed_headers(FOLDER): in a folder of several libraries the folder's
+# name says nothing of whose a header is, so each header directly under FOLDER must be
+# claimed by one library (beside its source, or in HEADERS); checked once every target is
+# known, failing the configuration with the headers nobody claimed.
+function(salientgs_require_claimed_headers folder)
+  get_filename_component(folder ${folder} ABSOLUTE)
+  set_property(GLOBAL APPEND PROPERTY SALIENTGS_CLAIMED_FOLDERS ${folder})
 endfunction()
 
 set(SALIENTGS_HEADER_OWNERS_FILE ${CMAKE_BINARY_DIR}/salientgs_header_owners.cmake)
 function(_salientgs_write_header_owners)
   get_property(entries GLOBAL PROPERTY SALIENTGS_HEADER_OWNERS)
   set(content "")
+  set(claimed "")
   foreach(entry IN LISTS entries)
     string(REGEX MATCH "^([^=]+)=(.+)$" _ ${entry})
     string(APPEND content "set(\"OWNER_${CMAKE_MATCH_1}\" ${CMAKE_MATCH_2})\n")
+    list(APPEND claimed ${CMAKE_MATCH_1})
   endforeach()
+  get_property(folders GLOBAL PROPERTY SALIENTGS_CLAIMED_FOLDERS)
+  set(unclaimed "")
+  foreach(folder IN LISTS folders)
+    file(GLOB headers RELATIVE ${CMAKE_SOURCE_DIR} CONFIGURE_DEPENDS ${folder}/*.h ${folder}/*.cuh)
+    foreach(header IN LISTS headers)
+      if(NOT header IN_LIST claimed)
+        string(APPEND unclaimed "\n  ${header}")
+      endif()
+    endforeach()
+  endforeach()
+  if(unclaimed)
+    message(FATAL_ERROR "No library claims these headers (a folder of several libraries needs each "
+                        "header beside a library's source or in its HEADERS):${unclaimed}")
+  endif()
   file(CONFIGURE OUTPUT ${SALIENTGS_HEADER_OWNERS_FILE} CONTENT "${content}" @ONLY)
 endfunction()
 cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL _salientgs_write_header_owners)
@@ -115,7 +146,8 @@ function(salientgs_link_closure target out)
 endfunction()
 
 # salientgs_check_layer(TARGET [FOLDER]): holds the library TARGET to the libraries it
-# links (call it after its last target_link_libraries):
+# links (call it once TARGET's headers are claimed, i.e. after its salientgs_add_library;
+# its links are read when the configuration ends):
 #  - includes: building TARGET first checks that none of its files includes a header of
 #    ours whose library TARGET does not link (SalientgsCheckIncludes.cmake). Its files
 #    are its sources, the headers it owns and, with FOLDER (a folder that is one library),

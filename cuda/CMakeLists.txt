@@ -69,4 +69,6 @@ if(SALIENTGS_CUDA_ENABLED)
   foreach(family raster loss optim mcmc)
     salientgs_check_layer(gs_cuda_${family} ${family})
   endforeach()
+  # Without nvcc the families that claim the other launcher headers do not exist.
+  salientgs_require_claimed_headers(include/gs_cuda)
 endif()

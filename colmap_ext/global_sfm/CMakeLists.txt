@@ -51,6 +51,7 @@ salientgs_add_library(colmap_ext_global_sfm
               colmap_ext_global_sfm_triangulation colmap_ext_global_sfm_resection colmap_ext_global_sfm_bundle
               colmap_ext_global_sfm_evaluation)
 
+salientgs_require_claimed_headers(.)
 foreach(part geometry view_graph intrinsics rotation tracks reductions translation epipolar triangulation
              resection bundle evaluation)
   salientgs_check_layer(colmap_ext_global_sfm_${part})

@@ -19,5 +19,6 @@ salientgs_add_library(colmap_ext_retrieval_matching
 add_library(colmap_ext_retrieval INTERFACE)
 target_link_libraries(colmap_ext_retrieval INTERFACE colmap_ext_retrieval_core colmap_ext_retrieval_matching)
 
+salientgs_require_claimed_headers(.)
 salientgs_check_layer(colmap_ext_retrieval_core)
 salientgs_check_layer(colmap_ext_retrieval_matching)

@@ -8,5 +8,6 @@ salientgs_add_library(colmap_ext_util
   HEADERS enum_names.h omp_threads.h timer.h
   PUBLIC_LINK salientgs_base Threads::Threads OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
   PRIVATE_LINK salientgs_stb)
+salientgs_require_claimed_headers(.)
 salientgs_check_layer(salientgs_base)
 salientgs_check_layer(colmap_ext_util)

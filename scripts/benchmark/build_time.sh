@@ -4,6 +4,7 @@
 # source and one trainer header. Prints one line per step: seconds and what was rebuilt.
 # Usage: scripts/benchmark/build_time.sh SRC_DIR BUILD_DIR [GENERATOR (default: the build
 #        script's: Ninja when ninja is installed, else Unix Makefiles)] [JOBS (default 2)]
+#        Extra CMake flags via CMAKE_ARGS (e.g. -DSALIENTGS_TEST_PCH=OFF).
 set -euo pipefail
 src="$(cd "$1" && pwd)"
 build="$2"
@@ -14,9 +15,10 @@ if [[ -z "$generator" ]]; then
 fi
 rm -rf "$build"
 mkdir -p "$build"
-echo "source $(git -C "$src" rev-parse --short HEAD 2>/dev/null || echo '?'), generator $generator, -j$jobs, load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "source $(git -C "$src" rev-parse --short HEAD 2>/dev/null || echo '?'), generator $generator ${CMAKE_ARGS:-}, -j$jobs, load $(cut -d' ' -f1-3 /proc/loadavg)"
 t0=$(date +%s.%N)
-cmake -S "$src" -B "$build" -G "$generator" -DCMAKE_BUILD_TYPE=Release -DSALIENTGS_CUDA=OFF >"$build/configure.log"
+# shellcheck disable=SC2086
+cmake -S "$src" -B "$build" -G "$generator" -DCMAKE_BUILD_TYPE=Release -DSALIENTGS_CUDA=OFF ${CMAKE_ARGS:-} >"$build/configure.log"
 t1=$(date +%s.%N)
 cmake --build "$build" -j"$jobs" >"$build/build.log"
 t2=$(date +%s.%N)
