@@ -35,6 +35,17 @@ void Register(OptionManager* m, ToyOptions* o) {
   m->AddPassThroughSection("SiftMatching", "forwarded to COLMAP");
 }
 
+// Parses an INI file of the given text, which must be refused; returns what the parser printed.
+std::string ParseRefusedIni(const std::string& ini, const std::string& text) {
+  std::ofstream(ini) << text;
+  ToyOptions o;
+  OptionManager m("toy");
+  Register(&m, &o);
+  ::testing::internal::CaptureStderr();
+  EXPECT_FALSE(m.Parse({"--project_path", ini}));
+  return ::testing::internal::GetCapturedStderr();
+}
+
 TEST(OptionManager, ParsesColmapStyleFlags) {
   ToyOptions o;
   OptionManager m("toy");
@@ -172,13 +183,7 @@ TEST(OptionManager, EnumOptionRejectsOtherNamesNamingOptionAndChoices) {
   // In an INI file too, with the file and line.
   testing::TempDir dir;
   const std::string ini = dir.File("bad_choice.ini");
-  std::ofstream(ini) << "database_path=x\n[Toy]\nindex=annoy\n";
-  ToyOptions o;
-  OptionManager m("toy");
-  Register(&m, &o);
-  ::testing::internal::CaptureStderr();
-  EXPECT_FALSE(m.Parse({"--project_path", ini}));
-  const std::string err = ::testing::internal::GetCapturedStderr();
+  const std::string err = ParseRefusedIni(ini, "database_path=x\n[Toy]\nindex=annoy\n");
   EXPECT_NE(err.find("--Toy.index (" + ini + ":3): 'annoy' is not one of flat | hnsw | ivf_pq"), std::string::npos)
       << err;
 }
@@ -232,14 +237,11 @@ TEST(OptionManager, EnumOptionRoundTripsThroughIni) {
 TEST(OptionManager, BadIniNamesFileAndLine) {
   testing::TempDir dir;
   const std::string ini = dir.File("bad.ini");
-  std::ofstream(ini) << "database_path=x\n[Toy]\nnum_neighbors=abc\n";
+  const std::string err = ParseRefusedIni(ini, "database_path=x\n[Toy]\nnum_neighbors=abc\n");
+  EXPECT_NE(err.find(ini + ":3"), std::string::npos) << err;
   ToyOptions o;
   OptionManager m("toy");
   Register(&m, &o);
-  ::testing::internal::CaptureStderr();
-  EXPECT_FALSE(m.Parse({"--project_path", ini}));
-  const std::string err = ::testing::internal::GetCapturedStderr();
-  EXPECT_NE(err.find(ini + ":3"), std::string::npos) << err;
   EXPECT_FALSE(m.Parse({"--project_path", dir.File("missing.ini")}));
 }
 
